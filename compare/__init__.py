@@ -1,0 +1,1 @@
+"""Conservatism measures and comparison studies (``python -m compare --help``)."""

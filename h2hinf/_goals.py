@@ -1,0 +1,135 @@
+r"""Design goals on closed-loop channels ``w[inputs] → z[outputs]``.
+
+A goal's channel is
+
+.. math:: T_j(s) = W_o \, T_{zw}(s)[\text{outputs}, \text{inputs}] \, W_i ,
+
+with optional diagonal weights :math:`W_o` (output side) and :math:`W_i`
+(input side).  :class:`H2` measures :math:`\|T_j\|_2`, :class:`Hinf`
+:math:`\|T_j\|_\infty`.  As an objective a goal's ``bound`` is ignored
+(or, in :mod:`lmi`, used as a start); as a constraint it is required.
+"""
+
+import numbers
+
+import numpy as np
+
+from ._exceptions import DimensionError, GoalError
+
+__all__ = ["Goal", "H2", "Hinf"]
+
+
+def _as_index_list(sel, labels, what):
+    n = len(labels)
+    if sel is None:
+        return np.arange(n)
+    if isinstance(sel, (str, numbers.Integral)):
+        sel = [sel]
+    if isinstance(sel, slice):
+        return np.arange(n)[sel]
+    out = []
+    for s in sel:
+        if isinstance(s, str):
+            if s not in labels:
+                raise DimensionError(
+                    f"no {what} signal named {s!r}; the plant's {what} signals are {labels}")
+            out.append(labels.index(s))
+        elif isinstance(s, numbers.Integral) and not isinstance(s, bool):
+            if not -n <= s < n:
+                raise DimensionError(
+                    f"{what} index {s} is out of range: the plant has {n} {what} signals "
+                    f"(indices 0..{n - 1} count within {what} only, not the full input/output list)")
+            out.append(int(s) % n)
+        else:
+            raise DimensionError(f"{what} selections are ints or names; got {s!r}")
+    if len(set(out)) != len(out):
+        raise DimensionError(f"{what} selection {list(sel)} repeats a signal")
+    if not out:
+        raise DimensionError(f"empty {what} selection")
+    return np.array(out, dtype=int)
+
+
+def _weight(wt, size, what):
+    if wt is None:
+        return np.ones(size)
+    wt = np.asarray(wt, dtype=float)
+    if wt.ndim == 0:
+        wt = np.full(size, float(wt))
+    elif wt.ndim == 2:
+        if wt.shape != (size, size) or np.any(wt - np.diag(np.diag(wt))):
+            raise DimensionError(f"{what} weight must be a scalar, a length-{size} vector or "
+                                 f"a diagonal {size}×{size} matrix; got shape {wt.shape}")
+        wt = np.diag(wt).copy()
+    if wt.shape != (size,):
+        raise DimensionError(f"{what} weight has {wt.size} entries; the channel has {size}")
+    if not np.all(np.isfinite(wt)):
+        raise GoalError(f"{what} weight contains NaN or Inf")
+    return wt
+
+
+class Goal:
+    """A norm goal on a closed-loop channel (base class of :class:`H2`, :class:`Hinf`).
+
+    Parameters
+    ----------
+    inputs : int, str, sequence of int/str or None
+        Exogenous inputs ``w`` of the channel: indices into ``w`` (not into
+        the full input vector) or signal names.  ``None``: all of ``w``.
+    outputs : int, str, sequence or None
+        Performance outputs ``z``: indices into ``z`` or names.
+    bound : float, optional
+        Required upper bound of the norm (needed for a constraint).
+    input_weight, output_weight : float or array_like, optional
+        Diagonal weights ``W_i`` and ``W_o`` (scalar, vector or diagonal matrix).
+    name : str, optional
+        Used in messages and tables.
+    """
+
+    kind = None
+
+    def __init__(self, inputs=None, outputs=None, bound=None, *, input_weight=None,
+                 output_weight=None, name=None):
+        if bound is not None:
+            bound = float(bound)
+            if not np.isfinite(bound) or bound <= 0:
+                raise GoalError(f"{type(self).__name__} bound must be finite and > 0; got {bound}")
+        self.inputs, self.outputs, self.bound = inputs, outputs, bound
+        self.input_weight, self.output_weight = input_weight, output_weight
+        self.name = name
+
+    def resolve(self, plant):
+        """Index arrays and weights of the channel in ``plant``.
+
+        Returns ``(iw, iz, wi, wo)``.
+        """
+        iw = _as_index_list(self.inputs, plant.w_labels, "w")
+        iz = _as_index_list(self.outputs, plant.z_labels, "z")
+        return iw, iz, _weight(self.input_weight, iw.size, "input"), \
+            _weight(self.output_weight, iz.size, "output")
+
+    def label(self, index=None):
+        if self.name:
+            return self.name
+        return f"{self.kind}(w{_short(self.inputs)} -> z{_short(self.outputs)})"
+
+    def __repr__(self):
+        b = "" if self.bound is None else f", bound={self.bound:g}"
+        return f"{type(self).__name__}(inputs={self.inputs!r}, outputs={self.outputs!r}{b})"
+
+
+def _short(sel):
+    if sel is None:
+        return "[:]"
+    return str(list(sel) if not isinstance(sel, (str, int)) else [sel])
+
+
+class H2(Goal):
+    r"""H2 goal: :math:`\|W_o T_{zw} W_i\|_2 \le` ``bound`` (two-sided norm)."""
+
+    kind = "H2"
+
+
+class Hinf(Goal):
+    r"""H∞ goal: :math:`\|W_o T_{zw} W_i\|_\infty \le` ``bound``."""
+
+    kind = "Hinf"

@@ -1,0 +1,479 @@
+r"""H2 and H∞ norms of continuous-time systems.
+
+Best read with these at hand:
+
+* N. A. Bruinsma and M. Steinbuch, "A fast algorithm to compute the H∞-norm
+  of a transfer function matrix", *Systems & Control Letters* 14 (1990) 287–293.
+* S. Boyd, V. Balakrishnan and P. Kabamba, "A bisection method for computing
+  the H∞ norm of a transfer matrix and related problems", *Math. Control
+  Signals Systems* 2 (1989) 207–219.
+* K. Zhou, J. C. Doyle and K. Glover, *Robust and Optimal Control* (1996),
+  Sec. 4.4 (H2 via Gramians) and Corollary 4.7/Lemma 4.7 (the Hamiltonian).
+
+Conventions (those of MATLAB's ``hinfnorm``/``norm``, not python-control's
+L∞ convention): an unstable system, or one with poles on the imaginary axis,
+has infinite H∞ and H2 norm; a stable system with a non-zero feedthrough has
+an infinite H2 norm.  The H2 norm is the two-sided one,
+
+.. math:: \|G\|_2^2 = \frac{1}{2\pi}\int_{-\infty}^{\infty}
+          \operatorname{tr} G(j\omega)^* G(j\omega)\, d\omega
+          = \operatorname{tr} B^T Q B,\qquad A^T Q + Q A + C^T C = 0 .
+
+Implementation notes.  The states are first scaled diagonally (powers of two,
+:func:`balance_states`), then ``A`` is brought to complex Schur form
+``A = U T U^*`` once: its diagonal gives the poles (stability test) and every
+frequency-response evaluation ``G(jω) = C U (jωI - T)^{-1} U^* B + D`` is a
+triangular solve, O(n² m) instead of O(n³).  The level-set iteration then
+needs only eigenvalues of the 2n×2n Hamiltonian, typically 2–4 of them.
+The H2 norm uses the *observability* Gramian, solved in the real Schur basis
+(one Schur decomposition, one triangular Sylvester solve): the
+controllability-Gramian route is measurably less accurate on disturbance-
+rejection loops with large internal cancellation (SEED_MODEL.md).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.linalg import lapack
+from scipy.optimize import minimize_scalar
+
+from ._statespace import as_abcd, balance_states
+
+__all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfInfo",
+           "H2Info", "freqresp", "is_stable"]
+
+#: Relative margin under which a pole counts as on the imaginary axis.
+_STAB_RTOL = 1e-13
+
+
+@dataclass
+class HinfPeak:
+    """One local maximum of ``σ_max(G(jω))``.
+
+    Attributes
+    ----------
+    omega : float
+        Frequency [rad/s] (``inf`` for the feedthrough at infinite frequency).
+    sigma : ndarray
+        All singular values of ``G(jω)``, descending.
+    U, V : ndarray
+        Left and right singular vectors, ``G(jω) = U diag(sigma) V^*``.
+    """
+
+    omega: float
+    sigma: np.ndarray
+    U: np.ndarray
+    V: np.ndarray
+
+
+@dataclass
+class HinfInfo:
+    """What the H∞ computation found, for the non-smooth optimiser.
+
+    Attributes
+    ----------
+    gamma : float
+        The H∞ norm (a lower bound attained at ``omega``, within the relative
+        tolerance of the supremum).
+    omega : float
+        A frequency [rad/s] where ``gamma`` is attained.
+    peaks : list of HinfPeak
+        Every local peak whose height is within ``active_rtol`` of ``gamma``,
+        highest first.
+    stable : bool
+    iterations : int
+        Hamiltonian eigenvalue problems solved.
+    """
+
+    gamma: float
+    omega: float
+    peaks: list = field(default_factory=list)
+    stable: bool = True
+    iterations: int = 0
+
+
+@dataclass
+class H2Info:
+    """H2 norm together with both Gramians (for Gramian-adjoint gradients).
+
+    ``P`` solves ``A P + P A^T + B B^T = 0`` and ``Q`` solves
+    ``A^T Q + Q A + C^T C = 0`` (``None`` unless requested); ``value`` is
+    ``sqrt(tr(B^T Q B))``.
+    """
+
+    value: float
+    P: np.ndarray = None
+    Q: np.ndarray = None
+    stable: bool = True
+
+
+class _Prepared:
+    """A system scaled and in complex Schur form, for repeated G(jω)."""
+
+    def __init__(self, A, B, C, D):
+        n = A.shape[0]
+        self.n, self.m, self.p = n, B.shape[1], C.shape[0]
+        d = balance_states(A, B, C)
+        self.A = A * d[None, :] / d[:, None]
+        self.B = B / d[:, None]
+        self.C = C * d[None, :]
+        self.D = D
+        if n:
+            T, U = sla.schur(self.A, output="complex", check_finite=False)
+            self.T, self.Bt, self.Ct = T, U.conj().T @ self.B, self.C @ U
+            self.poles = np.diag(T).copy()
+            self._jw_eye = 1j * np.eye(self.m)
+        else:
+            self.T = np.zeros((0, 0), complex)
+            self.Bt = np.zeros((0, self.m), complex)
+            self.Ct = np.zeros((self.p, 0), complex)
+            self.poles = np.zeros(0, complex)
+
+    def stable(self):
+        if self.n == 0:
+            return True
+        scale = max(1.0, np.max(np.abs(self.poles)))
+        return bool(np.max(self.poles.real) < -_STAB_RTOL * scale)
+
+    def G(self, w):
+        """Frequency response at one frequency ``w`` [rad/s].
+
+        ``T X - X (jω I_m) = U^* B`` is one triangular Sylvester solve (LAPACK
+        ztrsyl): O(n² m), and ``T`` is not copied.  Then
+        ``G(jω) = D - C U X`` since ``X = -(jωI - T)^{-1} U^* B``.
+        """
+        if not np.isfinite(w) or self.n == 0:
+            return self.D.astype(complex)
+        X, scale, info = lapack.ztrsyl(self.T, self._jw_eye * w, self.Bt, isgn=-1)
+        return self.D - (self.Ct @ X) / scale
+
+    def smax(self, w):
+        G = self.G(w)
+        return np.linalg.norm(G, 2) if G.size else 0.0
+
+    def hamiltonian_eigs(self, gamma):
+        """Eigenvalues of the Hamiltonian of G/γ (ZDG Lemma 4.7)."""
+        s = np.sqrt(gamma)
+        B, C, D = self.B / s, self.C / s, self.D / gamma
+        if np.any(D):
+            R = np.eye(self.m) - D.T @ D
+            RiDt = np.linalg.solve(R, D.T)
+            Ah = self.A + B @ (RiDt @ C)
+            G12 = B @ np.linalg.solve(R, B.T)
+            G21 = -C.T @ (np.eye(self.p) + D @ RiDt) @ C
+        else:
+            Ah, G12, G21 = self.A, B @ B.T, -C.T @ C
+        H = np.block([[Ah, G12], [G21, -Ah.T]])
+        return sla.eigvals(H, overwrite_a=True, check_finite=False)
+
+
+def _imag_axis_freqs(eigs, tol=1e-8):
+    """Non-negative frequencies of the (numerically) imaginary eigenvalues."""
+    if eigs.size == 0:
+        return np.zeros(0)
+    scale = np.abs(eigs) + np.finfo(float).eps * np.max(np.abs(eigs))
+    on_axis = np.abs(eigs.real) <= tol * scale
+    w = np.unique(np.round(np.abs(eigs[on_axis].imag), 14))
+    return np.sort(w)
+
+
+def _peak_in(prep, lo, hi, xtol=1e-12):
+    """Maximise σ_max(G(jω)) over [lo, hi] (Brent's bounded method).
+
+    Any point evaluated is a valid lower bound of the norm; the search only
+    has to be good, not global.  Returns ``(ω, σ_max)``.
+    """
+    if not hi > lo:
+        return lo, prep.smax(lo)
+    res = minimize_scalar(lambda x: -prep.smax(x), bounds=(lo, hi), method="bounded",
+                          options={"xatol": xtol * max(abs(hi), 1e-300), "maxiter": 200})
+    return float(res.x), float(-res.fun)
+
+
+def _level_set(prep, tol, maxiter=50):
+    """Bruinsma–Steinbuch iteration with local polishing; returns (γ_lb, ω, its).
+
+    Step 1 [BS90]: a lower bound from ω = 0, ∞ and the poles' frequencies,
+    polished by a local maximisation around the best of them.  Step 2: at
+    γ = (1 + 2 tol) γ_lb, the imaginary eigenvalues jω_i of the Hamiltonian
+    are the frequencies where a singular value of G(jω) equals γ; σ_max > γ
+    between consecutive ones, so the best midpoint, polished inside its
+    interval, raises the lower bound.  No imaginary eigenvalue ⇒ done.
+    The polishing (Genin, Van Dooren et al. style) usually leaves a single
+    Hamiltonian eigenvalue problem to certify the result.
+    """
+    sD = np.linalg.norm(prep.D, 2) if prep.D.size else 0.0
+    if prep.n == 0:
+        return sD, 0.0, 0
+    poles = prep.poles
+    cand = [0.0]
+    mag = np.abs(poles)
+    zeta = np.where(mag > 0, -poles.real / np.maximum(mag, 1e-300), 1.0)
+    order = np.argsort(zeta)
+    picked = order[: min(12, order.size)]
+    cand.extend(np.abs(poles[picked].imag))
+    cand.extend(mag[picked])
+    vals = [prep.smax(w) for w in cand]
+    k = int(np.argmax(vals))
+    lb, wpk = vals[k], cand[k]
+    if lb < sD:
+        lb, wpk = sD, np.inf
+    elif wpk > 0:
+        zk = zeta[picked[(k - 1) % picked.size]] if k else 0.5
+        r = min(0.5, 4.0 * zk + 1e-6)
+        w2, f2 = _peak_in(prep, wpk * (1 - r), wpk * (1 + r))
+        if f2 > lb:
+            lb, wpk = f2, w2
+    if lb == 0.0:
+        return 0.0, 0.0, 0
+    it = 0
+    while it < maxiter:
+        it += 1
+        gam = (1.0 + 2.0 * tol) * lb
+        w = _imag_axis_freqs(prep.hamiltonian_eigs(gam))
+        if w.size == 0:
+            break
+        if w.size > 1:
+            lo, hi = w[:-1], w[1:]
+        else:
+            lo, hi = np.array([0.0]), w
+        mids = 0.5 * (lo + hi)
+        vals = [prep.smax(x) for x in mids]
+        k = int(np.argmax(vals))
+        if vals[k] <= lb:
+            break  # crossings are numerical artefacts at this level: converged
+        lb, wpk = vals[k], mids[k]
+        w2, f2 = _peak_in(prep, lo[k], hi[k])
+        if f2 > lb:
+            lb, wpk = f2, w2
+    return lb, wpk, it
+
+
+def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
+    """H∞ norm with every active peak, for subgradient computations.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or (A, B, C, D)
+        Continuous-time system.
+    tol : float
+        Relative tolerance of the norm: the returned ``gamma`` satisfies
+        ``gamma <= ||G||_∞ <= (1 + 2 tol) gamma``.
+    active_rtol : float
+        Peaks of height ≥ ``(1 - active_rtol) gamma`` are returned.
+
+    Returns
+    -------
+    HinfInfo
+    """
+    A, B, C, D = as_abcd(sys)
+    prep = _Prepared(A, B, C, D)
+    return _hinf_info(prep, tol, active_rtol)
+
+
+def _hinf_info(prep, tol, active_rtol):
+    if prep.m == 0 or prep.p == 0:
+        return HinfInfo(0.0, 0.0, [], True, 0)
+    if not prep.stable():
+        k = int(np.argmax(prep.poles.real))
+        return HinfInfo(np.inf, float(abs(prep.poles[k].imag)), [], False, 0)
+    gamma, omega, it = _level_set(prep, tol)
+    peaks = []
+    if gamma > 0 and prep.n:
+        # Local peaks within active_rtol of the maximum: the level set at
+        # (1 - active_rtol) γ brackets each one; maximise inside each bracket.
+        lev = (1.0 - active_rtol) * gamma
+        w = _imag_axis_freqs(prep.hamiltonian_eigs(lev))
+        it += 1
+        found = []
+        for lo, hi in zip(w[:-1], w[1:]):
+            if prep.smax(0.5 * (lo + hi)) > lev:
+                wk, fk = _peak_in(prep, lo, hi)
+                found.append((fk, wk))
+        if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):
+            found.append((gamma, omega))
+        if np.linalg.norm(prep.D, 2) >= lev and prep.n:
+            found.append((np.linalg.norm(prep.D, 2), np.inf))
+        found.sort(reverse=True)
+        if found and found[0][0] > gamma:
+            gamma, omega = found[0]
+        for fk, wk in found:
+            Gk = prep.G(wk)
+            U, s, Vh = np.linalg.svd(Gk)
+            peaks.append(HinfPeak(float(wk), s, U, Vh.conj().T))
+    elif prep.n == 0:
+        U, s, Vh = np.linalg.svd(prep.D.astype(complex))
+        peaks.append(HinfPeak(0.0, s, U, Vh.conj().T))
+    return HinfInfo(float(gamma), float(omega), peaks, True, it)
+
+
+def hinfnorm(sys, tol=1e-10):
+    r"""H∞ norm of a continuous-time system and a frequency where it is attained.
+
+    .. math:: \|G\|_\infty = \sup_{\omega} \sigma_{\max}(G(j\omega))
+
+    computed by the level-set (Hamiltonian) iteration of Bruinsma & Steinbuch
+    (1990): for :math:`\gamma > \sigma_{\max}(D)`, :math:`\gamma` is a
+    singular value of :math:`G(j\omega)` iff :math:`j\omega` is an eigenvalue
+    of the Hamiltonian of :math:`G/\gamma` (ZDG Lemma 4.7).
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction, (A, B, C, D) or array
+        Continuous-time system; an array is a static gain.
+    tol : float, optional
+        Relative tolerance: ``gamma <= ||G||_∞ <= (1 + 2 tol) gamma``.
+
+    Returns
+    -------
+    gamma : float
+        The H∞ norm; ``inf`` when ``sys`` is unstable or has poles on the
+        imaginary axis (the H∞ space, as MATLAB's ``hinfnorm``).
+    omega : float
+        Frequency [rad/s] with ``σ_max(G(j omega)) = gamma``; ``inf`` when the
+        supremum is the feedthrough at infinite frequency, ``0`` for a static
+        gain; for an unstable system the frequency of its rightmost pole.
+
+    Raises
+    ------
+    UnsupportedSystemError
+        For discrete-time or improper systems.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> gamma, omega = hinfnorm(ct.tf([100], [1, 10, 100]))
+    >>> round(gamma, 7), round(omega, 6)
+    (1.1547005, 7.071068)
+    """
+    A, B, C, D = as_abcd(sys)
+    prep = _Prepared(A, B, C, D)
+    if prep.m == 0 or prep.p == 0:
+        return 0.0, 0.0
+    if not prep.stable():
+        k = int(np.argmax(prep.poles.real))
+        return np.inf, float(abs(prep.poles[k].imag))
+    gamma, omega, _ = _level_set(prep, tol)
+    return float(gamma), float(omega)
+
+
+def _real_schur_lyap(T, Z, M, trans):
+    """Solve ``op(A) X + X op(A)^T = -M M^T`` given ``A = Z T Z^T`` (real Schur).
+
+    ``trans=False``: ``A X + X A^T + M M^T = 0``;
+    ``trans=True``: ``A^T X + X A + M M^T = 0``.  Returns X in original coordinates.
+    """
+    Mt = Z.T @ M
+    rhs = -(Mt @ Mt.T)
+    if trans:
+        X, scale, info = lapack.dtrsyl(T, T, rhs, trana="T", tranb="N", isgn=1)
+    else:
+        X, scale, info = lapack.dtrsyl(T, T, rhs, trana="N", tranb="T", isgn=1)
+    if info < 0:
+        raise RuntimeError(f"LAPACK dtrsyl failed (info={info})")
+    X = X / scale
+    return Z @ ((X + X.T) / 2) @ Z.T, X
+
+
+def h2_gramians(sys, gramians="Q"):
+    r"""H2 norm with the Gramians needed for its gradient.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or (A, B, C, D)
+    gramians : {"Q", "PQ", ""}
+        Which Gramians to return besides the norm.
+
+    Returns
+    -------
+    H2Info
+        ``value`` is ``inf`` for an unstable system or a non-zero ``D``.
+    """
+    A, B, C, D = as_abcd(sys)
+    n = A.shape[0]
+    if B.shape[1] == 0 or C.shape[0] == 0:
+        return H2Info(0.0, np.zeros((n, n)), np.zeros((n, n)), True)
+    if n == 0:
+        return H2Info(np.inf if np.any(D) else 0.0, np.zeros((0, 0)), np.zeros((0, 0)), True)
+    d = balance_states(A, B, C)
+    As, Bs, Cs = A * d[None, :] / d[:, None], B / d[:, None], C * d[None, :]
+    T, Z = sla.schur(As, output="real", check_finite=False)
+    ev = np.linalg.eigvals(T) if n < 3 else _quasi_tri_eigs(T)
+    scale = max(1.0, np.max(np.abs(ev)))
+    stable = bool(np.max(ev.real) < -_STAB_RTOL * scale)
+    if not stable:
+        return H2Info(np.inf, None, None, False)
+    Qs, Qt = _real_schur_lyap(T, Z, Cs.T, trans=True)
+    Bt = Z.T @ Bs
+    val2 = float(np.sum((Qt @ Bt) * Bt))
+    value = np.inf if np.any(D) else np.sqrt(max(val2, 0.0))
+    P = Q = None
+    if "Q" in gramians:
+        Q = Qs / d[:, None] / d[None, :]          # Q = D^-1 Q_s D^-1
+    if "P" in gramians:
+        Ps, _ = _real_schur_lyap(T, Z, Bs, trans=False)
+        P = d[:, None] * Ps * d[None, :]          # P = D P_s D
+    return H2Info(value, P, Q, True)
+
+
+def _quasi_tri_eigs(T):
+    """Eigenvalues of a real quasi-triangular (Schur) matrix from its 1×1/2×2 blocks."""
+    n = T.shape[0]
+    ev = np.empty(n, complex)
+    i = 0
+    while i < n:
+        if i + 1 < n and T[i + 1, i] != 0.0:
+            a, b, c, dd = T[i, i], T[i, i + 1], T[i + 1, i], T[i + 1, i + 1]
+            tr, det = a + dd, a * dd - b * c
+            disc = np.sqrt(complex(tr * tr / 4 - det))
+            ev[i], ev[i + 1] = tr / 2 + disc, tr / 2 - disc
+            i += 2
+        else:
+            ev[i] = T[i, i]
+            i += 1
+    return ev
+
+
+def h2norm(sys):
+    r"""H2 norm of a continuous-time system.
+
+    .. math:: \|G\|_2 = \sqrt{\operatorname{tr}(B^T Q B)},\qquad
+              A^T Q + Q A + C^T C = 0 ,
+
+    the two-sided norm: with a one-sided ASD convention the RMS is ``h2norm/√2``.  Solved in the real Schur basis of the
+    diagonally-scaled ``A``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction, (A, B, C, D) or array
+
+    Returns
+    -------
+    float
+        ``inf`` for an unstable system (or poles on the imaginary axis) and
+        for a non-zero feedthrough ``D``; ``0`` for an empty system.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> round(h2norm(ct.tf([1], [1, 1])), 12)
+    0.707106781187
+    """
+    return float(h2_gramians(sys, gramians="").value)
+
+
+def freqresp(sys, omega):
+    """Frequency response ``G(jω)`` on a grid, shape ``(len(omega), p, m)``."""
+    A, B, C, D = as_abcd(sys)
+    prep = _Prepared(A, B, C, D)
+    return np.array([prep.G(w) for w in np.atleast_1d(omega)])
+
+
+def is_stable(sys):
+    """True when every pole has a strictly negative real part."""
+    A, B, C, D = as_abcd(sys)
+    if A.shape[0] == 0:
+        return True
+    ev = np.linalg.eigvals(A)
+    return bool(np.max(ev.real) < -_STAB_RTOL * max(1.0, np.max(np.abs(ev))))

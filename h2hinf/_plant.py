@@ -1,0 +1,197 @@
+r"""The partitioned generalized plant and its feedback interconnection.
+
+::
+
+            ┌─────────┐
+      w ───►│         ├───► z        ẋ = A x + B1 w + B2 u
+            │    P    │              z = C1 x + D11 w + D12 u
+      u ───►│         ├───► y        y = C2 x + D21 w + D22 u
+        ▲   └─────────┘   │
+        │   ┌─────────┐   │          u = K y  (python-control's hinfsyn
+        └───┤    K    │◄──┘                    and COMPleib's convention)
+            └─────────┘
+
+The last ``ncon`` inputs are the controls u, the last ``nmeas`` outputs the
+measurements y.  The closed loop is the lower LFT ``F_l(P, K)``
+(Skogestad & Postlethwaite, App. A.7; Zhou, Doyle & Glover, Sec. 10.1).
+"""
+
+import numbers
+
+import control as ct
+import numpy as np
+
+from ._exceptions import (DimensionError, IllPosedError, NotDetectableError,
+                          NotStabilizableError)
+from ._statespace import as_abcd
+
+__all__ = ["Plant", "lft_matrices"]
+
+
+def _count(value, name, upper, what):
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise DimensionError(f"{name} must be an integer; got {value!r}")
+    value = int(value)
+    if not 1 <= value <= upper:
+        raise DimensionError(
+            f"{name} = {value} does not fit a plant with {upper} {what}; "
+            f"expected 1 <= {name} <= {upper}")
+    return value
+
+
+class Plant:
+    """A generalized plant partitioned ``[w; u] → [z; y]``.
+
+    Parameters
+    ----------
+    P : control.StateSpace or (A, B, C, D)
+        Continuous-time plant.  Signal names of a StateSpace are kept and may
+        be used to select goal channels.
+    nmeas : int
+        Number of measurements ``y`` (the last outputs).
+    ncon : int
+        Number of controls ``u`` (the last inputs).
+
+    Attributes
+    ----------
+    A, B1, B2, C1, C2, D11, D12, D21, D22 : ndarray
+        The blocks of the partition.
+    nx, nw, nu, nz, ny : int
+        Dimensions.
+    w_labels, z_labels : list of str
+        Names of the exogenous inputs and performance outputs.
+    """
+
+    def __init__(self, P, nmeas, ncon):
+        A, B, C, D = as_abcd(P, "P")
+        n, m, p = A.shape[0], B.shape[1], C.shape[0]
+        self.ncon = _count(ncon, "ncon", m, "inputs")
+        self.nmeas = _count(nmeas, "nmeas", p, "outputs")
+        self.nx, self.nu, self.ny = n, self.ncon, self.nmeas
+        self.nw, self.nz = m - self.nu, p - self.ny
+        self.A = A
+        self.B1, self.B2 = B[:, :self.nw], B[:, self.nw:]
+        self.C1, self.C2 = C[:self.nz], C[self.nz:]
+        self.D11, self.D12 = D[:self.nz, :self.nw], D[:self.nz, self.nw:]
+        self.D21, self.D22 = D[self.nz:, :self.nw], D[self.nz:, self.nw:]
+        if isinstance(P, ct.StateSpace):
+            self.w_labels = list(P.input_labels[:self.nw])
+            self.z_labels = list(P.output_labels[:self.nz])
+        else:
+            self.w_labels = [f"w[{i}]" for i in range(self.nw)]
+            self.z_labels = [f"z[{i}]" for i in range(self.nz)]
+        self.B, self.C, self.D = B, C, D
+
+    @property
+    def sys(self):
+        """The plant as a ``control.StateSpace``."""
+        return ct.StateSpace(self.A, self.B, self.C, self.D, remove_useless_states=False)
+
+    # -- standard assumptions --------------------------------------------------
+    def _uncontrollable_modes(self, A, B, tol):
+        """Eigenvalues with Re ≥ 0 that fail the PBH rank test of (A, B)."""
+        n = A.shape[0]
+        bad = []
+        if n == 0:
+            return bad
+        scale = max(np.linalg.norm(A, 2), np.linalg.norm(B, 2) if B.size else 0.0, 1e-300)
+        for lam in np.linalg.eigvals(A):
+            if lam.real < -tol * max(1.0, abs(lam)):
+                continue
+            M = np.hstack([A - lam * np.eye(n), B])
+            smin = np.linalg.svd(M, compute_uv=False)[-1] if M.shape[0] <= M.shape[1] else 0.0
+            if smin <= tol * scale:
+                bad.append(complex(lam))
+        return bad
+
+    def check_assumptions(self, tol=1e-9):
+        """Check that (A, B2) is stabilisable and (A, C2) detectable.
+
+        Raises
+        ------
+        NotStabilizableError, NotDetectableError
+            Naming the unstable modes that the controls cannot reach or the
+            measurements cannot see.
+        """
+        bad = self._uncontrollable_modes(self.A, self.B2, tol)
+        if bad:
+            raise NotStabilizableError(
+                f"(A, B2) is not stabilisable: the mode(s) {_fmt(bad)} are unstable and "
+                "cannot be moved by the controls u (PBH rank test of [A - λI, B2]). "
+                "No controller stabilises this plant; add or relocate actuators, or "
+                "check the ncon partition.")
+        bad = self._uncontrollable_modes(self.A.T, self.C2.T, tol)
+        if bad:
+            raise NotDetectableError(
+                f"(A, C2) is not detectable: the mode(s) {_fmt(bad)} are unstable and "
+                "invisible in the measurements y (PBH rank test of [A - λI; C2]). "
+                "No controller stabilises this plant; add sensors or check the nmeas partition.")
+
+    def regularity(self, tol=1e-10):
+        """Ranks that decide which Riccati/LMI theory applies.
+
+        Returns a dict: ``D12_full_column_rank``, ``D21_full_row_rank``,
+        ``D11_zero``.
+        """
+        def rank(M):
+            if M.size == 0:
+                return 0
+            s = np.linalg.svd(M, compute_uv=False)
+            return int(np.sum(s > tol * max(1.0, s[0])))
+        return {
+            "D12_full_column_rank": rank(self.D12) == self.nu,
+            "D21_full_row_rank": rank(self.D21) == self.ny,
+            "D11_zero": not np.any(self.D11),
+        }
+
+    def __repr__(self):
+        return (f"Plant(nx={self.nx}, nw={self.nw}, nu={self.nu}, "
+                f"nz={self.nz}, ny={self.ny})")
+
+
+def _fmt(lams):
+    return ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" for z in lams)
+
+
+def lft_matrices(plant, Ak, Bk, Ck, Dk):
+    r"""Closed-loop matrices of ``F_l(P, K)`` for ``u = K y``.
+
+    With :math:`F = (I - D_{22} D_k)^{-1}` and :math:`E = (I - D_k D_{22})^{-1}`,
+
+    .. math::
+        A_{cl} = \begin{bmatrix} A + B_2 D_k F C_2 & B_2 E C_k \\
+                                 B_k F C_2 & A_k + B_k F D_{22} C_k \end{bmatrix},\;
+        B_{cl} = \begin{bmatrix} B_1 + B_2 D_k F D_{21} \\ B_k F D_{21} \end{bmatrix},
+
+    .. math::
+        C_{cl} = \begin{bmatrix} C_1 + D_{12} D_k F C_2 & D_{12} E C_k \end{bmatrix},\;
+        D_{cl} = D_{11} + D_{12} D_k F D_{21}.
+
+    States are ordered ``[x; x_K]``.
+
+    Raises
+    ------
+    IllPosedError
+        When ``I - D22 Dk`` is singular.
+    """
+    P = plant
+    nu, ny = P.nu, P.ny
+    if Dk.shape != (nu, ny):
+        raise DimensionError(f"K must be {nu}×{ny} (ncon × nmeas); got {Dk.shape[0]}×{Dk.shape[1]}")
+    if np.any(P.D22):
+        Mf = np.eye(ny) - P.D22 @ Dk
+        if np.linalg.cond(Mf) > 1e12:
+            raise IllPosedError(
+                "the loop u = K y is not well posed: I - D22·Dk is singular "
+                f"(cond {np.linalg.cond(Mf):.2e}); change K's feedthrough Dk")
+        F = np.linalg.inv(Mf)
+        E = np.eye(nu) + Dk @ F @ P.D22
+    else:
+        F, E = np.eye(ny), np.eye(nu)
+    DkF = Dk @ F
+    Acl = np.block([[P.A + P.B2 @ DkF @ P.C2, P.B2 @ E @ Ck],
+                    [Bk @ F @ P.C2, Ak + Bk @ F @ P.D22 @ Ck]])
+    Bcl = np.vstack([P.B1 + P.B2 @ DkF @ P.D21, Bk @ F @ P.D21])
+    Ccl = np.hstack([P.C1 + P.D12 @ DkF @ P.C2, P.D12 @ E @ Ck])
+    Dcl = P.D11 + P.D12 @ DkF @ P.D21
+    return Acl, Bcl, Ccl, Dcl

@@ -1,0 +1,128 @@
+"""Front-door normalisation of linear systems to float (A, B, C, D) arrays."""
+
+import numbers
+
+import control as ct
+import numpy as np
+
+from ._exceptions import DimensionError, NonFiniteError, UnsupportedSystemError
+
+__all__ = ["as_abcd", "as_statespace", "balance_states"]
+
+
+def _as_2d_float(M, name):
+    try:
+        M = np.array(M, dtype=float, ndmin=2)
+    except (TypeError, ValueError) as exc:
+        raise DimensionError(f"{name} must be a numeric array; got {type(M).__name__}") from exc
+    if M.ndim != 2:
+        raise DimensionError(f"{name} must be 2-D; got an array of shape {M.shape}")
+    return M
+
+
+def as_abcd(sys, name="sys"):
+    """Return ``(A, B, C, D)`` as 2-D float arrays of a continuous-time system.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction, tuple (A, B, C, D) or array_like
+        The system.  An array is a static gain (a system with no states).
+    name : str
+        How the system is called in error messages.
+
+    Raises
+    ------
+    UnsupportedSystemError
+        For a discrete-time system or an improper transfer function.
+    DimensionError
+        When the matrices do not fit together.
+    NonFiniteError
+        When a matrix holds NaN or Inf.
+    """
+    if isinstance(sys, ct.TransferFunction):
+        if sys.isdtime(strict=True):
+            raise UnsupportedSystemError(
+                f"{name} is discrete-time (dt={sys.dt}); h2hinf handles continuous time only. "
+                "Convert with a bilinear (Tustin) map or use python-control's discrete routines."
+            )
+        try:
+            sys = ct.ss(sys)
+        except ValueError as exc:
+            raise UnsupportedSystemError(
+                f"{name} is an improper transfer function and has no state-space "
+                f"realisation ({exc}); add poles (e.g. a roll-off filter) to make it proper."
+            ) from exc
+    if isinstance(sys, ct.StateSpace):
+        if sys.isdtime(strict=True):
+            raise UnsupportedSystemError(
+                f"{name} is discrete-time (dt={sys.dt}); h2hinf handles continuous time only. "
+                "Convert with a bilinear (Tustin) map or use python-control's discrete routines."
+            )
+        A, B, C, D = (np.array(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
+        n, m, p = sys.nstates, sys.ninputs, sys.noutputs
+        A, B, C, D = A.reshape(n, n), B.reshape(n, m), C.reshape(p, n), D.reshape(p, m)
+    elif isinstance(sys, (tuple, list)) and len(sys) == 4:
+        A, B, C, D = (_as_2d_float(M, f"{name}.{k}") for M, k in zip(sys, "ABCD"))
+        n = A.shape[0]
+        if A.size == 0:
+            A = np.zeros((0, 0))
+            n = 0
+            B = B.reshape(0, D.shape[1]) if B.size == 0 else B
+            C = C.reshape(D.shape[0], 0) if C.size == 0 else C
+        if A.shape != (n, n):
+            raise DimensionError(f"{name}.A must be square; got shape {A.shape}")
+        if B.shape[0] != n or C.shape[1] != n or D.shape != (C.shape[0], B.shape[1]):
+            raise DimensionError(
+                f"{name}: shapes A {A.shape}, B {B.shape}, C {C.shape}, D {D.shape} do not fit; "
+                f"expected B (n, m), C (p, n), D (p, m) with n = {n}"
+            )
+    elif isinstance(sys, numbers.Number) or isinstance(sys, np.ndarray):
+        D = _as_2d_float(sys, name)
+        A = np.zeros((0, 0))
+        B = np.zeros((0, D.shape[1]))
+        C = np.zeros((D.shape[0], 0))
+    else:
+        raise UnsupportedSystemError(
+            f"{name} must be a control.StateSpace, a TransferFunction, a tuple (A, B, C, D) "
+            f"or an array (static gain); got {type(sys).__name__}"
+        )
+    for M, k in zip((A, B, C, D), "ABCD"):
+        if not np.all(np.isfinite(M)):
+            raise NonFiniteError(f"{name}.{k} contains NaN or Inf; check the model data")
+    return A, B, C, D
+
+
+def as_statespace(A, B, C, D, like=None):
+    """Build a continuous-time ``control.StateSpace`` (keeping empty shapes)."""
+    return ct.StateSpace(A, B, C, D, remove_useless_states=False) if like is None else \
+        ct.StateSpace(A, B, C, D, remove_useless_states=False)
+
+
+def balance_states(A, B, C, iters=40):
+    """Diagonal state scaling equalising row and column norms (SLICOT TB01ID-like).
+
+    Returns ``d`` such that ``(A', B', C') = (D^-1 A D, D^-1 B, C D)`` with
+    ``D = diag(d)`` has rows of ``[A' B']`` and columns of ``[A'; C']`` of
+    comparable 1-norm.  Powers of two, so the scaling itself is exact.  The
+    input/output scaling (and so every norm) is unchanged.
+    """
+    n = A.shape[0]
+    d = np.ones(n)
+    if n == 0:
+        return d
+    absA = np.abs(A) * (1.0 - np.eye(n))
+    rb = np.abs(B).sum(axis=1)
+    cc = np.abs(C).sum(axis=0)
+    for _ in range(iters):
+        # entries of the scaled matrices: A'_ij = A_ij d_j / d_i
+        col = (absA * d[None, :] / d[:, None]).sum(axis=0) + cc * d
+        row = (absA * d[None, :] / d[:, None]).sum(axis=1) + rb / d
+        ok = (col > 0) & (row > 0)
+        f = np.ones(n)
+        f[ok] = np.sqrt(row[ok] / col[ok])
+        f = np.exp2(np.round(np.log2(f)))
+        if np.all(f == 1.0):
+            break
+        # damped simultaneous update (half step in the exponent) avoids oscillation
+        d = d * np.exp2(np.round(0.5 * np.log2(f))) if _ > 5 else d * f
+    return d

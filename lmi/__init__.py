@@ -1,0 +1,1 @@
+"""Convex baseline: Scherer–Gahinet–Chilali multi-objective LMI synthesis."""

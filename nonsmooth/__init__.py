@@ -1,0 +1,1 @@
+"""Non-smooth fixed-order refinement (Apkarian–Noll style)."""

@@ -1,0 +1,46 @@
+"""Seeded generators of test systems (no dependence on the code under test)."""
+
+import numpy as np
+
+
+def random_stable(rng, n, m, p, zeta_min=1e-3, mag=1.0, feedthrough=False):
+    """A stable system with lightly damped modes, in a random orthogonal basis.
+
+    Modes: ``n // 2`` complex pairs with damping ratios log-uniform in
+    ``[zeta_min, 0.7]`` (the first exactly ``zeta_min``) and natural
+    frequencies log-uniform in [0.1, 100] rad/s, plus a real pole when ``n`` is
+    odd.  ``B`` and ``C`` are scaled so that entries are of size ``sqrt(mag)``.
+    """
+    blocks = []
+    npair = n // 2
+    zetas = np.exp(rng.uniform(np.log(zeta_min), np.log(0.7), npair))
+    if npair:
+        zetas[0] = zeta_min
+    wns = np.exp(rng.uniform(np.log(0.1), np.log(100.0), npair))
+    A = np.zeros((n, n))
+    for k, (z, wn) in enumerate(zip(zetas, wns)):
+        s, w = -z * wn, wn * np.sqrt(1 - z * z)
+        A[2 * k:2 * k + 2, 2 * k:2 * k + 2] = [[s, w], [-w, s]]
+    if n % 2:
+        A[-1, -1] = -np.exp(rng.uniform(np.log(0.1), np.log(100.0)))
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    A = Q @ A @ Q.T
+    sq = np.sqrt(mag)
+    B = sq * rng.standard_normal((n, m))
+    C = sq * rng.standard_normal((p, n))
+    D = mag * rng.standard_normal((p, m)) * 0.1 if feedthrough else np.zeros((p, m))
+    return A, B, C, D
+
+
+def sigma_max_direct(A, B, C, D, w):
+    """σ_max(C (jωI - A)^{-1} B + D) by a dense complex solve."""
+    n = A.shape[0]
+    if not np.isfinite(w):
+        return np.linalg.norm(D, 2)
+    G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D
+    return np.linalg.norm(G, 2)
+
+
+def grid_max(A, B, C, D, wmin=1e-3, wmax=1e4, npts=20000, extra=()):
+    w = np.concatenate([np.logspace(np.log10(wmin), np.log10(wmax), npts), np.asarray(extra, float)])
+    return max(sigma_max_direct(A, B, C, D, x) for x in w)

@@ -1,0 +1,196 @@
+"""Norms against independent oracles: SLICOT (slycot), Lyapunov, grids, analytic values."""
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.linalg as sla
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from h2hinf import (NonFiniteError, DimensionError, UnsupportedSystemError, h2_gramians,
+                    h2norm, hinf_peaks, hinfnorm)
+
+from _systems import grid_max, random_stable, sigma_max_direct
+from conftest import reference_case
+
+slycot = pytest.importorskip("slycot")
+
+
+def ab13dd(A, B, C, D, tol=1e-10):
+    n, m, p = A.shape[0], B.shape[1], C.shape[0]
+    jobd = "D" if np.any(D) else "Z"
+    gpeak, fpeak = slycot.ab13dd("C", "I", "S", jobd, n, m, p, A, np.eye(n), B, C, D, tol)
+    return gpeak, fpeak
+
+
+# -- analytic cases ---------------------------------------------------------------
+
+@pytest.mark.parametrize("a", [1e-3, 0.5, 2.0, 1e4])
+def test_first_order_analytic(a):
+    # 1/(s+a): H∞ = 1/a at ω = 0; H2² = 1/(2a)
+    g, w = hinfnorm(ct.tf([1], [1, a]))
+    assert g == pytest.approx(1 / a, rel=1e-12)
+    assert w == 0.0
+    assert h2norm(ct.tf([1], [1, a])) == pytest.approx(np.sqrt(1 / (2 * a)), rel=1e-12)
+
+
+def test_underdamped_second_order_analytic():
+    # 100/(s²+10s+100): ζ = 0.5, ωn = 10 → peak 1/(2ζ√(1-ζ²)) at ωn√(1-2ζ²)
+    g, w = hinfnorm(ct.tf([100], [1, 10, 100]))
+    assert g == pytest.approx(1 / (2 * 0.5 * np.sqrt(1 - 0.25)), rel=1e-10)
+    assert w == pytest.approx(10 * np.sqrt(0.5), rel=1e-7)
+
+
+# -- published reference values -----------------------------------------------------
+
+@pytest.mark.parametrize("cid", ["slicot_ab13dd_example", "pyctl_underdamped_linf", "matlab_hinfnorm_doc"])
+def test_reference_peak_cases(cid):
+    c = reference_case(cid)
+    g, w = hinfnorm((c["A"], c["B"], c["C"], c["D"]))
+    exp = c["expected"]
+    assert g == pytest.approx(exp["norm"], rel=max(c["rtol"], 1e-9))
+    # MATLAB's flat peak (3.1623) is only defined to ~1e-4
+    assert w == pytest.approx(exp["fpeak"], rel=1e-4 if cid == "matlab_hinfnorm_doc" else 1e-7)
+
+
+@pytest.mark.parametrize("cid", ["pyctl_G4_hinf"])
+def test_reference_hinf_values(cid):
+    c = reference_case(cid)
+    assert hinfnorm((c["A"], c["B"], c["C"], c["D"]))[0] == pytest.approx(c["expected"], rel=c["rtol"])
+
+
+@pytest.mark.parametrize("cid", ["pyctl_G4_h2", "pyctl_1st_order_h2"])
+def test_reference_h2_values(cid):
+    c = reference_case(cid)
+    assert h2norm((c["A"], c["B"], c["C"], c["D"])) == pytest.approx(c["expected"], rel=c["rtol"])
+
+
+def test_unstable_is_inf():
+    # MATLAB hinfnorm returns Inf here; python-control's L∞ convention gives 1.0
+    c = reference_case("pyctl_unstable_1st_order")
+    sys = (c["A"], c["B"], c["C"], c["D"])
+    assert hinfnorm(sys)[0] == np.inf
+    assert h2norm(sys) == np.inf
+    c = reference_case("slicot_ab13bd_example")          # unstable, L2 = 7.93948
+    assert h2norm((c["A"], c["B"], c["C"], c["D"])) == np.inf
+
+
+def test_imaginary_axis_poles_are_inf():
+    integ = ct.tf([1], [1, 0])
+    osc = ct.tf([1], [1, 0, 4])
+    for s in (integ, osc):
+        assert hinfnorm(s)[0] == np.inf
+        assert h2norm(s) == np.inf
+
+
+def test_feedthrough_h2_inf_and_static_gains():
+    s = ct.ss([[-1.0]], [[1.0]], [[1.0]], [[0.5]])
+    assert h2norm(s) == np.inf
+    assert hinfnorm(s)[0] == pytest.approx(1.5)  # |1/(0+1) + 0.5| at ω = 0
+    Dm = np.array([[3.0, 4.0], [0.0, 0.0]])
+    assert hinfnorm(Dm) == (pytest.approx(5.0), 0.0)
+    assert h2norm(Dm) == np.inf
+    assert h2norm(np.zeros((2, 2))) == 0.0
+    assert hinfnorm(ct.ss([], [], [], [[2.0]]))[0] == pytest.approx(2.0)
+
+
+def test_feedthrough_dominates_at_infinity():
+    # s/(s+1) + 0: sup is 1 at ω → ∞, never attained
+    g, w = hinfnorm(ct.tf([1, 0], [1, 1]))
+    assert g == pytest.approx(1.0, rel=1e-12)
+    assert w == np.inf
+
+
+def test_bad_input_errors():
+    with pytest.raises(UnsupportedSystemError, match="discrete-time"):
+        hinfnorm(ct.tf([1], [1, 0.5], dt=0.1))
+    with pytest.raises(UnsupportedSystemError, match="discrete-time"):
+        h2norm(ct.ss([[0.5]], [[1]], [[1]], [[0]], 0.1))
+    with pytest.raises(NonFiniteError, match="NaN or Inf"):
+        hinfnorm(([[np.nan]], [[1.0]], [[1.0]], [[0.0]]))
+    with pytest.raises(DimensionError, match="do not fit"):
+        h2norm(([[-1.0]], [[1.0, 2.0]], [[1.0]], [[0.0]]))
+    with pytest.raises(UnsupportedSystemError, match="improper"):
+        hinfnorm(ct.tf([1, 0, 0], [1, 1]))
+    with pytest.raises(UnsupportedSystemError, match="StateSpace"):
+        hinfnorm("not a system")
+    # the builtin bases hold
+    assert issubclass(UnsupportedSystemError, ValueError) and issubclass(NonFiniteError, ValueError)
+
+
+# -- hypothesis: against SLICOT AB13DD / AB13BD ----------------------------------------
+
+system_params = st.tuples(
+    st.integers(0, 2**31 - 1),          # seed
+    st.integers(1, 60),                 # n
+    st.integers(1, 4), st.integers(1, 4),
+    st.sampled_from([1e-6, 1e-4, 1e-2, 0.3]),  # smallest damping ratio
+    st.sampled_from([1e-14, 1e-7, 1.0, 1e3]),  # magnitude
+    st.booleans(),                      # feedthrough
+)
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(system_params)
+def test_hinf_matches_ab13dd(params):
+    seed, n, m, p, zmin, mag, ft = params
+    A, B, C, D = random_stable(np.random.default_rng(seed), n, m, p, zmin, mag, ft)
+    ref, _ = ab13dd(A, B, C, D, tol=1e-10)
+    g, w = hinfnorm((A, B, C, D), tol=1e-10)
+    assert g == pytest.approx(ref, rel=1e-8)
+    # the returned frequency attains γ (independent dense evaluation, whose own
+    # accuracy is limited by cond(jωI - A)·eps near a lightly damped pole)
+    if np.isfinite(w):
+        acc = 10 * np.finfo(float).eps * np.linalg.cond(1j * w * np.eye(n) - A)
+        assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=max(1e-9, acc))
+
+
+@settings(max_examples=40, deadline=None)
+@given(system_params)
+def test_h2_matches_lyapunov_and_ab13bd(params):
+    seed, n, m, p, zmin, mag, _ = params
+    A, B, C, D = random_stable(np.random.default_rng(seed), n, m, p, max(zmin, 1e-4), mag, False)
+    nu = h2norm((A, B, C, D))
+    # controllability Gramian with SciPy (a different route from ours)
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    assert nu == pytest.approx(np.sqrt(np.trace(C @ P @ C.T)), rel=1e-7)
+    ref = slycot.ab13bd("C", "H", n, m, p, A, B, C, D)
+    assert nu == pytest.approx(ref, rel=1e-8)
+
+
+def test_hinf_against_dense_grid():
+    rng = np.random.default_rng(7)
+    for n in (3, 8, 15):
+        A, B, C, D = random_stable(rng, n, 2, 3, 0.05, 1.0, True)
+        g, w = hinfnorm((A, B, C, D))
+        gm = grid_max(A, B, C, D, extra=[w])
+        assert gm <= g * (1 + 1e-9)        # nothing on the grid above the norm
+        assert gm >= g * (1 - 1e-3)        # and the grid sees the peak
+
+
+def test_gramians_solve_their_equations():
+    A, B, C, D = random_stable(np.random.default_rng(3), 9, 2, 3, 0.01, 1e-7)
+    info = h2_gramians((A, B, C, D), gramians="PQ")
+    rP = A @ info.P + info.P @ A.T + B @ B.T
+    rQ = A.T @ info.Q + info.Q @ A + C.T @ C
+    assert np.linalg.norm(rP) <= 1e-9 * np.linalg.norm(B @ B.T)
+    assert np.linalg.norm(rQ) <= 1e-9 * np.linalg.norm(C.T @ C)
+    assert info.value ** 2 == pytest.approx(np.trace(C @ info.P @ C.T), rel=1e-8)
+
+
+def test_peaks_two_equal_peaks():
+    # G = diag(g1, g2), two identical resonances at 1 and 10 rad/s scaled to equal height
+    z = 0.01
+    g1 = ct.tf([1], [1, 2 * z, 1])
+    g2 = ct.tf([100], [1, 2 * z * 10, 100])
+    G = ct.ss(ct.append(ct.ss(g1), ct.ss(g2)))
+    info = hinf_peaks(G, active_rtol=1e-6)
+    assert len(info.peaks) == 2
+    ws = sorted(p.omega for p in info.peaks)
+    assert ws[0] == pytest.approx(np.sqrt(1 - 2 * z * z), rel=1e-6)
+    assert ws[1] == pytest.approx(10 * np.sqrt(1 - 2 * z * z), rel=1e-6)
+    for pk in info.peaks:
+        assert pk.sigma[0] == pytest.approx(info.gamma, rel=1e-6)
+        G_w = ct.evalfr(G, 1j * pk.omega)
+        # singular vectors reproduce G(jω) v = σ u
+        assert np.allclose(G_w @ pk.V[:, 0], pk.sigma[0] * pk.U[:, 0], rtol=1e-8, atol=1e-8 * pk.sigma[0])
