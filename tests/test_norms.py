@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from h2hinf import (NonFiniteError, DimensionError, UnsupportedSystemError, h2_gramians,
                     h2norm, hinf_peaks, hinfnorm)
 
-from _systems import grid_max, random_stable, sigma_max_direct
+from compare._problems import grid_max, random_stable, sigma_max_direct
 from conftest import reference_case
 
 slycot = pytest.importorskip("slycot")

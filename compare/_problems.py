@@ -1,4 +1,8 @@
-"""Seeded generators of test systems (no dependence on the code under test)."""
+"""Seeded problem generators for tests and comparison studies.
+
+They use ``numpy.random.Generator`` only (no global seed) and nothing of the
+code under test.
+"""
 
 import numpy as np
 
