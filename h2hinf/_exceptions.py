@@ -19,6 +19,7 @@ __all__ = [
     "GoalError",
     "SolverError",
     "BackendMissingError",
+    "DataMissingError",
 ]
 
 
@@ -64,3 +65,7 @@ class SolverError(H2HinfError, RuntimeError):
 
 class BackendMissingError(H2HinfError, ImportError):
     """An optional dependency is not installed."""
+
+
+class DataMissingError(H2HinfError, FileNotFoundError):
+    """A data file (COMPleib, ET curves) is not where it was looked for."""

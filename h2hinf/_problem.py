@@ -106,6 +106,28 @@ class Problem:
         return [ct.StateSpace(*self.channel_matrices(i, cl), remove_useless_states=False)
                 for i in range(len(self.goals))]
 
+    def _h2_channel(self, i, sysm, cl, Dk):
+        """Goal ``i``'s channel with a rounding-level feedthrough set to zero.
+
+        ``D_cl = D11 + D12 Dk F D21`` computed in floating point is not exactly
+        zero even when ``Dk`` cancels ``D11`` exactly; entries below
+        ``100·eps`` times the magnitude of the terms that produced them are
+        zero to working precision.  Anything larger is a real feedthrough and
+        gives an infinite H2 norm.
+        """
+        A, B, C, D = sysm
+        if not np.any(D):
+            return sysm
+        P = self.plant
+        iw, iz, wi, wo = self.channels[i]
+        mag = np.abs(P.D11) + np.abs(P.D12) @ np.abs(Dk) @ np.abs(P.D21)
+        if np.any(P.D22):
+            mag = mag + np.abs(P.D12) @ np.abs(Dk) @ np.abs(P.D22) @ np.abs(Dk) @ np.abs(P.D21)
+        mag = np.abs(wo)[:, None] * mag[np.ix_(iz, iw)] * np.abs(wi)[None, :]
+        if np.all(np.abs(D) <= 100 * np.finfo(float).eps * mag):
+            return A, B, C, np.zeros_like(D)
+        return sysm
+
     def evaluate(self, K, tol=1e-10):
         """Closed-loop stability and every goal's value, with the library's norms.
 
@@ -116,7 +138,8 @@ class Problem:
             ``feasible`` (stable and every constraint within its bound),
             ``violations`` (list of goal indices over their bound).
         """
-        cl = lft_matrices(self.plant, *controller_matrices(K, self.ncon, self.nmeas))
+        Ak, Bk, Ck, Dk = controller_matrices(K, self.ncon, self.nmeas)
+        cl = lft_matrices(self.plant, Ak, Bk, Ck, Dk)
         stable = is_stable((cl[0], cl[1], cl[2], cl[3]))
         values = []
         for i, g in enumerate(self.goals):
@@ -124,7 +147,7 @@ class Problem:
             if not stable:
                 values.append(np.inf)
             elif g.kind == "H2":
-                values.append(h2norm(sysm))
+                values.append(h2norm(self._h2_channel(i, sysm, cl, Dk)))
             else:
                 values.append(hinfnorm(sysm, tol=tol)[0])
         viol = [i for i, g in enumerate(self.goals) if i > 0 and not values[i] <= g.bound]

@@ -20,6 +20,7 @@ __all__ = [
     "STALLED",
     "UNSTABLE",
     "CONSTRAINTS_VIOLATED",
+    "UNVERIFIED",
     "SOLUTION_PRESENT",
 ]
 
@@ -46,9 +47,13 @@ UNSTABLE = "unstable"
 #: A controller exists but violates at least one hard constraint.
 CONSTRAINTS_VIOLATED = "constraints_violated"
 
+#: The solver claimed a bound that the returned controller does not achieve.
+UNVERIFIED = "unverified"
+
 #: Statuses for which ``result.K`` holds a controller.
 SOLUTION_PRESENT = frozenset(
-    {OPTIMAL, OPTIMAL_INACCURATE, CONVERGED, MAXITER, STALLED, CONSTRAINTS_VIOLATED}
+    {OPTIMAL, OPTIMAL_INACCURATE, CONVERGED, MAXITER, STALLED, CONSTRAINTS_VIOLATED,
+     UNVERIFIED}
 )
 
 
@@ -75,6 +80,11 @@ class SynthesisResult(OptimizeResult):
     stable : bool
         Closed-loop stability of ``lft(P, K)``, checked from its poles.
     """
+
+    # ``values`` would otherwise resolve to ``dict.values``: expose the field.
+    @property
+    def values(self):
+        return self["values"]
 
     def __repr__(self):
         keys = [k for k in ("success", "status", "message", "values", "bounds") if k in self]

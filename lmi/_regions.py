@@ -1,0 +1,73 @@
+r"""LMI pole regions (Chilali & Gahinet, IEEE TAC 41(3), 1996).
+
+In the Scherer–Gahinet–Chilali change of variables the closed-loop
+conditions become linear in :math:`\mathbf{A}(v)` and :math:`\mathbf{X}(v)`:
+
+* :class:`DecayRate` ``alpha``: Re λ < -α,
+  :math:`\mathbf{A} + \mathbf{A}^T + 2\alpha\mathbf{X} \prec 0`;
+* :class:`Disk` centred at ``-q`` with radius ``r``:
+  :math:`\begin{bmatrix} -r\mathbf{X} & q\mathbf{X} + \mathbf{A} \\
+  q\mathbf{X} + \mathbf{A}^T & -r\mathbf{X}\end{bmatrix} \prec 0`;
+* :class:`Sector` of half-angle ``theta`` about the negative real axis:
+  :math:`\begin{bmatrix} \sin\theta(\mathbf{A} + \mathbf{A}^T) & \cos\theta(\mathbf{A} - \mathbf{A}^T) \\
+  \cos\theta(\mathbf{A}^T - \mathbf{A}) & \sin\theta(\mathbf{A} + \mathbf{A}^T)\end{bmatrix} \prec 0`.
+"""
+
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+
+from h2hinf import GoalError
+
+__all__ = ["DecayRate", "Disk", "Sector"]
+
+
+@dataclass(frozen=True)
+class DecayRate:
+    """All closed-loop poles with Re λ < -alpha."""
+
+    alpha: float
+
+    def lmi(self, AA, XX):
+        return AA + AA.T + 2.0 * self.alpha * XX
+
+    def contains(self, poles):
+        return bool(np.all(poles.real < -self.alpha))
+
+
+@dataclass(frozen=True)
+class Disk:
+    """All closed-loop poles in the disk |λ + center| < radius."""
+
+    center: float
+    radius: float
+
+    def __post_init__(self):
+        if self.radius <= 0:
+            raise GoalError(f"Disk radius must be > 0; got {self.radius}")
+
+    def lmi(self, AA, XX):
+        q, r = self.center, self.radius
+        return cp.bmat([[-r * XX, q * XX + AA], [q * XX + AA.T, -r * XX]])
+
+    def contains(self, poles):
+        return bool(np.all(np.abs(poles + self.center) < self.radius))
+
+
+@dataclass(frozen=True)
+class Sector:
+    """All closed-loop poles in the sector |arg(-λ)| < theta (damping ≥ cos theta)."""
+
+    theta: float
+
+    def __post_init__(self):
+        if not 0 < self.theta < np.pi / 2:
+            raise GoalError(f"Sector half-angle must be in (0, π/2); got {self.theta}")
+
+    def lmi(self, AA, XX):
+        s, c = np.sin(self.theta), np.cos(self.theta)
+        return cp.bmat([[s * (AA + AA.T), c * (AA - AA.T)], [c * (AA.T - AA), s * (AA + AA.T)]])
+
+    def contains(self, poles):
+        return bool(np.all(np.abs(np.angle(-poles)) < self.theta))
