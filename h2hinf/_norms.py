@@ -109,7 +109,14 @@ class H2Info:
 
 
 class _Prepared:
-    """A system scaled and in complex Schur form, for repeated G(jω)."""
+    """A system scaled and in Hessenberg form, for repeated G(jω).
+
+    ``A = Q H Q^T`` with ``H`` upper Hessenberg: ``(jωI - H) X = Q^T B`` is a
+    banded LU solve (one sub-diagonal), O(n² m) per frequency and backward
+    stable.  (A Schur-based triangular solve is cheaper still but measurably
+    less accurate on highly non-normal closed loops: 5e-5 relative error on
+    an LMI closed loop of COMPleib AC12, cond(A) ≈ 3e11.)
+    """
 
     def __init__(self, A, B, C, D):
         n = A.shape[0]
@@ -120,14 +127,22 @@ class _Prepared:
         self.C = C * d[None, :]
         self.D = D
         if n:
-            T, U = sla.schur(self.A, output="complex", check_finite=False)
-            self.T, self.Bt, self.Ct = T, U.conj().T @ self.B, self.C @ U
-            self.poles = np.diag(T).copy()
-            self._jw_eye = 1j * np.eye(self.m)
+            H, Q = sla.hessenberg(self.A, calc_q=True, check_finite=False)
+            H = np.triu(H, -1)
+            self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
+            # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1)
+            u = n - 1
+            ab = np.zeros((2 + u, n), dtype=complex)
+            for k in range(-u, 2):
+                diag = np.diagonal(-H, offset=-k)
+                if k <= 0:
+                    ab[u + k, -k:] = diag if diag.size else ab[u + k, -k:]
+                else:
+                    ab[u + k, :n - k] = diag
+            self._ab = ab
+            self._lu = (1, u)
+            self.poles = np.linalg.eigvals(H)
         else:
-            self.T = np.zeros((0, 0), complex)
-            self.Bt = np.zeros((0, self.m), complex)
-            self.Ct = np.zeros((self.p, 0), complex)
             self.poles = np.zeros(0, complex)
 
     def stable(self):
@@ -137,20 +152,21 @@ class _Prepared:
         return bool(np.max(self.poles.real) < -_STAB_RTOL * scale)
 
     def G(self, w):
-        """Frequency response at one frequency ``w`` [rad/s].
-
-        ``T X - X (jω I_m) = U^* B`` is one triangular Sylvester solve (LAPACK
-        ztrsyl): O(n² m), and ``T`` is not copied.  Then
-        ``G(jω) = D - C U X`` since ``X = -(jωI - T)^{-1} U^* B``.
-        """
+        """Frequency response at one frequency ``w`` [rad/s]."""
         if not np.isfinite(w) or self.n == 0:
             return self.D.astype(complex)
-        X, scale, info = lapack.ztrsyl(self.T, self._jw_eye * w, self.Bt, isgn=-1)
-        return self.D - (self.Ct @ X) / scale
+        ab = self._ab.copy()
+        ab[self._lu[1]] += 1j * w
+        X = sla.solve_banded(self._lu, ab, self.Bh, overwrite_ab=True, check_finite=False)
+        return self.Ch @ X + self.D
 
     def smax(self, w):
         G = self.G(w)
-        return np.linalg.norm(G, 2) if G.size else 0.0
+        if G.size == 0:
+            return 0.0
+        if 1 in G.shape:
+            return float(np.sqrt(np.sum(G.real ** 2 + G.imag ** 2)))
+        return float(np.linalg.svd(G, compute_uv=False)[0])
 
     def hamiltonian_eigs(self, gamma):
         """Eigenvalues of the Hamiltonian of G/γ (ZDG Lemma 4.7)."""
@@ -168,8 +184,14 @@ class _Prepared:
         return sla.eigvals(H, overwrite_a=True, check_finite=False)
 
 
-def _imag_axis_freqs(eigs, tol=1e-8):
-    """Non-negative frequencies of the (numerically) imaginary eigenvalues."""
+def _imag_axis_freqs(eigs, tol=1e-5):
+    """Non-negative frequencies of the (numerically) imaginary eigenvalues.
+
+    Generous on purpose: near a flat peak two crossings nearly coalesce and a
+    non-structured eigensolver moves them off the axis by ~sqrt(eps·κ) (2.8e-7
+    relative seen on COMPleib DIS2).  A spurious candidate only costs a
+    frequency evaluation, since the bound is raised only by evaluated values.
+    """
     if eigs.size == 0:
         return np.zeros(0)
     scale = np.abs(eigs) + np.finfo(float).eps * np.max(np.abs(eigs))

@@ -52,6 +52,7 @@ which bounds the eigenvalues of ``XY`` away from 1 and so keeps ``I - XY``
 """
 
 import time
+import warnings
 
 import control as ct
 import cvxpy as cp
@@ -223,7 +224,10 @@ def _project_feedthrough(S, kinds, Nh):
 def _solve(prob, solver, options, verbose):
     t0 = time.perf_counter()
     try:
-        prob.solve(solver=solver, verbose=verbose, **options)
+        with warnings.catch_warnings():
+            # CVXPY warns "Solution may be inaccurate"; we report the status instead
+            warnings.simplefilter("ignore", UserWarning)
+            prob.solve(solver=solver, verbose=verbose, **options)
         status = _STATUS.get(prob.status, NUMERICAL_ERROR)
         raw = prob.status
     except cp.error.SolverError as exc:
@@ -353,6 +357,16 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
                 queue = [dict(obj_scale=r.bounds[0])]
                 continue
             break
+        if len(attempts) == 1 and len(kinds) > 1 and r.status in (INFEASIBLE, NUMERICAL_ERROR):
+            culprits = _diagnose_constraints(problem, {**base, "obj_scale": s0})
+            if culprits:
+                r.status = INFEASIBLE
+                r.message = "infeasible: " + "; ".join(
+                    f"{problem.goal_label(j)} cannot be met: its best achievable value alone is "
+                    f"{best:.6g} > bound {bnd:.6g}" for j, best, bnd in culprits) + \
+                    "; relax that bound"
+                r.infeasible_goals = [j for j, _, _ in culprits]
+                break
         if (r.status == INFEASIBLE and r.solver_status == cp.INFEASIBLE
                 and (len(kinds) > 1 or regions)):
             break  # certified infeasible constraints: retrying does not help
@@ -443,22 +457,32 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
 
 
 def _failure_message(problem, S, kinds, regions, margin, max_norm, status, raw, solver, options):
-    if status == INFEASIBLE and len(kinds) > 1:
-        # name the constraint(s) infeasible on their own
-        culprits = []
-        for j in range(1, len(kinds)):
-            lmi = _LMI(S, kinds, regions, margin, max_norm, active=[j])
-            st, _, _ = _solve(cp.Problem(cp.Minimize(0), lmi.constraints), solver, options, False)
-            if st == INFEASIBLE:
-                culprits.append(problem.goal_label(j))
-        if culprits:
-            return ("infeasible: " + "; ".join(culprits) + " cannot be met even alone (its bound "
-                    "is below what any controller achieves); relax that bound")
-        return ("infeasible: every constraint is feasible alone but not jointly with one common "
-                "Lyapunov matrix; relax the bounds (the LMI relaxation is conservative) or use "
-                "nonsmooth.tune")
     if status == INFEASIBLE:
-        return ("infeasible: no stabilising controller meets the LMI conditions"
-                + (" with these pole regions" if regions else ""))
+        return ("infeasible: no controller meets the LMI conditions"
+                + (" with these pole regions" if regions else "")
+                + ("; the constraints may be jointly infeasible with one common Lyapunov "
+                   "matrix (the LMI relaxation is conservative): relax the bounds or use "
+                   "nonsmooth.tune" if len(kinds) > 1 else ""))
     return (f"solver ended with {raw}; the problem may be badly scaled — check the plant's "
-            "units, try scale=True, a larger margin, or another solver")
+            "units, try obj_scale near the expected norm, a larger margin, or another solver")
+
+
+def _diagnose_constraints(problem, base):
+    """Minimise each constraint's norm alone; those whose optimum exceeds the bound.
+
+    For one goal the SGC97 LMI is exact (no common-Lyapunov conservatism), so
+    a constraint whose own optimum is above its bound is infeasible for every
+    controller.  Returns ``[(index, best, bound), ...]``.
+    """
+    out = []
+    for j, g in enumerate(problem.goals[1:], start=1):
+        solo = Problem(problem.plant.sys, problem.nmeas, problem.ncon,
+                       objective=type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
+                                         output_weight=g.output_weight))
+        solo.plant.w_labels, solo.plant.z_labels = problem.plant.w_labels, problem.plant.z_labels
+        solo.channels = [problem.channels[j]]
+        r = _attempt(solo, [g.kind], **{**base, "obj_scale": g.bound})
+        if r.status in (OPTIMAL, OPTIMAL_INACCURATE, UNVERIFIED, UNSTABLE) and \
+                r.bounds[0] > g.bound * (1 + 1e-6):
+            out.append((j, float(r.bounds[0]), g.bound))
+    return out

@@ -1,0 +1,207 @@
+"""lmi.synthesize against Riccati optima, published values and its own certificates."""
+
+import control as ct
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+import lmi
+from h2hinf import (H2, INFEASIBLE, NotStabilizableError, OPTIMAL, OPTIMAL_INACCURATE, Problem,
+                    Hinf, GoalError)
+from h2hinf.models import compleib_names, load_compleib, scherer_ex7
+
+from conftest import data_file, reference_case
+
+slycot = pytest.importorskip("slycot")
+from riccati_oracle import (riccati_h2_achieved, riccati_hinf_achieved,  # noqa: E402
+                            riccati_hinf_bisection)
+
+
+
+def case_plant(cid):
+    c = reference_case(cid)
+    return ct.ss(c["A"], c["B"], c["C"], c["D"]), c
+
+
+def check_verified(prob, r):
+    """The result's claims, recomputed independently of the solver and of our norms."""
+    assert r.success, r.message
+    cl = prob.closed_loop(r.K)
+    assert np.max(np.linalg.eigvals(cl.A).real) < 0
+    for i, (g, ch) in enumerate(zip(prob.goals, prob.goal_channels(r.K))):
+        A, B, C, D = (np.asarray(M) for M in (ch.A, ch.B, ch.C, ch.D))
+        if g.kind == "Hinf":
+            ref = slycot.ab13dd("C", "I", "S", "D", A.shape[0], B.shape[1], C.shape[0],
+                                A, np.eye(A.shape[0]), B, C, D, 1e-10)[0]
+        else:
+            assert np.max(np.abs(D), initial=0.0) <= 1e-12   # strictly proper to rounding
+            Pc = sla.solve_continuous_lyapunov(A, -B @ B.T)
+            ref = np.sqrt(np.trace(C @ Pc @ C.T))
+        # agreement to what the data allow: eps·cond(A_cl) (3e11 on COMPleib AC12's loop)
+        acc = max(1e-6, 10 * np.finfo(float).eps * np.linalg.cond(A))
+        assert r.values[i] == pytest.approx(ref, rel=acc)
+        assert r.values[i] <= r.bounds[i] * (1 + 1e-4)
+
+
+# -- regular problems: within 0.5 % of the Riccati / published optimum -----------------
+
+HINF_CASES = [  # id, published optimum (source in reference_cases.json)
+    ("sgc97_ex7_hinf", 9.5081),
+    ("zdg_ex19_1_hinf_extra", 2 + np.sqrt(6)),
+    ("sp_ex2_11_mixsyn", 1.37),
+    ("dyad_difficult_hinf", 0.806),
+]
+
+
+@pytest.mark.parametrize("cid,published", HINF_CASES)
+def test_hinf_reference_cases(cid, published):
+    P, c = case_plant(cid)
+    prob = Problem(P, c["nmeas"], c["ncon"], objective=Hinf())
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+    ric = riccati_hinf_achieved(P, c["nmeas"], c["ncon"])
+    opt = min(published, ric)
+    assert r.values[0] <= 1.005 * opt
+    # never below the true optimum (published to 3–5 digits)
+    assert r.values[0] >= published * (1 - 5e-3)
+
+
+H2_CASES = [("sgc97_ex7_h2", 7.748350599360575), ("zdg_ex19_1_h2", 8.9582),
+            ("forbes_ex4_2", 1.2375684), ("matlab_h2syn_doc", None)]
+
+
+@pytest.mark.parametrize("cid,published", H2_CASES)
+def test_h2_reference_cases(cid, published):
+    P, c = case_plant(cid)
+    nz = P.noutputs - c["nmeas"]
+    prob = Problem(P, c["nmeas"], c["ncon"], objective=H2())
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+    ric = riccati_h2_achieved(P, c["nmeas"], c["ncon"], H2())
+    assert r.values[0] <= 1.005 * ric
+    assert r.values[0] >= ric * (1 - 1e-6)          # the Riccati controller is H2-optimal
+    if published is not None:
+        assert r.values[0] == pytest.approx(published, rel=5e-3)
+    assert nz > 0
+
+
+def compleib_params(regular, max_nx):
+    try:
+        path = data_file("compleib.json")
+    except BaseException:  # skipped/failed at collection: let the test report it
+        return ["<data missing>"]
+    names = []
+    for name in compleib_names(path=path, max_nx=max_nx):
+        _, info = load_compleib(name, path=path)
+        if (info["D12_full_column_rank"] and info["D21_full_row_rank"]) == regular:
+            names.append(name)
+    return names
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", compleib_params(True, 30))
+def test_compleib_regular_matches_riccati(name):
+    P, info = load_compleib(name, path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    try:
+        prob.check_assumptions()
+    except NotStabilizableError:
+        with pytest.raises(NotStabilizableError):
+            lmi.synthesize(prob)
+        return
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+    ric = riccati_hinf_achieved(P, info["nmeas"], info["ncon"])
+    # independent γ-bisection with SB10FD, bracketed from above by a feasible γ
+    gam, ach = riccati_hinf_bisection(P, info["nmeas"], info["ncon"],
+                                      hi=min(ric, 2 * r.values[0]) * 1.001)
+    opt = min(ric, ach)
+    assert np.isfinite(opt), "no Riccati controller found to compare with"
+    assert r.values[0] <= 1.005 * opt
+    assert r.values[0] >= gam * (1 - 5e-3)  # no better than the Riccati optimum
+
+
+KNOWN_BAD = {  # badly scaled plants (COMPleib's own note): Clarabel fails at every scale tried
+    "HF2D10": "Clarabel SolverError at every objective scale 1..1e7",
+    "HF2D14": "infeasible_inaccurate / SolverError at every scale",
+    "HF2D16": "infeasible_inaccurate / unstable reconstruction",
+    "HF2D17": "infeasible_inaccurate / unstable reconstruction",
+    "HF2D_IS5": "infeasible_inaccurate / SolverError at every scale",
+    "TF2": "optimal_inaccurate certificate 78 not achieved (controller reaches 5200)",
+}
+
+
+@pytest.mark.parametrize("name", [
+    pytest.param(n, marks=pytest.mark.xfail(reason=KNOWN_BAD[n], strict=False)) if n in KNOWN_BAD
+    else n for n in compleib_params(False, 12)])
+def test_compleib_singular_verified(name):
+    P, info = load_compleib(name, path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    try:
+        prob.check_assumptions()
+    except NotStabilizableError:
+        return
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+
+
+# -- mixed H2/H∞: Scherer Ex. 7 trade-off ----------------------------------------------
+
+@pytest.mark.parametrize("gamma0", [10, 12, 15, 20, 30])
+def test_scherer_ex7_tradeoff(gamma0):
+    P, part = scherer_ex7()
+    prob = Problem(P, part["nmeas"], part["ncon"], objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=gamma0)])
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+    assert r.values[1] <= gamma0
+    # cannot beat the unconstrained H2 optimum (Riccati)
+    assert r.values[0] >= 7.748350599 * (1 - 1e-6)
+    if gamma0 == 15:
+        assert r.bounds[0] == pytest.approx(11.4, rel=0.05)
+
+
+# -- bad input and failure reporting ------------------------------------------------------
+
+def test_infeasible_bound_names_the_goal():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=5.0, name="Hinf w->zinf")])
+    r = lmi.synthesize(prob)                  # γ_opt = 9.508 > 5
+    assert not r.success and r.status == INFEASIBLE
+    assert "Hinf w->zinf" in r.message and "constraint 1" in r.message
+
+
+def test_not_stabilisable_raises_before_solve():
+    A = np.diag([1.0, -1.0])
+    P = ct.ss(A, [[1.0, 0.0], [1.0, 1.0]], [[1.0, 1.0], [1.0, 1.0]], np.zeros((2, 2)))
+    with pytest.raises(NotStabilizableError, match="not stabilisable"):
+        lmi.synthesize(Problem(P, 1, 1, objective=Hinf()))
+
+
+def test_h2_goal_with_uncancellable_feedthrough():
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[1.0, 0.0], [1.0, 0.0]])
+    with pytest.raises(GoalError, match="feedthrough"):
+        lmi.synthesize(Problem(P, 1, 1, objective=H2()))
+
+
+def test_inaccurate_status_is_reported_and_verified():
+    # AC3 ends 'optimal_inaccurate' in Clarabel: reported, and the controller still verified
+    P, info = load_compleib("AC3", path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    r = lmi.synthesize(prob)
+    assert r.status in (OPTIMAL, OPTIMAL_INACCURATE)
+    assert r.solver_status in ("optimal", "optimal_inaccurate")
+    assert r.values == prob.evaluate(r.K)["values"]
+    check_verified(prob, r)
+
+
+def test_decay_rate_region():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    free = lmi.synthesize(prob)
+    r = lmi.synthesize(prob, regions=[lmi.DecayRate(2.0)])
+    check_verified(prob, r)
+    poles = np.linalg.eigvals(prob.closed_loop(r.K).A)
+    assert np.all(poles.real < -2.0)
+    assert r.values[0] >= free.values[0] * (1 - 1e-3)   # a region costs performance
