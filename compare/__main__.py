@@ -13,6 +13,18 @@ def build_parser():
     b.add_argument("--orders", type=int, nargs="+", default=[10, 20, 50, 100, 200])
     b.add_argument("--repeats", type=int, default=7, help="runs per timing (median)")
     b.add_argument("--seed", type=int, default=0)
+    c = sub.add_parser("lmi-compleib", help="LMI baseline on COMPleib: status, bound, value, time")
+    c.add_argument("--out", default="results/lmi-compleib")
+    c.add_argument("--max-nx", type=int, default=30)
+    c.add_argument("--plants", nargs="*", default=None, help="plant names (default: all with nx <= max-nx)")
+    t = sub.add_parser("lmi-tradeoff", help="Scherer Ex. 7: min H2 s.t. H∞ <= γ0")
+    t.add_argument("--out", default="results/lmi-tradeoff")
+    t.add_argument("--gammas", type=float, nargs="+", default=[10, 12, 15, 20, 30])
+    s = sub.add_parser("lmi-scaling", help="LMI solve time against plant order, beside Riccati")
+    s.add_argument("--out", default="results/lmi-scaling")
+    s.add_argument("--orders", type=int, nargs="+", default=[5, 10, 20, 40, 60])
+    s.add_argument("--repeats", type=int, default=1)
+    s.add_argument("--seed", type=int, default=0)
     return p
 
 
@@ -21,6 +33,9 @@ def main(argv=None):
     if args.study == "bench-norms":
         from . import bench_norms
         bench_norms.main(args)
+    elif args.study.startswith("lmi-"):
+        from . import lmi_studies
+        lmi_studies.main(args)
     return 0
 
 

@@ -48,3 +48,23 @@ def sigma_max_direct(A, B, C, D, w):
 def grid_max(A, B, C, D, wmin=1e-3, wmax=1e4, npts=20000, extra=()):
     w = np.concatenate([np.logspace(np.log10(wmin), np.log10(wmax), npts), np.asarray(extra, float)])
     return max(sigma_max_direct(A, B, C, D, x) for x in w)
+
+
+def random_plant(rng, n, nw=2, nu=1, nz=2, ny=1):
+    """A seeded random generalized plant with regular D12, D21 and D11 = 0.
+
+    ``A`` has eigenvalues with real parts in [-1, 0.5] (some unstable); ``B``
+    and ``C`` Gaussian; ``D12 = [0; I]`` and ``D21 = [0, I]`` padded so that the
+    Riccati (SB10AD/SB10HD) assumptions hold.  Returns a ``control.StateSpace``
+    with inputs ``[w; u]`` and outputs ``[z; y]``.
+    """
+    import control as ct
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    lam = rng.uniform(-1.0, 0.5, n)
+    A = Q @ np.diag(lam) @ Q.T + 0.3 * rng.standard_normal((n, n)) / np.sqrt(n)
+    B = rng.standard_normal((n, nw + nu))
+    C = rng.standard_normal((nz + ny, n))
+    D = np.zeros((nz + ny, nw + nu))
+    D[nz - nu:nz, nw:] = np.eye(nu)          # D12 = [0; I]
+    D[nz:, nw - ny:nw] = np.eye(ny)          # D21 = [0, I]
+    return ct.ss(A, B, C, D)

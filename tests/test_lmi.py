@@ -13,7 +13,7 @@ from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 from conftest import data_file, reference_case
 
 slycot = pytest.importorskip("slycot")
-from riccati_oracle import (riccati_h2_achieved, riccati_hinf_achieved,  # noqa: E402
+from compare._riccati import (riccati_h2_achieved, riccati_hinf_achieved,  # noqa: E402
                             riccati_hinf_bisection)
 
 

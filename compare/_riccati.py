@@ -1,4 +1,8 @@
-"""Riccati-based optima from SLICOT (through slycot / python-control), for tests only.
+"""Riccati-based references from SLICOT (through python-control / slycot).
+
+Used by the tests as an oracle and by the comparison studies as a baseline.
+slycot is GPL and optional: it is imported when this module is used, never
+by the library packages (h2hinf, lmi, nonsmooth).
 
 The Riccati controllers' values are recomputed from their own closed loop
 with our norms (already checked against AB13DD): python-control's
