@@ -17,10 +17,14 @@ __version__ = "0.1.0"
 
 __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfInfo",
            "H2Info", "freqresp", "is_stable"] + list(_exc_all) + list(_res_all)
+from ._blocks import TunableGain  # noqa: E402
 from ._goals import H2, Goal, Hinf  # noqa: E402
 from ._plant import Plant, lft_matrices  # noqa: E402
 from ._problem import Problem, controller_matrices  # noqa: E402
 from ._statespace import as_abcd, balance_states  # noqa: E402
 
-__all__ += ["H2", "Hinf", "Goal", "Plant", "Problem", "lft_matrices", "controller_matrices",
+__all__ += ["TunableGain", "H2", "Hinf", "Goal", "Plant", "Problem", "lft_matrices", "controller_matrices",
             "as_abcd", "balance_states"]
+from ._reduce import balred, stable_unstable_split  # noqa: E402
+
+__all__ += ["balred", "stable_unstable_split"]

@@ -4,6 +4,7 @@ import control as ct
 import numpy as np
 
 from ._exceptions import DimensionError, GoalError
+from ._blocks import TunableGain
 from ._goals import Goal
 from ._norms import h2norm, hinfnorm, is_stable
 from ._plant import Plant, lft_matrices
@@ -35,6 +36,10 @@ class Problem:
         The goal to minimise (:class:`H2` or :class:`Hinf`).
     constraints : sequence of Goal
         Goals with a ``bound`` that must hold.
+    blocks : sequence of TunableGain
+        Tunable static plant blocks.  With blocks, ``P``'s inputs are
+        ``[w, v, u]`` and outputs ``[z, r, y]``, closed by ``v = Δ r`` (see
+        :mod:`h2hinf._blocks`); ``nmeas``/``ncon`` still count y and u only.
 
     Attributes
     ----------
@@ -55,8 +60,21 @@ class Problem:
     [0.5]
     """
 
-    def __init__(self, P, nmeas, ncon, objective, constraints=()):
-        self.plant = Plant(P, nmeas, ncon)
+    def __init__(self, P, nmeas, ncon, objective, constraints=(), blocks=()):
+        self.blocks = list(blocks)
+        for b in self.blocks:
+            if not isinstance(b, TunableGain):
+                raise GoalError(f"blocks must be TunableGain objects; got {type(b).__name__}")
+        nbl = sum(b.nchannels for b in self.blocks)
+        self.nblock = nbl
+        if nbl:
+            # the full feedback partition: controls [v; u], measurements [r; y]
+            self.full = Plant(P, nmeas + nbl, ncon + nbl)
+            self._P = P
+            self.plant = self._closed_blocks_plant([b.initial for b in self.blocks])
+        else:
+            self.full = None
+            self.plant = Plant(P, nmeas, ncon)
         if not isinstance(objective, Goal):
             raise GoalError(f"objective must be an H2 or Hinf goal; got {type(objective).__name__}")
         constraints = list(constraints)
@@ -69,6 +87,53 @@ class Problem:
         self.constraints = constraints
         self.goals = [objective] + constraints
         self.channels = [g.resolve(self.plant) for g in self.goals]
+
+    # -- tunable blocks ----------------------------------------------------------
+    def block_matrix(self, values):
+        """``Δ = diag(Δ_1, Δ_2, …)`` for block values (one array per block)."""
+        mats = [b.matrix(v) for b, v in zip(self.blocks, values)]
+        n = sum(m.shape[0] for m in mats)
+        out = np.zeros((n, n))
+        i = 0
+        for m in mats:
+            out[i:i + m.shape[0], i:i + m.shape[0]] = m
+            i += m.shape[0]
+        return out
+
+    def _closed_blocks_plant(self, values):
+        """The plant ``[w, u] → [z, y]`` with every block closed at ``values``."""
+        F = self.full
+        nw, nb, nu = F.nw, self.nblock, F.nu - self.nblock
+        nz, ny = F.nz, F.ny - self.nblock
+        D = self.block_matrix(values)
+        # loop v = D r with r = Cr x + Drw w + Drv v + Dru u
+        A, B, C, Dm = F.A, F.B, F.C, F.D
+        iv = slice(nw, nw + nb)
+        ir = slice(nz, nz + nb)
+        Drv = Dm[ir, iv]
+        Mi = np.linalg.inv(np.eye(nb) - D @ Drv)
+        keep_in = np.r_[0:nw, nw + nb:nw + nb + nu]
+        keep_out = np.r_[0:nz, nz + nb:nz + nb + ny]
+        # v = Mi D (Cr x + Dr,keep in)
+        Vx = Mi @ D @ C[ir]
+        Vi = Mi @ D @ Dm[ir][:, keep_in]
+        A2 = A + B[:, iv] @ Vx
+        B2 = B[:, keep_in] + B[:, iv] @ Vi
+        C2 = C[keep_out] + Dm[keep_out][:, iv] @ Vx
+        D2 = Dm[np.ix_(keep_out, keep_in)] + Dm[keep_out][:, iv] @ Vi
+        P2 = Plant((A2, B2, C2, D2), ny, nu)
+        P2.w_labels, P2.z_labels = F.w_labels, F.z_labels
+        return P2
+
+    def with_blocks(self, values):
+        """A plain :class:`Problem` (no tunable blocks) with the blocks fixed at ``values``."""
+        if not self.blocks:
+            return self
+        pl = self._closed_blocks_plant(values)
+        prob = Problem(pl.sys, pl.ny, pl.nu, self.objective, self.constraints)
+        prob.plant.w_labels, prob.plant.z_labels = pl.w_labels, pl.z_labels
+        prob.channels = self.channels
+        return prob
 
     @property
     def nmeas(self):
@@ -88,9 +153,19 @@ class Problem:
         return f"{role} {g.label()}"
 
     # -- closed loop -------------------------------------------------------------
-    def closed_loop(self, K):
-        """The closed loop ``lft(P, K)`` (all of w → all of z), a ``control.StateSpace``."""
-        Acl, Bcl, Ccl, Dcl = lft_matrices(self.plant, *controller_matrices(K, self.ncon, self.nmeas))
+    def _plant_at(self, block_values):
+        if block_values is None or not self.blocks:
+            return self.plant
+        return self._closed_blocks_plant(block_values)
+
+    def closed_loop(self, K, block_values=None):
+        """The closed loop ``lft(P, K)`` (all of w → all of z), a ``control.StateSpace``.
+
+        ``block_values`` (one array per tunable block) default to the blocks'
+        initial values.
+        """
+        Acl, Bcl, Ccl, Dcl = lft_matrices(self._plant_at(block_values),
+                                          *controller_matrices(K, self.ncon, self.nmeas))
         return ct.StateSpace(Acl, Bcl, Ccl, Dcl, remove_useless_states=False)
 
     def channel_matrices(self, i, cl):
@@ -100,13 +175,14 @@ class Problem:
         return (Acl, Bcl[:, iw] * wi[None, :], wo[:, None] * Ccl[iz, :],
                 wo[:, None] * Dcl[np.ix_(iz, iw)] * wi[None, :])
 
-    def goal_channels(self, K):
+    def goal_channels(self, K, block_values=None):
         """Each goal's weighted closed-loop channel, as ``control.StateSpace``."""
-        cl = lft_matrices(self.plant, *controller_matrices(K, self.ncon, self.nmeas))
+        cl = lft_matrices(self._plant_at(block_values),
+                          *controller_matrices(K, self.ncon, self.nmeas))
         return [ct.StateSpace(*self.channel_matrices(i, cl), remove_useless_states=False)
                 for i in range(len(self.goals))]
 
-    def _h2_channel(self, i, sysm, cl, Dk):
+    def _h2_channel(self, i, sysm, P, Dk):
         """Goal ``i``'s channel with a rounding-level feedthrough set to zero.
 
         ``D_cl = D11 + D12 Dk F D21`` computed in floating point is not exactly
@@ -118,7 +194,6 @@ class Problem:
         A, B, C, D = sysm
         if not np.any(D):
             return sysm
-        P = self.plant
         iw, iz, wi, wo = self.channels[i]
         mag = np.abs(P.D11) + np.abs(P.D12) @ np.abs(Dk) @ np.abs(P.D21)
         if np.any(P.D22):
@@ -128,7 +203,7 @@ class Problem:
             return A, B, C, np.zeros_like(D)
         return sysm
 
-    def evaluate(self, K, tol=1e-10):
+    def evaluate(self, K, tol=1e-10, block_values=None):
         """Closed-loop stability and every goal's value, with the library's norms.
 
         Returns
@@ -139,7 +214,8 @@ class Problem:
             ``violations`` (list of goal indices over their bound).
         """
         Ak, Bk, Ck, Dk = controller_matrices(K, self.ncon, self.nmeas)
-        cl = lft_matrices(self.plant, Ak, Bk, Ck, Dk)
+        plant = self._plant_at(block_values)
+        cl = lft_matrices(plant, Ak, Bk, Ck, Dk)
         stable = is_stable((cl[0], cl[1], cl[2], cl[3]))
         values = []
         for i, g in enumerate(self.goals):
@@ -147,7 +223,7 @@ class Problem:
             if not stable:
                 values.append(np.inf)
             elif g.kind == "H2":
-                values.append(h2norm(self._h2_channel(i, sysm, cl, Dk)))
+                values.append(h2norm(self._h2_channel(i, sysm, plant, Dk)))
             else:
                 values.append(hinfnorm(sysm, tol=tol)[0])
         viol = [i for i, g in enumerate(self.goals) if i > 0 and not values[i] <= g.bound]

@@ -1,0 +1,81 @@
+r"""Tunable plant blocks: static diagonal gains such as the actuator gains Ka.
+
+A block is a diagonal gain :math:`\Delta = \mathrm{diag}(\theta_1, \dots, \theta_m)`,
+repeated ``copies`` times when the same physical gain appears at several
+places of the interconnection (e.g. Ka inside the loop and in an open-loop
+noise channel): the block then occupies
+:math:`I_{\text{copies}} \otimes \mathrm{diag}(\theta)`.  Box bounds
+``lower ≤ θ ≤ upper`` hold elementwise; the tuner works in
+:math:`\log_{10}\theta` when ``log=True`` (the default, for gains spanning
+decades).
+
+In a :class:`~h2hinf.Problem` with blocks, the plant's inputs are ordered
+``[w, v, u]`` and its outputs ``[z, r, y]``: ``v = Δ r`` closes each block,
+in the order the blocks are listed, each block's copies consecutively.
+"""
+
+import numpy as np
+
+from ._exceptions import DimensionError, GoalError
+
+__all__ = ["TunableGain"]
+
+
+class TunableGain:
+    """A tunable diagonal static gain with box bounds.
+
+    Parameters
+    ----------
+    name : str
+    size : int
+        Number of independent gains (the diagonal's length).
+    initial : float or array_like
+        Start value(s), > 0 when ``log``.
+    lower, upper : float or array_like
+        Box bounds (default: 0.01× and 100× ``initial`` when ``log``, else ±inf).
+    copies : int
+        How many times the block appears in the interconnection.
+    log : bool
+        Tune ``log10(θ)`` (requires positive values and bounds).
+    """
+
+    def __init__(self, name, size, initial, lower=None, upper=None, copies=1, log=True):
+        self.name = str(name)
+        if int(size) != size or size < 1:
+            raise DimensionError(f"block {name!r}: size must be a positive integer; got {size!r}")
+        self.size, self.copies, self.log = int(size), int(copies), bool(log)
+        if self.copies < 1:
+            raise DimensionError(f"block {name!r}: copies must be >= 1; got {copies!r}")
+        self.initial = self._vec(initial, "initial")
+        dlo, dhi = (self.initial / 100, self.initial * 100) if log else (-np.inf, np.inf)
+        self.lower = self._vec(dlo if lower is None else lower, "lower")
+        self.upper = self._vec(dhi if upper is None else upper, "upper")
+        if np.any(self.lower > self.upper):
+            raise GoalError(f"block {name!r}: lower bound above upper bound")
+        if log and (np.any(self.lower <= 0) or np.any(self.initial <= 0)):
+            raise GoalError(f"block {name!r}: log parameterisation needs positive values and "
+                            "bounds; use log=False for gains that may change sign")
+
+    def _vec(self, v, what):
+        v = np.broadcast_to(np.asarray(v, dtype=float), (self.size,)).copy() if np.ndim(v) == 0 \
+            else np.asarray(v, dtype=float).ravel()
+        if v.shape != (self.size,):
+            raise DimensionError(f"block {self.name!r}: {what} has {v.size} entries, expected {self.size}")
+        if what == "initial" and not np.all(np.isfinite(v)):
+            raise GoalError(f"block {self.name!r}: initial value must be finite")
+        return v
+
+    @property
+    def nchannels(self):
+        """Inputs (= outputs) the block occupies in the interconnection."""
+        return self.size * self.copies
+
+    def matrix(self, theta):
+        """The block's gain matrix ``I_copies ⊗ diag(θ)``."""
+        return np.kron(np.eye(self.copies), np.diag(np.asarray(theta, float)))
+
+    def clip(self, theta):
+        return np.clip(theta, self.lower, self.upper)
+
+    def __repr__(self):
+        return f"TunableGain({self.name!r}, size={self.size}, copies={self.copies})"

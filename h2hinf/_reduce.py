@@ -1,0 +1,99 @@
+r"""Balanced truncation of possibly unstable systems (the pipeline's ``reduce`` stage).
+
+The unstable part is kept exactly and only the stable part is truncated
+(stable/antistable decomposition by an ordered real Schur form and a
+Sylvester solve, then square-root balanced truncation of the stable part —
+Moore 1981; Tombs & Postlethwaite 1987).  No slycot.
+"""
+
+import numpy as np
+import scipy.linalg as sla
+
+from ._exceptions import DimensionError, UnsupportedSystemError
+from ._statespace import as_abcd, as_statespace
+
+__all__ = ["balred", "stable_unstable_split"]
+
+
+def stable_unstable_split(A, B, C):
+    """``A = T diag(As, Au) T^{-1}``; returns ``(As, Bs, Cs), (Au, Bu, Cu)``."""
+    n = A.shape[0]
+    T, Z, ns = sla.schur(A, output="real", sort="lhp")
+    A11, A12, A22 = T[:ns, :ns], T[:ns, ns:], T[ns:, ns:]
+    X = sla.solve_sylvester(A11, -A22, -A12) if 0 < ns < n else np.zeros((ns, n - ns))
+    # [I X; 0 I]^{-1} T [I X; 0 I] = blkdiag(A11, A22)
+    Bt = Z.T @ B
+    Ct = C @ Z
+    Bs = Bt[:ns] - X @ Bt[ns:]
+    Bu = Bt[ns:]
+    Cs = Ct[:, :ns]
+    Cu = Ct[:, :ns] @ X + Ct[:, ns:]
+    return (A11, Bs, Cs), (A22, Bu, Cu)
+
+
+def _psd_sqrt(M):
+    w, V = np.linalg.eigh((M + M.T) / 2)
+    w = np.clip(w, 0.0, None)
+    return V * np.sqrt(w)[None, :]
+
+
+def balred(sys, order, method="truncate"):
+    """Reduce ``sys`` to ``order`` states, keeping its unstable part exactly.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or (A, B, C, D)
+    order : int
+        States of the result (≥ the number of unstable poles).  A system
+        already of lower order is returned unchanged.
+    method : {"truncate", "matchdc"}
+        Plain truncation, or singular-perturbation residualisation of the
+        discarded stable states (keeps the DC gain).
+
+    Returns
+    -------
+    control.StateSpace
+    """
+    A, B, C, D = as_abcd(sys, "sys")
+    n = A.shape[0]
+    if order < 0 or int(order) != order:
+        raise DimensionError(f"order must be a non-negative integer; got {order!r}")
+    if order >= n:
+        return as_statespace(A, B, C, D)
+    (As, Bs, Cs), (Au, Bu, Cu) = stable_unstable_split(A, B, C)
+    nu = Au.shape[0]
+    if nu > order:
+        raise UnsupportedSystemError(
+            f"the system has {nu} unstable poles; it cannot be reduced to {order} states "
+            "without losing them (choose order >= the number of unstable poles)")
+    ks = order - nu
+    P = sla.solve_continuous_lyapunov(As, -Bs @ Bs.T)
+    Q = sla.solve_continuous_lyapunov(As.T, -Cs.T @ Cs)
+    Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
+    U, s, Vt = np.linalg.svd(Lq.T @ Lp)
+    keep = s[:ks] > 0
+    ks = int(np.sum(keep))
+    sk = s[:ks] ** -0.5
+    Tl = (sk[:, None] * U[:, :ks].T) @ Lq.T        # W^T
+    Tr = Lp @ Vt[:ks].T * sk[None, :]              # V, W^T V = I
+    Ar, Br, Cr, Dr = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr, D.copy()
+    if method == "matchdc" and ks < As.shape[0]:
+        # residualise the discarded balanced states
+        U2 = U[:, ks:] * s[ks:] ** -0.5 if np.all(s[ks:] > 0) else None
+        if U2 is not None:
+            Tl2 = U2.T @ Lq.T
+            Tr2 = Lp @ Vt[ks:].T * s[ks:][None, :] ** -0.5
+            A11, A12 = Ar, Tl @ As @ Tr2
+            A21, A22 = Tl2 @ As @ Tr, Tl2 @ As @ Tr2
+            B2, C2 = Tl2 @ Bs, Cs @ Tr2
+            X = np.linalg.solve(A22, np.hstack([A21, B2]))
+            Ar = A11 - A12 @ X[:, :ks]
+            Br = Br - A12 @ X[:, ks:]
+            Cr = Cr - C2 @ X[:, :ks]
+            Dr = Dr - C2 @ X[:, ks:]
+    elif method not in ("truncate", "matchdc"):
+        raise ValueError(f"method must be 'truncate' or 'matchdc'; got {method!r}")
+    A_out = sla.block_diag(Ar, Au)
+    B_out = np.vstack([Br, Bu])
+    C_out = np.hstack([Cr, Cu])
+    return as_statespace(A_out, B_out, C_out, Dr)

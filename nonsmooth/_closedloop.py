@@ -1,0 +1,308 @@
+r"""Closed loop as a function of the tunable parameters, and its derivatives.
+
+The controller states are absorbed into an augmented plant so that every
+tunable element — ``K = (A_K, B_K, C_K, D_K)`` and the plant blocks ``Δ`` —
+sits in one static gain
+
+.. math::
+    \hat K = \begin{bmatrix} A_K & 0 & B_K \\ 0 & \Delta & 0 \\ C_K & 0 & D_K \end{bmatrix},
+    \qquad [\dot x_K;\ v;\ u] = \hat K\, [x_K;\ r;\ y],
+
+closed around the augmented plant :math:`\bar P` (Apkarian & Noll, IEEE TAC
+51(1), 2006, Sec. II).  With :math:`\tilde K = \hat K (I - \bar D_{22}\hat K)^{-1}`
+the closed loop is affine in :math:`\tilde K`:
+
+.. math::
+    A_{cl} = \bar A + \bar B_2 \tilde K \bar C_2,\;
+    B_{cl} = \bar B_1 + \bar B_2 \tilde K \bar D_{21},\;
+    C_{cl} = \bar C_1 + \bar D_{12} \tilde K \bar C_2,\;
+    D_{cl} = \bar D_{11} + \bar D_{12} \tilde K \bar D_{21},
+
+and :math:`d\tilde K = (I - \hat K\bar D_{22})^{-1}\, d\hat K\, (I - \bar D_{22}\hat K)^{-1}`.
+A scalar function with partials :math:`G_A, G_B, G_C, G_D` of the
+closed-loop matrices therefore has
+
+.. math::
+    \nabla_{\tilde K} = \bar B_2^T G_A \bar C_2^T + \bar B_2^T G_B \bar D_{21}^T
+                      + \bar D_{12}^T G_C \bar C_2^T + \bar D_{12}^T G_D \bar D_{21}^T,\quad
+    \nabla_{\hat K} = (I - \hat K\bar D_{22})^{-T} \nabla_{\tilde K} (I - \bar D_{22}\hat K)^{-T}.
+
+Derivatives of the goals (in closed-loop matrices):
+
+* H2, :math:`\nu = \sqrt{\operatorname{tr} B^T Q B}`:
+  :math:`G_A = QP/\nu,\ G_B = QB/\nu,\ G_C = CP/\nu` (Gramian adjoint);
+* H∞, at a peak ω with singular pair (u, v) and :math:`R = (j\omega I - A)^{-1}`:
+  :math:`G_A = \mathrm{Re}(R B v u^* C R)^T,\ G_B = \mathrm{Re}(v u^* C R)^T,\
+  G_C = \mathrm{Re}(R B v u^*)^T,\ G_D = \mathrm{Re}(v u^*)^T` — one such
+  "piece" per active peak and per singular value within the activity
+  tolerance (a diagonal inner approximation of the Clarke subdifferential
+  where singular values coalesce);
+* spectral abscissa, rightmost eigenvalue λ with right/left vectors v, w:
+  :math:`G_A = \mathrm{Re}(v w^* / (w^* v))^T`.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from h2hinf import DimensionError, h2_gramians, hinf_peaks
+from h2hinf._problem import Problem
+
+__all__ = ["Structure", "ClosedLoopMap", "Piece"]
+
+
+@dataclass
+class Piece:
+    """One smooth branch of a goal at the current point: value and gradient in x."""
+
+    value: float
+    grad: np.ndarray
+    goal: int
+    omega: float = np.nan
+
+
+class Structure:
+    """Which controller entries are tunable.
+
+    Parameters
+    ----------
+    order : int
+        Controller states (0: static output feedback).
+    nu, ny : int
+    free : dict, optional
+        Boolean masks ``{"A": (k, k), "B": (k, ny), "C": (nu, k), "D": (nu, ny)}``;
+        entries marked False keep their start value.  Default: all free.
+    """
+
+    def __init__(self, order, nu, ny, free=None):
+        if int(order) != order or order < 0:
+            raise DimensionError(f"controller order must be a non-negative integer; got {order!r}")
+        self.k, self.nu, self.ny = int(order), nu, ny
+        shapes = {"A": (self.k, self.k), "B": (self.k, ny), "C": (nu, self.k), "D": (nu, ny)}
+        self.masks = {}
+        free = free or {}
+        for key, shp in shapes.items():
+            m = np.ones(shp, bool) if key not in free else np.asarray(free[key], bool)
+            if m.shape != shp:
+                raise DimensionError(f"structure mask {key} has shape {m.shape}; expected {shp}")
+            self.masks[key] = m
+        self.nfree = sum(int(m.sum()) for m in self.masks.values())
+
+
+class ClosedLoopMap:
+    """x ↦ closed-loop matrices and goal values/pieces, with x-gradients.
+
+    ``x = [free controller entries / scale, block parameters]``; the block
+    parameters are ``log10 θ`` for log-parameterised blocks.
+    """
+
+    def __init__(self, problem, structure, K0, block0=None, scale=None):
+        if not isinstance(problem, Problem):
+            raise TypeError("ClosedLoopMap needs an h2hinf.Problem")
+        self.prob, self.st = problem, structure
+        k, nu, ny = structure.k, structure.nu, structure.ny
+        F = problem.full if problem.blocks else problem.plant
+        nb = problem.nblock
+        self.nb = nb
+        nw, nz = F.nw, F.nz
+        n = F.nx
+        self.n, self.k = n, k
+        # augmented plant (controller states absorbed): inputs [w; xk_dot, v, u], outputs [z; xk, r, y]
+        Bv_u = F.B2  # columns: [v, u]
+        Cr_y = F.C2  # rows:    [r, y]
+        self.Abar = np.block([[F.A, np.zeros((n, k))], [np.zeros((k, n)), np.zeros((k, k))]])
+        self.B1 = np.vstack([F.B1, np.zeros((k, nw))])
+        self.B2 = np.block([[np.zeros((n, k)), Bv_u], [np.eye(k), np.zeros((k, nb + nu))]])
+        self.C1 = np.hstack([F.C1, np.zeros((nz, k))])
+        self.C2 = np.block([[np.zeros((k, n)), np.eye(k)], [Cr_y, np.zeros((nb + ny, k))]])
+        self.D11 = F.D11
+        self.D12 = np.hstack([np.zeros((nz, k)), F.D12])
+        self.D21 = np.vstack([np.zeros((k, nw)), F.D21])
+        self.D22 = np.zeros((k + nb + ny, k + nb + nu))
+        self.D22[k:, k:] = F.D22
+        self.has_D22 = bool(np.any(F.D22))
+        # parameters
+        Ak, Bk, Ck, Dk = K0
+        self.K0 = {"A": np.array(Ak, float).reshape(k, k), "B": np.array(Bk, float).reshape(k, ny),
+                   "C": np.array(Ck, float).reshape(nu, k), "D": np.array(Dk, float).reshape(nu, ny)}
+        if scale is None:
+            scale = {}
+            for key, M in self.K0.items():
+                ref = np.max(np.abs(M)) if M.size else 1.0
+                ref = ref if ref > 0 else 1.0
+                scale[key] = np.maximum(np.abs(M), 1e-3 * ref)
+        self.scale = scale
+        self.blocks = problem.blocks
+        self.block0 = [b.initial for b in self.blocks] if block0 is None else list(block0)
+        self.nx_K = structure.nfree
+        self.nx_blk = sum(b.size for b in self.blocks)
+        self.dim = self.nx_K + self.nx_blk
+        lo, hi = [-np.inf] * self.nx_K, [np.inf] * self.nx_K
+        for b in self.blocks:
+            lo.extend(np.log10(b.lower) if b.log else b.lower)
+            hi.extend(np.log10(b.upper) if b.log else b.upper)
+        self.lower, self.upper = np.array(lo), np.array(hi)
+
+    # -- parameter vector -----------------------------------------------------------
+    def x0(self):
+        parts = [self.K0[key][self.st.masks[key]] / self.scale[key][self.st.masks[key]] for key in "ABCD"]
+        for b, v in zip(self.blocks, self.block0):
+            v = b.clip(np.asarray(v, float))
+            parts.append(np.log10(v) if b.log else v)
+        return np.concatenate(parts) if parts else np.zeros(0)
+
+    def unpack(self, x):
+        K = {key: M.copy() for key, M in self.K0.items()}
+        i = 0
+        for key in "ABCD":
+            m = self.st.masks[key]
+            c = int(m.sum())
+            K[key][m] = x[i:i + c] * self.scale[key][m]
+            i += c
+        blocks = []
+        for b in self.blocks:
+            v = x[i:i + b.size]
+            blocks.append(10.0 ** v if b.log else v.copy())
+            i += b.size
+        return K, blocks
+
+    def Khat(self, K, blocks):
+        k, nb, nu, ny = self.k, self.nb, self.st.nu, self.st.ny
+        Kh = np.zeros((k + nb + nu, k + nb + ny))
+        Kh[:k, :k], Kh[:k, k + nb:] = K["A"], K["B"]
+        Kh[k + nb:, :k], Kh[k + nb:, k + nb:] = K["C"], K["D"]
+        if nb:
+            Kh[k:k + nb, k:k + nb] = self.prob.block_matrix(blocks)
+        return Kh
+
+    # -- closed loop ----------------------------------------------------------------
+    def closed_loop(self, x):
+        K, blocks = self.unpack(x)
+        Kh = self.Khat(K, blocks)
+        if self.has_D22:
+            L = np.linalg.inv(np.eye(Kh.shape[0]) - Kh @ self.D22)
+            R = np.linalg.inv(np.eye(Kh.shape[1]) - self.D22 @ Kh)
+            Kt = Kh @ R
+        else:
+            L = R = None
+            Kt = Kh
+        Acl = self.Abar + self.B2 @ Kt @ self.C2
+        Bcl = self.B1 + self.B2 @ Kt @ self.D21
+        Ccl = self.C1 + self.D12 @ Kt @ self.C2
+        Dcl = self.D11 + self.D12 @ Kt @ self.D21
+        return (Acl, Bcl, Ccl, Dcl), (L, R, K, blocks)
+
+    def grad_x(self, GA, GB, GC, GD, aux):
+        """Chain rule from closed-loop partials to x."""
+        L, R, K, blocks = aux
+        GKt = self.B2.T @ GA @ self.C2.T
+        if GB is not None:
+            GKt = GKt + self.B2.T @ GB @ self.D21.T
+        if GC is not None:
+            GKt = GKt + self.D12.T @ GC @ self.C2.T
+        if GD is not None:
+            GKt = GKt + self.D12.T @ GD @ self.D21.T
+        GKh = L.T @ GKt @ R.T if L is not None else GKt
+        k, nb = self.k, self.nb
+        parts = {"A": GKh[:k, :k], "B": GKh[:k, k + nb:], "C": GKh[k + nb:, :k], "D": GKh[k + nb:, k + nb:]}
+        g = [parts[key][self.st.masks[key]] * self.scale[key][self.st.masks[key]] for key in "ABCD"]
+        i = k
+        for b, v in zip(self.blocks, blocks):
+            dD = np.diag(GKh[i:i + b.nchannels, i:i + b.nchannels]).reshape(b.copies, b.size).sum(axis=0)
+            g.append(dD * v * np.log(10.0) if b.log else dD)
+            i += b.nchannels
+        return np.concatenate(g) if g else np.zeros(0)
+
+    def channel(self, j, cl):
+        Acl, Bcl, Ccl, Dcl = cl
+        iw, iz, wi, wo = self.prob.channels[j]
+        return (Acl, Bcl[:, iw] * wi[None, :], wo[:, None] * Ccl[iz, :],
+                wo[:, None] * Dcl[np.ix_(iz, iw)] * wi[None, :])
+
+    def _lift(self, j, GB, GC, GD, cl):
+        """Channel partials → full closed-loop partials (selection and weights)."""
+        Acl, Bcl, Ccl, Dcl = cl
+        iw, iz, wi, wo = self.prob.channels[j]
+        FB = np.zeros_like(Bcl)
+        FC = np.zeros_like(Ccl)
+        FD = np.zeros_like(Dcl)
+        if GB is not None:
+            FB[:, iw] = GB * wi[None, :]
+        if GC is not None:
+            FC[iz, :] = wo[:, None] * GC
+        if GD is not None:
+            FD[np.ix_(iz, iw)] = wo[:, None] * GD * wi[None, :]
+        return FB, FC, FD
+
+    # -- goals ------------------------------------------------------------------------
+    def goal_value(self, j, cl, tol=1e-8):
+        A, B, C, D = self.channel(j, cl)
+        if self.prob.goals[j].kind == "H2":
+            if np.any(np.abs(D) > 1e-13 * max(1.0, np.max(np.abs(D), initial=0.0))) and np.any(D):
+                return np.inf
+            return h2_gramians((A, B, C, np.zeros_like(D)), gramians="").value
+        return hinf_peaks((A, B, C, D), tol=tol, active_rtol=0.0).gamma
+
+    def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=1e-8):
+        """Value and the pieces (value, x-gradient) of goal j."""
+        A, B, C, D = self.channel(j, cl)
+        goal = self.prob.goals[j]
+        if goal.kind == "H2":
+            if np.any(D):
+                return np.inf, []
+            info = h2_gramians((A, B, C, D), gramians="PQ")
+            nu_ = info.value
+            if not np.isfinite(nu_) or nu_ == 0:
+                return nu_, []
+            P, Q = info.P, info.Q
+            GA = Q @ P / nu_
+            GB = Q @ B / nu_
+            GC = C @ P / nu_
+            FB, FC, _ = self._lift(j, GB, GC, None, cl)
+            return nu_, [Piece(nu_, self.grad_x(GA, FB, FC, None, aux), j)]
+        info = hinf_peaks((A, B, C, D), tol=tol, active_rtol=active_rtol)
+        if not np.isfinite(info.gamma):
+            return np.inf, []
+        pieces = []
+        n = A.shape[0]
+        for pk in info.peaks:
+            idx = np.nonzero(pk.sigma >= (1 - active_rtol) * info.gamma)[0]
+            if np.isfinite(pk.omega):
+                Mres = 1j * pk.omega * np.eye(n) - A
+            for i in idx:
+                u, v = pk.U[:, i], pk.V[:, i]
+                if np.isfinite(pk.omega):
+                    RBv = np.linalg.solve(Mres, B @ v)
+                    uCR = np.linalg.solve(Mres.T, C.T @ u.conj())   # (u* C R)^T
+                    GA = np.real(np.outer(RBv, uCR)).T
+                    GB = np.real(np.outer(v, uCR)).T
+                    GC = np.real(np.outer(RBv, u.conj())).T
+                else:
+                    GA = np.zeros_like(A)
+                    GB = np.zeros_like(B)
+                    GC = np.zeros_like(C)
+                GD = np.real(np.outer(v, u.conj())).T
+                FB, FC, FD = self._lift(j, GB, GC, GD, cl)
+                pieces.append(Piece(float(pk.sigma[i]), self.grad_x(GA, FB, FC, FD, aux), j,
+                                    pk.omega))
+        return info.gamma, pieces
+
+    def abscissa_pieces(self, cl, aux, active_abs=0.0):
+        Acl = cl[0]
+        lam, W, V = _eig_lr(Acl)
+        a = float(np.max(lam.real))
+        pieces = []
+        for i in np.nonzero(lam.real >= a - active_abs)[0]:
+            v, w = V[:, i], W[:, i]
+            den = np.vdot(w, v)
+            if abs(den) < 1e-300:
+                continue
+            GA = np.real(np.outer(v, w.conj()) / den).T
+            pieces.append(Piece(float(lam[i].real), self.grad_x(GA, None, None, None, aux), -1))
+        return a, pieces
+
+
+def _eig_lr(A):
+    import scipy.linalg as sla
+    lam, W, V = sla.eig(A, left=True, right=True)
+    return lam, W, V

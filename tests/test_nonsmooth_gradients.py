@@ -1,0 +1,165 @@
+"""Gradients of the non-smooth tuner's goals against finite differences."""
+
+import control as ct
+import numpy as np
+import pytest
+
+import lmi
+from h2hinf import H2, Hinf, Problem, TunableGain
+from nonsmooth._closedloop import ClosedLoopMap, Structure
+
+from compare._problems import random_plant
+
+
+def fd(f, x, d, h=1e-6):
+    """Central difference of f along d."""
+    return (f(x + h * d) - f(x - h * d)) / (2 * h)
+
+
+def one_sided(f, x, d, h=1e-7):
+    return (f(x + h * d) - f(x)) / h
+
+
+def stabilised_problem(seed, order, kind, blocks=False):
+    rng = np.random.default_rng(seed)
+    P = random_plant(rng, 4, nw=2, nu=1, nz=2, ny=1)
+    goal = H2() if kind == "H2" else Hinf()
+    prob = Problem(P, 1, 1, objective=goal)
+    # any stabilising start will do; the H2-optimal one is robust to perturbation and
+    # does not equalise H∞ peaks
+    K = lmi.synthesize(Problem(P, 1, 1, objective=H2())).K
+    return prob, K, rng
+
+
+def full_order_map(prob, K, order, rng):
+    from h2hinf import balred
+    Kr = balred(K, order) if order < K.nstates else K
+    Kr = ct.ss(Kr.A, Kr.B, Kr.C, Kr.D)
+    free = None
+    if prob.goals[0].kind == "H2":     # keep Dk = 0 so the H2 channel stays strictly proper
+        free = {"D": np.zeros((prob.ncon, prob.nmeas), bool)}
+    st = Structure(order, prob.ncon, prob.nmeas, free=free)
+    return ClosedLoopMap(prob, st, (Kr.A, Kr.B, Kr.C, Kr.D))
+
+
+@pytest.mark.parametrize("kind", ["H2", "Hinf"])
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_goal_gradient_matches_finite_differences(kind, seed):
+    prob, K, rng = stabilised_problem(seed, 4, kind)
+    m = full_order_map(prob, K, K.nstates, rng)
+    # move off the optimum (where H∞ peaks equalise) to a stable point with a simple peak
+    step = 0.02
+    for _ in range(50):
+        x = m.x0() * (1 + step * rng.standard_normal(m.dim))
+        step /= 1.5
+        cl, aux = m.closed_loop(x)
+        if np.max(np.linalg.eigvals(cl[0]).real) < 0:
+            break
+    assert np.max(np.linalg.eigvals(cl[0]).real) < 0
+
+    def f(xx):
+        return m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13)
+
+    val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-9, tol=1e-13)
+    assert val == pytest.approx(f(x), rel=1e-9)
+    assert len(pieces) == 1                          # a simple peak here
+    g = pieces[0].grad
+    for _ in range(3):
+        d = rng.standard_normal(x.size)
+        d /= np.linalg.norm(d)
+        assert g @ d == pytest.approx(fd(f, x, d), rel=2e-4, abs=1e-7 * np.linalg.norm(g))
+
+
+def test_block_gradient_with_copies_and_log_parameter():
+    # a gain block appearing twice (inside the loop and in an open-loop channel)
+    rng = np.random.default_rng(5)
+    n = 3
+    A = -np.diag([1.0, 2.0, 3.0]) + 0.3 * rng.standard_normal((n, n))
+    # inputs [w, v1, v2, u]; outputs [z1, z2, r1, r2, y]
+    B = np.column_stack([rng.standard_normal(n), rng.standard_normal(n), np.zeros(n), np.zeros(n)])
+    C = np.vstack([rng.standard_normal(n), np.zeros(n), np.zeros(n), np.zeros(n), rng.standard_normal(n)])
+    D = np.zeros((5, 4))
+    D[1, 2] = 1.0      # z2 = v2 (open-loop copy of the gain acting on w)
+    D[2, 3] = 1.0      # r1 = u  (the gain in series with the controller)
+    D[3, 0] = 1.0      # r2 = w
+    D[4, 0] = 0.1      # y = C x + 0.1 w
+    P = ct.ss(A, B, C, D)
+    Ka = TunableGain("Ka", size=1, initial=0.7, copies=2)
+    prob = Problem(P, 1, 1, objective=Hinf(0, [0, 1]), blocks=[Ka])
+    st = Structure(1, 1, 1)
+    m = ClosedLoopMap(prob, st, ([[-1.0]], [[0.5]], [[0.3]], [[0.2]]))
+    x = m.x0()
+    assert x[-1] == pytest.approx(np.log10(0.7))
+    cl, aux = m.closed_loop(x)
+
+    def f(xx):
+        return m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13)
+
+    val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-9, tol=1e-13)
+    g = pieces[0].grad
+    e = np.zeros_like(x)
+    e[-1] = 1.0
+    assert g[-1] == pytest.approx(fd(f, x, e), rel=1e-4)
+    for _ in range(3):
+        d = rng.standard_normal(x.size)
+        assert g @ d == pytest.approx(fd(f, x, d), rel=1e-4)
+    # the closed loop with the block matches Problem.evaluate at the same values
+    K, blocks = m.unpack(x)
+    Kss = ct.ss(K["A"], K["B"], K["C"], K["D"])
+    assert prob.evaluate(Kss, block_values=blocks)["values"][0] == pytest.approx(val, rel=1e-9)
+
+
+def test_two_equal_peaks_directional_derivative():
+    # G = diag(g1, g2) with equal resonance peaks: the H∞ norm is a max of two
+    # smooth branches; its one-sided directional derivative is max_i g_i·d.
+    z = 0.05
+    g1 = ct.ss(ct.tf([1], [1, 2 * z, 1]))
+    g2 = ct.ss(ct.tf([100], [1, 2 * z * 10, 100]))
+    G = ct.append(g1, g2)
+    # plant: w (2) -> z (2) through G, u adds to both outputs, y = G output 1
+    A, Bw, Cz = G.A, G.B, G.C
+    n = A.shape[0]
+    Bu = np.zeros((n, 1))
+    B = np.hstack([Bw, Bu])
+    C = np.vstack([Cz, Cz[:1]])
+    D = np.zeros((3, 3))
+    D[0, 2] = D[1, 2] = 1.0
+    P = ct.ss(A, B, C, D)
+    prob = Problem(P, 1, 1, objective=Hinf())
+    st = Structure(0, 1, 1)
+    m = ClosedLoopMap(prob, st, (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[1e-9]]),
+                      scale={"A": np.ones((0, 0)), "B": np.ones((0, 1)), "C": np.ones((1, 0)),
+                             "D": np.ones((1, 1))})
+    x = np.zeros(1)
+    cl, aux = m.closed_loop(x)
+    val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-6, tol=1e-13)
+    assert len(pieces) == 2
+    assert abs(pieces[0].omega - pieces[1].omega) > 1
+
+    def f(xx):
+        return m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13)
+
+    for d in (np.array([1.0]), np.array([-1.0])):
+        expected = max(p.grad @ d for p in pieces)
+        assert one_sided(f, x, d, h=1e-6) == pytest.approx(expected, rel=1e-3, abs=1e-6)
+    # the kink: the branches' slopes differ (≈ peak height vs 0)
+    slopes = sorted(p.grad[0] for p in pieces)
+    assert slopes[1] - slopes[0] > 1.0
+
+
+def test_spectral_abscissa_gradient():
+    prob, K, rng = stabilised_problem(3, 4, "Hinf")
+    m = full_order_map(prob, K, K.nstates, rng)
+    x = m.x0()
+    cl, aux = m.closed_loop(x)
+    a, pieces = m.abscissa_pieces(cl, aux)
+
+    def f(xx):
+        return float(np.max(np.linalg.eigvals(m.closed_loop(xx)[0][0]).real))
+
+    g = pieces[0].grad
+    for _ in range(3):
+        d = rng.standard_normal(x.size)
+        d /= np.linalg.norm(d)
+        # a complex pair gives two pieces with equal value and gradient
+        assert g @ d == pytest.approx(fd(f, x, d, h=1e-7), rel=1e-4, abs=1e-8)
