@@ -53,15 +53,17 @@ def grid_max(A, B, C, D, wmin=1e-3, wmax=1e4, npts=20000, extra=()):
 def random_plant(rng, n, nw=2, nu=1, nz=2, ny=1):
     """A seeded random generalized plant with regular D12, D21 and D11 = 0.
 
-    ``A`` has eigenvalues with real parts in [-1, 0.5] (some unstable); ``B``
-    and ``C`` Gaussian; ``D12 = [0; I]`` and ``D21 = [0, I]`` padded so that the
+    ``A`` is stable, eigenvalues in [-2, -0.1] in a random orthogonal basis
+    (unstable random plants with one input and output have right-half-plane
+    zeros near their unstable poles and optimal γ of 1e3–1e4, which measures
+    the plant, not the method); ``B`` and ``C`` Gaussian; ``D12 = [0; I]`` and ``D21 = [0, I]`` padded so that the
     Riccati (SB10AD/SB10HD) assumptions hold.  Returns a ``control.StateSpace``
     with inputs ``[w; u]`` and outputs ``[z; y]``.
     """
     import control as ct
     Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
-    lam = rng.uniform(-1.0, 0.5, n)
-    A = Q @ np.diag(lam) @ Q.T + 0.3 * rng.standard_normal((n, n)) / np.sqrt(n)
+    lam = rng.uniform(-2.0, -0.1, n)
+    A = Q @ np.diag(lam) @ Q.T
     B = rng.standard_normal((n, nw + nu))
     C = rng.standard_normal((nz + ny, n))
     D = np.zeros((nz + ny, nw + nu))

@@ -103,7 +103,7 @@ def scaling(orders=(5, 10, 20, 40, 60), seed=0, repeats=1, progress=print, ricca
                 row["hinfsyn_error"] = str(exc)[:80]
             row["hinfsyn_seconds"] = time.perf_counter() - t0
             t0 = time.perf_counter()
-            g, _ = riccati_hinf_bisection(P, 1, 1, hi=2 * r.values[0] if r.success else 1e6)
+            g, _ = riccati_hinf_bisection(P, 1, 1, hi=2.001 * r.values[0] if r.success else 1e6)
             row["bisection_gamma"] = float(g)
             row["bisection_seconds"] = time.perf_counter() - t0
         rows.append(row)

@@ -43,6 +43,9 @@ from ._statespace import as_abcd, balance_states
 __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfInfo",
            "H2Info", "freqresp", "is_stable"]
 
+#: Up to this order a dense LU of (jωI - H) beats the banded solver's call overhead.
+_DENSE_N = 24
+
 #: Relative margin under which a pole counts as on the imaginary axis.
 _STAB_RTOL = 1e-13
 
@@ -130,6 +133,7 @@ class _Prepared:
             H, Q = sla.hessenberg(self.A, calc_q=True, check_finite=False)
             H = np.triu(H, -1)
             self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
+            self._H = H
             # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1)
             u = n - 1
             ab = np.zeros((2 + u, n), dtype=complex)
@@ -155,6 +159,10 @@ class _Prepared:
         """Frequency response at one frequency ``w`` [rad/s]."""
         if not np.isfinite(w) or self.n == 0:
             return self.D.astype(complex)
+        if self.n <= _DENSE_N:
+            M = -self._H.astype(complex)
+            M[np.diag_indices(self.n)] += 1j * w
+            return self.Ch @ np.linalg.solve(M, self.Bh) + self.D
         ab = self._ab.copy()
         ab[self._lu[1]] += 1j * w
         X = sla.solve_banded(self._lu, ab, self.Bh, overwrite_ab=True, check_finite=False)
@@ -200,7 +208,7 @@ def _imag_axis_freqs(eigs, tol=1e-5):
     return np.sort(w)
 
 
-def _peak_in(prep, lo, hi, xtol=1e-12):
+def _peak_in(prep, lo, hi, xtol=1e-7):
     """Maximise σ_max(G(jω)) over [lo, hi] (Brent's bounded method).
 
     Any point evaluated is a valid lower bound of the norm; the search only
@@ -305,7 +313,8 @@ def _hinf_info(prep, tol, active_rtol):
     if gamma > 0 and prep.n:
         # Local peaks within active_rtol of the maximum: the level set at
         # (1 - active_rtol) γ brackets each one; maximise inside each bracket.
-        lev = (1.0 - active_rtol) * gamma
+        sD = np.linalg.norm(prep.D, 2) if prep.D.size else 0.0
+        lev = max((1.0 - min(active_rtol, 0.999)) * gamma, sD * (1 + 1e-6))
         w = _imag_axis_freqs(prep.hamiltonian_eigs(lev))
         it += 1
         found = []
@@ -315,8 +324,8 @@ def _hinf_info(prep, tol, active_rtol):
                 found.append((fk, wk))
         if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):
             found.append((gamma, omega))
-        if np.linalg.norm(prep.D, 2) >= lev and prep.n:
-            found.append((np.linalg.norm(prep.D, 2), np.inf))
+        if sD >= (1.0 - active_rtol) * gamma and prep.n:
+            found.append((sD, np.inf))
         found.sort(reverse=True)
         if found and found[0][0] > gamma:
             gamma, omega = found[0]

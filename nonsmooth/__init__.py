@@ -1,1 +1,9 @@
-"""Non-smooth fixed-order refinement (Apkarian–Noll style)."""
+"""Non-smooth fixed-order refinement (Apkarian–Noll style).
+
+``nonsmooth.tune(problem, order=k, start=lmi_result, starts=N, seed=s)``
+"""
+
+from ._closedloop import Structure
+from ._tune import tune
+
+__all__ = ["tune", "Structure"]

@@ -267,24 +267,28 @@ class ClosedLoopMap:
         n = A.shape[0]
         for pk in info.peaks:
             idx = np.nonzero(pk.sigma >= (1 - active_rtol) * info.gamma)[0]
-            if np.isfinite(pk.omega):
+            if idx.size == 0:
+                continue
+            finite = np.isfinite(pk.omega)
+            if finite:
                 Mres = 1j * pk.omega * np.eye(n) - A
-            for i in idx:
-                u, v = pk.U[:, i], pk.V[:, i]
-                if np.isfinite(pk.omega):
-                    RBv = np.linalg.solve(Mres, B @ v)
-                    uCR = np.linalg.solve(Mres.T, C.T @ u.conj())   # (u* C R)^T
-                    GA = np.real(np.outer(RBv, uCR)).T
-                    GB = np.real(np.outer(v, uCR)).T
-                    GC = np.real(np.outer(RBv, u.conj())).T
+                RBV = np.linalg.solve(Mres, B @ pk.V[:, idx])                 # R B v_a
+                UCR = np.linalg.solve(Mres.T, C.T @ pk.U[:, idx].conj())      # (u_a* C R)^T
+            for y, sval in _directions(pk.sigma[idx], max(active_rtol / 4, 1e-6)):
+                u = pk.U[:, idx] @ y
+                v = pk.V[:, idx] @ y
+                if finite:
+                    RBv, uCR = RBV @ y, UCR @ y.conj()
+                    GA = np.real(np.outer(uCR, RBv))
+                    GB = np.real(np.outer(uCR, v))
+                    GC = np.real(np.outer(u.conj(), RBv))
                 else:
                     GA = np.zeros_like(A)
                     GB = np.zeros_like(B)
                     GC = np.zeros_like(C)
-                GD = np.real(np.outer(v, u.conj())).T
+                GD = np.real(np.outer(u.conj(), v))
                 FB, FC, FD = self._lift(j, GB, GC, GD, cl)
-                pieces.append(Piece(float(pk.sigma[i]), self.grad_x(GA, FB, FC, FD, aux), j,
-                                    pk.omega))
+                pieces.append(Piece(float(sval), self.grad_x(GA, FB, FC, FD, aux), j, pk.omega))
         return info.gamma, pieces
 
     def abscissa_pieces(self, cl, aux, active_abs=0.0):
@@ -300,6 +304,27 @@ class ClosedLoopMap:
             GA = np.real(np.outer(v, w.conj()) / den).T
             pieces.append(Piece(float(lam[i].real), self.grad_x(GA, None, None, None, aux), -1))
         return a, pieces
+
+
+def _directions(sig, gap):
+    """Unit vectors y selecting elements Re(y* U* dG V y) of the subdifferential.
+
+    One per singular value; where two of them (nearly) coalesce, also the
+    combinations (e_a ± e_b)/√2 and (e_a ± i e_b)/√2 — the vertices of an
+    octahedron inscribed in the set of trace-one PSD 2×2 multipliers, a
+    polyhedral inner approximation of the Clarke subdifferential of σ_max at
+    a repeated singular value.  Returns ``[(y, value), ...]``.
+    """
+    r = sig.size
+    out = [(np.eye(r, dtype=complex)[:, a], sig[a]) for a in range(r)]
+    for a in range(r):
+        for b in range(a + 1, r):
+            if sig[a] - sig[b] <= gap * sig[0]:
+                for ph in (1, -1, 1j, -1j):
+                    y = np.zeros(r, complex)
+                    y[a], y[b] = 1 / np.sqrt(2), ph / np.sqrt(2)
+                    out.append((y, 0.5 * (sig[a] + sig[b])))
+    return out
 
 
 def _eig_lr(A):

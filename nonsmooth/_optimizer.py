@@ -1,0 +1,199 @@
+r"""A non-smooth constrained descent method in the style of Apkarian & Noll.
+
+Best read with P. Apkarian, D. Noll, "Nonsmooth H∞ synthesis", IEEE TAC
+51(1), 2006, and P. Apkarian, D. Noll, A. Rondepierre, "Mixed H2/H∞ control
+via nonsmooth optimization", SIAM J. Control Optim. 47(3), 2008 (ANR08).
+
+Program: minimise :math:`f(x)` subject to :math:`c(x) = \max_j c_j(x) \le 0`.
+At the iterate :math:`x` the *progress function* (ANR08, eq. (7))
+
+.. math:: F(y, x) = \max\{\, f(y) - f(x) - \mu\, c(x)_+,\; c(y) - c(x)_+ \,\}
+
+has :math:`F(x, x) = 0`; a step that makes it negative either decreases
+:math:`f` while keeping feasibility, or reduces the infeasibility.  Each
+branch is itself a finite max of smooth *pieces* (one per active peak
+frequency and singular value, per H2 goal, per constraint).  The tangent
+program is the quadratic model over the ε-enriched set of pieces
+:math:`(v_i, g_i)` (values relative to :math:`F(x,x) = 0`):
+
+.. math:: \min_d\; \max_i\, (v_i + g_i^T d) + \tfrac12 d^T B d
+          \;=\; \max_{\lambda \in \Delta}\; \lambda^T v - \tfrac12 (G\lambda)^T B^{-1} (G\lambda),
+
+solved in its dual over the simplex; :math:`d = -B^{-1} G \lambda`.
+:math:`B^{-1}` is a BFGS approximation updated with the aggregate
+subgradients (as in Lewis & Overton's non-smooth BFGS); the step is accepted
+by an Armijo test on :math:`F` along :math:`d` with backtracking.  Deviation
+from ANR08: where singular values coalesce the Clarke subdifferential is
+approximated from inside by one piece per singular value (no semidefinite
+multipliers).
+"""
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.optimize import minimize
+
+__all__ = ["Evaluation", "progress_descent"]
+
+
+@dataclass
+class Evaluation:
+    """What the optimiser needs at a point.
+
+    ``ok`` False means the point is not admissible (closed loop unstable).
+    ``f`` objective; ``c`` list of normalised constraint values (≤ 0 feasible);
+    ``f_pieces`` list of ``(value, grad)``; ``c_pieces`` one such list per constraint.
+    """
+
+    ok: bool
+    f: float = np.inf
+    c: list = field(default_factory=list)
+    f_pieces: list = field(default_factory=list)
+    c_pieces: list = field(default_factory=list)
+
+    @property
+    def cmax(self):
+        return max(self.c) if self.c else -np.inf
+
+
+def _simplex_qp(M, v):
+    """max_λ∈Δ λᵀv - ½ λᵀMλ  (M ⪰ 0), small dense problem."""
+    m = v.size
+    if m == 1:
+        return np.ones(1)
+    lam0 = np.zeros(m)
+    lam0[int(np.argmax(v))] = 1.0
+    res = minimize(lambda l: 0.5 * l @ M @ l - v @ l, lam0, jac=lambda l: M @ l - v,
+                   bounds=[(0.0, 1.0)] * m,
+                   constraints=[{"type": "eq", "fun": lambda l: np.sum(l) - 1.0,
+                                 "jac": lambda l: np.ones(m)}],
+                   method="SLSQP", options={"ftol": 1e-14, "maxiter": 200})
+    lam = np.clip(res.x, 0.0, None)
+    s = lam.sum()
+    return lam / s if s > 0 else lam0
+
+
+def _pieces_of_F(E, f_ref, mu, eps):
+    """Pieces (v_i, g_i) of F(·, x) at x, within eps of the max (= 0)."""
+    cp = max(E.cmax, 0.0)
+    vals, grads = [], []
+    for v, g in E.f_pieces:
+        vals.append((v - E.f) / f_ref - mu * cp)
+        grads.append(g / f_ref)
+    for pieces in E.c_pieces:
+        for v, g in pieces:
+            vals.append(v - cp)
+            grads.append(g)
+    vals = np.array(vals)
+    if vals.size == 0:
+        return vals, np.zeros((0, 0))
+    top = np.max(vals)
+    keep = vals >= top - eps
+    return vals[keep], np.array(grads)[keep].T
+
+
+def _F(Ey, Ex, f_ref, mu):
+    if not Ey.ok:
+        return np.inf
+    cp = max(Ex.cmax, 0.0)
+    a = (Ey.f - Ex.f) / f_ref - mu * cp
+    b = (Ey.cmax - cp) if Ey.c else -np.inf
+    return max(a, b)
+
+
+def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
+                     f_ref=None, stop=None, max_backtracks=30):
+    """Run the progress-function descent from an admissible ``x0``.
+
+    Parameters
+    ----------
+    evaluate : callable
+        ``evaluate(x, pieces: bool, eps=None) -> Evaluation``; ``eps`` widens
+        the activity threshold of the pieces when the line search fails.
+    x0, lower, upper : ndarray
+        Start and box bounds (``x0`` is projected into the box).
+    stop : callable, optional
+        ``stop(E)`` True ends the run early (e.g. stabilisation reached).
+
+    Returns
+    -------
+    dict with ``x``, ``E`` (final evaluation), ``status``, ``message``, ``nit``,
+    ``nfev``, ``history`` (list of ``(f, cmax)``).
+    """
+    x = np.clip(np.asarray(x0, float), lower, upper)
+    E = evaluate(x, True)
+    nfev = 1
+    if not E.ok:
+        return dict(x=x, E=E, status="unstable_start", nit=0, nfev=nfev, history=[],
+                    message="start point is not admissible (closed loop unstable)")
+    f_ref = f_ref or max(abs(E.f), 1e-300)
+    n = x.size
+    Hinv = np.eye(n)
+    eps_k = eps
+    history = [(E.f, E.cmax)]
+    prev = None
+    status, message = "maxiter", f"iteration limit ({maxiter}) reached"
+    it = 0
+    for it in range(1, maxiter + 1):
+        if stop is not None and stop(E):
+            status, message = "converged", "stopping criterion met"
+            break
+        v, G = _pieces_of_F(E, f_ref, mu, eps_k)
+        if v.size == 0:
+            status, message = "converged", "no active pieces"
+            break
+        lam = _simplex_qp(G.T @ Hinv @ G, v)
+        g_agg = G @ lam
+        if prev is not None:                     # BFGS update of the inverse Hessian
+            s, g_old = prev
+            yk = g_agg - g_old
+            sy = s @ yk
+            if sy > 1e-12 * np.linalg.norm(s) * np.linalg.norm(yk):
+                rho = 1.0 / sy
+                V = np.eye(n) - rho * np.outer(s, yk)
+                Hinv = V @ Hinv @ V.T + rho * np.outer(s, s)
+                lam = _simplex_qp(G.T @ Hinv @ G, v)
+                g_agg = G @ lam
+        d = -Hinv @ g_agg
+        # keep the box: no motion out of an active bound
+        d[(x <= lower) & (d < 0)] = 0.0
+        d[(x >= upper) & (d > 0)] = 0.0
+        theta = float(np.max(v + G.T @ d)) if G.size else 0.0
+        if not np.isfinite(theta) or theta > -tol or np.linalg.norm(d) <= tol * (1 + np.linalg.norm(x)):
+            if prev is not None:
+                # model exhausted with curvature: restart from the identity once
+                Hinv = np.eye(n)
+                prev = None
+                continue
+            status, message = "converged", (f"stationary: predicted decrease {-theta:.2e} "
+                                            f"≤ tol {tol:.1e}")
+            break
+        t = 1.0
+        accepted = False
+        for _ in range(max_backtracks):
+            y = np.clip(x + t * d, lower, upper)
+            Ey = evaluate(y, False)
+            nfev += 1
+            if _F(Ey, E, f_ref, mu) <= 1e-4 * t * theta:
+                accepted = True
+                break
+            t *= 0.5
+        if not accepted:
+            if prev is not None:
+                Hinv = np.eye(n)        # curvature model failed: retry steepest descent
+                prev = None
+                continue
+            if eps_k < 0.5:
+                eps_k = min(0.5, 4 * eps_k)   # enrich the piece set (ε-subdifferential)
+                E = evaluate(x, True, eps_k)
+                nfev += 1
+                continue
+            status, message = "stalled", "line search found no decrease of the progress function"
+            break
+        eps_k = eps
+        Ey = evaluate(y, True)
+        nfev += 1
+        prev = (y - x, g_agg)
+        x, E = y, Ey
+        history.append((E.f, E.cmax))
+    return dict(x=x, E=E, status=status, message=message, nit=it, nfev=nfev, history=history)

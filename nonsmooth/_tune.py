@@ -1,0 +1,276 @@
+"""``nonsmooth.tune``: fixed-order / structured controllers and tunable blocks."""
+
+import time
+from concurrent.futures import ProcessPoolExecutor
+
+import control as ct
+import numpy as np
+
+from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, DimensionError, MAXITER, STALLED, UNSTABLE,
+                    Problem, SynthesisResult, balred)
+from h2hinf._exceptions import H2HinfError, UnsupportedSystemError
+from h2hinf._problem import controller_matrices
+
+from ._closedloop import ClosedLoopMap, Structure
+from ._optimizer import Evaluation, progress_descent
+
+__all__ = ["tune"]
+
+_STATUS = {"converged": CONVERGED, "maxiter": MAXITER, "stalled": STALLED,
+           "unstable_start": UNSTABLE}
+
+
+#: Constraints are imposed at (1 - _CMARGIN)·bound so that the optimiser, which
+#: reaches active constraints from either side within its tolerance, ends
+#: strictly feasible.
+_CMARGIN = 1e-6
+
+
+class _Objective:
+    """Evaluation of the problem's goals as the optimiser's f and c_j."""
+
+    def __init__(self, cmap, eps_rel, max_abscissa):
+        self.m, self.eps_rel, self.max_abscissa = cmap, eps_rel, max_abscissa
+        self.goals = cmap.prob.goals
+
+    def stable_abscissa(self, cl):
+        lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0)
+        if lam.size == 0:
+            return -np.inf
+        return float(np.max(lam.real))
+
+    def __call__(self, x, pieces, eps=None):
+        m = self.m
+        eps_rel = self.eps_rel if eps is None else eps
+        try:
+            cl, aux = m.closed_loop(x)
+        except np.linalg.LinAlgError:
+            return Evaluation(False)
+        a = self.stable_abscissa(cl)
+        scale = max(1.0, np.max(np.abs(np.linalg.eigvals(cl[0])))) if cl[0].size else 1.0
+        if not a < -1e-12 * scale:
+            return Evaluation(False)
+        c, cp = [], []
+        if pieces:
+            f, fp = m.goal_pieces(0, cl, aux, active_rtol=eps_rel)
+            fpieces = [(p.value, p.grad) for p in fp]
+        else:
+            f, fpieces = m.goal_value(0, cl), []
+        if not np.isfinite(f):
+            return Evaluation(False)
+        for j, g in enumerate(self.goals[1:], start=1):
+            if pieces:
+                v, pj = m.goal_pieces(j, cl, aux, active_rtol=eps_rel)
+                b = g.bound * (1 - _CMARGIN)
+                cp.append([(p.value / b - 1.0, p.grad / b) for p in pj])
+            else:
+                v = m.goal_value(j, cl)
+            if not np.isfinite(v):
+                return Evaluation(False)
+            c.append(v / (g.bound * (1 - _CMARGIN)) - 1.0)
+        if self.max_abscissa is not None:
+            ref = abs(self.max_abscissa)
+            c.append((a - self.max_abscissa) / ref)
+            if pieces:
+                _, ap = m.abscissa_pieces(cl, aux, active_abs=eps_rel * ref)
+                cp.append([((p.value - self.max_abscissa) / ref, p.grad / ref) for p in ap])
+        return Evaluation(True, f, c, fpieces, cp)
+
+
+def _abscissa_eval(cmap):
+    def ev(x, pieces, eps=None):
+        cl, aux = cmap.closed_loop(x)
+        if pieces:
+            a0 = float(np.max(np.linalg.eigvals(cl[0]).real))
+            a, ap = cmap.abscissa_pieces(cl, aux, active_abs=(eps or 1e-3) * max(1.0, abs(a0)))
+            return Evaluation(True, a, [], [(p.value, p.grad) for p in ap], [])
+        return Evaluation(True, float(np.max(np.linalg.eigvals(cl[0]).real)), [])
+    return ev
+
+
+def _stabilise(cmap, x, maxiter=200):
+    """Minimise the closed-loop spectral abscissa until it is negative (HIFOO's phase 1)."""
+    ev = _abscissa_eval(cmap)
+    E0 = ev(x, False)
+    target = -1e-3 * max(1.0, abs(E0.f))
+    out = progress_descent(ev, x, cmap.lower, cmap.upper, maxiter=maxiter, tol=1e-10,
+                           f_ref=max(1.0, abs(E0.f)), stop=lambda E: E.f < target)
+    return out["x"], out["E"].f < 0, out
+
+
+def _reduced_start(K, order, nu, ny):
+    """Start of the requested order from a controller (balanced truncation or padding)."""
+    Ak, Bk, Ck, Dk = controller_matrices(K, nu, ny)
+    n = Ak.shape[0]
+    if n == order:
+        return Ak, Bk, Ck, Dk
+    if n > order:
+        best = None
+        for method in ("truncate", "matchdc"):
+            try:
+                r = balred((Ak, Bk, Ck, Dk), order, method=method)
+            except UnsupportedSystemError:
+                continue
+            best = best or (np.asarray(r.A), np.asarray(r.B), np.asarray(r.C), np.asarray(r.D))
+        if best is None:
+            raise UnsupportedSystemError(
+                f"the start controller has more unstable poles than order={order}")
+        return best
+    # pad with fast, weakly coupled stable states (C = 0, small B) to reach the order
+    pad = order - n
+    rho = max(1.0, np.max(np.abs(np.linalg.eigvals(Ak)))) if n else 1.0
+    A2 = np.zeros((order, order))
+    A2[:n, :n] = Ak
+    A2[n:, n:] = -rho * np.eye(pad)
+    B2 = np.vstack([Bk, 1e-3 * np.ones((pad, ny))])
+    C2 = np.hstack([Ck, np.zeros((nu, pad))])
+    return A2, B2, C2, Dk
+
+
+def _random_start(rng, plant, order):
+    A, B2, C2 = plant.A, plant.B2, plant.C2
+    na = np.linalg.norm(A, 2) if A.size else 1.0
+    s = max(na, 1e-3) / max(np.linalg.norm(B2, 2) * np.linalg.norm(C2, 2), 1e-300)
+    rho = max(na, 1e-3)
+    Ak = -rho * (np.eye(order) + 0.3 * rng.standard_normal((order, order)))
+    Bk = np.sqrt(s * rho) * rng.standard_normal((order, plant.ny))
+    Ck = np.sqrt(s * rho) * rng.standard_normal((plant.nu, order))
+    Dk = s * rng.standard_normal((plant.nu, plant.ny))
+    return Ak, Bk, Ck, Dk
+
+
+def _run_start(problem, structure, K0, blocks0, label, opts):
+    t0 = time.perf_counter()
+    cmap = ClosedLoopMap(problem, structure, K0, blocks0)
+    x = cmap.x0()
+    obj = _Objective(cmap, opts["eps"], opts["max_abscissa"])
+    stab_info = None
+    if not obj(x, False).ok:
+        x, ok, stab_info = _stabilise(cmap, x)
+        if not ok:
+            return {"start": label, "status": UNSTABLE, "success": False, "x": x,
+                    "message": "stabilisation phase found no stabilising point "
+                               f"(spectral abscissa {stab_info['E'].f:.3g})",
+                    "nit": stab_info["nit"], "history": [], "seconds": time.perf_counter() - t0,
+                    "cmap": cmap}
+        # the stabilised point may still be marginal: require admissibility
+        if not obj(x, False).ok:
+            return {"start": label, "status": UNSTABLE, "success": False, "x": x,
+                    "message": "stabilisation reached the boundary only", "nit": 0,
+                    "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
+    out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=opts["maxiter"],
+                           tol=opts["tol"], eps=opts["eps"])
+    E = out["E"]
+    return {"start": label, "status": _STATUS[out["status"]], "message": out["message"],
+            "x": out["x"], "f": E.f, "cmax": E.cmax, "nit": out["nit"], "nfev": out["nfev"],
+            "history": out["history"], "seconds": time.perf_counter() - t0, "cmap": cmap,
+            "stabilised": stab_info is not None}
+
+
+def _run_start_packed(args):
+    return _run_start(*args)
+
+
+def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None,
+         max_abscissa=None, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None):
+    r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
+
+    Minimises the objective's norm subject to every constraint as a hard
+    constraint and closed-loop stability, by the non-smooth progress-function
+    method of :mod:`nonsmooth._optimizer` (Apkarian–Noll), with exact norms and
+    subgradients at every active peak.
+
+    Parameters
+    ----------
+    problem : h2hinf.Problem
+        Possibly with :class:`h2hinf.TunableGain` blocks.
+    order : int, optional
+        Controller states (0 = static output feedback).  Default: the start's order.
+    start : control.StateSpace or SynthesisResult, optional
+        Warm start (e.g. ``lmi.synthesize(problem)``): reduced to ``order`` by
+        balanced truncation that keeps its unstable part, or padded.
+    starts : int
+        Number of additional random starts (each with a stabilisation phase).
+        With no ``start``, at least one random start is made.
+    seed : int, optional
+        Seed of the random starts; results are deterministic for a given seed.
+    structure : dict, optional
+        Masks of tunable entries ``{"A", "B", "C", "D"}`` (see
+        :class:`nonsmooth._closedloop.Structure`); fixed entries keep the start's values.
+    max_abscissa : float, optional
+        Constraint on the closed-loop spectral abscissa (``< 0``).
+    maxiter, tol, eps : optional
+        Iteration limit per start, stationarity tolerance, activity threshold.
+    n_jobs : int
+        Starts run in that many processes (``1``: sequentially).
+    block_start : list of array_like, optional
+        Start values of the blocks (projected into their bounds); default their ``initial``.
+
+    Returns
+    -------
+    h2hinf.SynthesisResult
+        ``K``, ``blocks`` (dict name → values), ``values`` (recomputed with
+        ``problem.evaluate``), ``success`` (stable and every constraint met),
+        ``status``, ``message``, ``starts`` (per start: status, objective,
+        violation, iterations, history, time), ``nit``, ``time``.
+    """
+    if not isinstance(problem, Problem):
+        raise TypeError(f"tune takes an h2hinf.Problem; got {type(problem).__name__}")
+    t0 = time.perf_counter()
+    nu, ny = problem.ncon, problem.nmeas
+    if start is not None and isinstance(start, SynthesisResult):
+        if start.get("K") is None:
+            raise H2HinfError("the start result holds no controller (its synthesis failed); "
+                              "pass start=None to use random starts")
+        if start.get("blocks") and block_start is None:
+            block_start = [start["blocks"][b.name] for b in problem.blocks]
+        start = start.K
+    if order is None:
+        if start is None:
+            raise DimensionError("give order=... (or a start controller to take it from)")
+        order = controller_matrices(start, nu, ny)[0].shape[0]
+    st = Structure(order, nu, ny, free=structure)
+    rng = np.random.default_rng(seed)
+    jobs = []
+    if start is not None:
+        K0 = _reduced_start(start, order, nu, ny)
+        jobs.append((problem, st, K0, block_start, "warm"))
+    nrand = starts if (starts or start is not None) else 1
+    for i in range(nrand):
+        K0 = _random_start(np.random.default_rng([0 if seed is None else seed, i]) if seed is not None
+                           else rng, problem.plant, order)
+        jobs.append((problem, st, K0, block_start, f"random{i}"))
+    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": max_abscissa}
+    jobs = [j + (opts,) for j in jobs]
+    if n_jobs and n_jobs > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=n_jobs) as ex:
+            runs = list(ex.map(_run_start_packed, jobs))
+    else:
+        runs = [_run_start(*j) for j in jobs]
+    # best: feasible with the lowest objective, else the least violation
+    def key(r):
+        if "f" not in r:
+            return (2, np.inf)
+        return (0, r["f"]) if r["cmax"] <= 0 else (1, r["cmax"])
+    best = min(runs, key=key)
+    cmap = best["cmap"]
+    K, blocks = cmap.unpack(best["x"])
+    Kss = ct.StateSpace(K["A"], K["B"], K["C"], K["D"], remove_useless_states=False)
+    ev = problem.evaluate(Kss, block_values=blocks if problem.blocks else None)
+    res = SynthesisResult(K=Kss, values=ev["values"], stable=ev["stable"],
+                          blocks={b.name: v for b, v in zip(problem.blocks, blocks)},
+                          nit=sum(r["nit"] for r in runs), time=time.perf_counter() - t0,
+                          starts=[{k: v for k, v in r.items() if k not in ("x", "cmap")} for r in runs],
+                          best_start=best["start"], order=order)
+    res.success = bool(ev["feasible"])
+    if not ev["stable"]:
+        res.status = UNSTABLE
+        res.message = "no stabilising controller found: " + best["message"]
+    elif ev["violations"]:
+        res.status = CONSTRAINTS_VIOLATED
+        names = ", ".join(problem.goal_label(i) for i in ev["violations"])
+        res.message = f"best point violates {names} ({best['message']})"
+    else:
+        res.status = best["status"]
+        res.message = f"{best['start']} start: {best['message']}; constraints met, loop stable"
+    return res

@@ -1,0 +1,103 @@
+"""nonsmooth.tune: published static-output-feedback values, mixed H2/H∞, bad input."""
+
+import control as ct
+import numpy as np
+import pytest
+
+import lmi
+import nonsmooth
+from h2hinf import (H2, UNSTABLE, DimensionError, Hinf, Problem, TunableGain)
+from h2hinf.models import load_compleib, scherer_ex7
+
+from conftest import data_file
+
+slycot = pytest.importorskip("slycot")
+
+# COMPleib static output feedback, min ||T_wz||∞ (HIFOO / hinfstruct published values)
+PUBLISHED = {"AC15": 15.2919, "DLR2": 4006.6, "HF2D11": 77237, "HE4": 22.8382}
+SETTINGS = {"HE4": dict(starts=10, seed=1, maxiter=1000)}
+
+
+def ab13dd_value(sys):
+    A, B, C, D = (np.asarray(M) for M in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    return slycot.ab13dd("C", "I", "S", "D", n, B.shape[1], C.shape[0], A, np.eye(n), B, C, D,
+                         1e-10)[0]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", list(PUBLISHED))
+def test_compleib_static_output_feedback(name):
+    P, info = load_compleib(name, path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    r = nonsmooth.tune(prob, order=0, **SETTINGS.get(name, dict(starts=5, seed=0)))
+    assert r.success, r.message
+    assert r.K.nstates == 0
+    value = ab13dd_value(prob.goal_channels(r.K)[0])    # independent of our norm
+    assert r.values[0] == pytest.approx(value, rel=1e-7)
+    assert value <= PUBLISHED[name] * 1.005
+    full = lmi.synthesize(prob)                          # full order can only do better
+    assert value >= full.values[0] * (1 - 1e-4)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("gamma0", [10, 15, 20])
+@pytest.mark.parametrize("order", [3, 1])
+def test_scherer_ex7_fixed_order_mixed(gamma0, order):
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=gamma0)])
+    r0 = lmi.synthesize(prob)
+    assert r0.success
+    # H2 needs a strictly proper loop here (D12 Dk D21 ≠ 0 otherwise): keep Dk = 0
+    r = nonsmooth.tune(prob, order=order, start=r0, seed=0, starts=2,
+                       structure={"D": np.zeros((1, 1), bool)})
+    assert r.success, r.message
+    assert r.values[1] <= gamma0
+    assert ab13dd_value(prob.goal_channels(r.K)[1]) <= gamma0 * (1 + 1e-8)
+    if order == 3:                       # full order: the relaxation's conservatism removed
+        assert r.values[0] <= r0.values[0] * (1 + 1e-6)
+    assert r.values[0] >= 7.748350599 * (1 - 1e-6)      # never below the H2 optimum
+
+
+def test_no_stabilising_static_gain_is_reported():
+    # double integrator with position measurement: u = k y never stabilises it
+    P = ct.ss([[0.0, 1.0], [0.0, 0.0]], [[0.0, 0.0], [1.0, 1.0]],
+              [[1.0, 0.0], [1.0, 0.0]], [[0.0, 0.0], [0.0, 0.0]])
+    prob = Problem(P, 1, 1, objective=Hinf())
+    r = nonsmooth.tune(prob, order=0, starts=2, seed=0, maxiter=50)
+    assert not r.success
+    assert r.status == UNSTABLE
+    assert "stabilis" in r.message
+
+
+def test_bad_order_and_structure():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    with pytest.raises(DimensionError, match="order"):
+        nonsmooth.tune(prob, order=-1)
+    with pytest.raises(DimensionError, match="structure mask D"):
+        nonsmooth.tune(prob, order=1, structure={"D": np.ones((2, 2), bool)})
+    with pytest.raises(DimensionError, match="order"):
+        nonsmooth.tune(prob)
+
+
+def test_blocks_are_tuned_within_bounds_and_start_projected():
+    # plant: x' = -x + w + Ka u ... with Ka in the loop (inputs [w, v, u], outputs [z, r, y])
+    A = np.array([[0.5]])            # unstable: Ka and K must stabilise together
+    B = np.array([[1.0, 1.0, 0.0]])
+    C = np.array([[1.0], [0.0], [1.0]])
+    D = np.array([[0.0, 0.0, 0.1],   # z = x + 0.1 u
+                  [0.0, 0.0, 1.0],   # r = u
+                  [0.1, 0.0, 0.0]])  # y = x + 0.1 w
+    P = ct.ss(A, B, C, D)
+    Ka = TunableGain("Ka", size=1, initial=1.0, lower=0.1, upper=2.0)
+    prob = Problem(P, 1, 1, objective=Hinf(0, 0), blocks=[Ka])
+    r = nonsmooth.tune(prob, order=0, starts=2, seed=0, block_start=[[5.0]])   # 5 > upper
+    assert r.success, r.message
+    ka = r.blocks["Ka"]
+    assert 0.1 <= ka[0] <= 2.0
+    ev = prob.evaluate(r.K, block_values=[ka])
+    assert ev["stable"] and ev["values"][0] == pytest.approx(r.values[0])
+    # the optimum pushes Ka to its upper bound (more actuator authority, same noise)
+    assert ka[0] == pytest.approx(2.0, rel=1e-6)
