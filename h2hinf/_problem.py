@@ -130,10 +130,10 @@ class Problem:
         if not self.blocks:
             return self
         pl = self._closed_blocks_plant(values)
-        prob = Problem(pl.sys, pl.ny, pl.nu, self.objective, self.constraints)
-        prob.plant.w_labels, prob.plant.z_labels = pl.w_labels, pl.z_labels
-        prob.channels = self.channels
-        return prob
+        sys = ct.StateSpace(pl.A, pl.B, pl.C, pl.D, remove_useless_states=False,
+                            inputs=list(pl.w_labels) + [f"u[{i}]" for i in range(pl.nu)],
+                            outputs=list(pl.z_labels) + [f"y[{i}]" for i in range(pl.ny)])
+        return Problem(sys, pl.ny, pl.nu, self.objective, self.constraints)
 
     @property
     def nmeas(self):

@@ -1,0 +1,60 @@
+r"""H2-optimal full-order controller from two Riccati equations (no slycot).
+
+Zhou, Doyle & Glover (1996), Theorem 14.7, for the regular problem
+(D12 full column rank, D21 full row rank), D11 = 0 on the H2 channel:
+
+.. math::
+    X = \mathrm{CARE}(A, B_2, C_1^T C_1, D_{12}^T D_{12}, C_1^T D_{12}),\quad
+    Y = \mathrm{CARE}(A^T, C_2^T, B_1 B_1^T, D_{21} D_{21}^T, B_1 D_{21}^T),
+
+.. math::
+    F = -(D_{12}^T D_{12})^{-1}(B_2^T X + D_{12}^T C_1),\quad
+    L = -(Y C_2^T + B_1 D_{21}^T)(D_{21} D_{21}^T)^{-1},
+
+and :math:`K = (A + B_2 F + L C_2 + L D_{22} F,\; -L,\; F,\; 0)` for ``u = K y``.
+The CAREs are solved by SciPy (generalised Schur), after diagonal state
+scaling.
+"""
+
+import numpy as np
+import scipy.linalg as sla
+
+from ._exceptions import AssumptionError, SolverError
+from ._statespace import balance_states, as_statespace
+
+__all__ = ["h2syn"]
+
+
+def h2syn(plant, inputs=None, outputs=None):
+    """H2-optimal controller for ``plant`` (an :class:`h2hinf.Plant`) on a w/z sub-channel.
+
+    Returns ``(K, info)`` with ``K`` a ``control.StateSpace`` and ``info`` the
+    Riccati residuals and condition numbers.
+    """
+    P = plant
+    iw = np.arange(P.nw) if inputs is None else np.asarray(inputs)
+    iz = np.arange(P.nz) if outputs is None else np.asarray(outputs)
+    A, B2, C2 = P.A, P.B2, P.C2
+    B1, C1 = P.B1[:, iw], P.C1[iz]
+    D12, D21 = P.D12[iz], P.D21[:, iw]
+    R1, R2 = D12.T @ D12, D21 @ D21.T
+    for M, what in ((R1, "D12 full column rank"), (R2, "D21 full row rank")):
+        if M.size and np.linalg.matrix_rank(M) < M.shape[0]:
+            raise AssumptionError(f"h2syn needs {what} on the chosen channel")
+    d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
+    As = A * d[None, :] / d[:, None]
+    B1s, B2s = B1 / d[:, None], B2 / d[:, None]
+    C1s, C2s = C1 * d[None, :], C2 * d[None, :]
+    try:
+        X = sla.solve_continuous_are(As, B2s, C1s.T @ C1s, R1, s=C1s.T @ D12)
+        Y = sla.solve_continuous_are(As.T, C2s.T, B1s @ B1s.T, R2, s=B1s @ D21.T)
+    except (np.linalg.LinAlgError, ValueError) as exc:
+        raise SolverError(f"Riccati solution failed ({exc}); check stabilisability/detectability "
+                          "and the scaling of the plant") from exc
+    F = -np.linalg.solve(R1, B2s.T @ X + D12.T @ C1s)
+    L = -np.linalg.solve(R2, (Y @ C2s.T + B1s @ D21.T).T).T
+    Ak = As + B2s @ F + L @ C2s + L @ P.D22 @ F
+    # back to the original state coordinates of the controller (x̂ = D^-1 x̂_s)
+    K = as_statespace(Ak, -L, F, np.zeros((P.nu, P.ny)))
+    info = {"cond_X": float(np.linalg.cond(X)), "cond_Y": float(np.linalg.cond(Y))}
+    return K, info

@@ -1,0 +1,335 @@
+r"""The ET-LF payload suspension problem (seed paper, Sections 2–5; SEED_MODEL.md).
+
+Model set (every choice a named parameter of :class:`ETLFParams`):
+
+* **Pendulum** in absolute coordinates of the three masses (no cancellation
+  between disturbance and plant states):
+  :math:`M\ddot p + D(\dot p - \mathbf 1\dot x_0) + K(p - \mathbf 1 x_0) = F`,
+  ``M = diag(m)``, ``K`` the tridiagonal wire-spring matrix with
+  :math:`k_i = T_i/l_i`, :math:`T_i = g\sum_{j\ge i} m_j`, ``D`` modal viscous
+  damping ζ on the motion relative to the platform.  The input derivative is
+  removed by :math:`v = \dot p - M^{-1}D\mathbf 1 x_0`.  The mirror
+  displacement is the state :math:`p_3`.
+* **Platform motion** :math:`x_0 = V_0(s)\, w_x`: a real-pole/zero filter
+  fitted (log least squares) to pygwinc's 6D-isolated platform spectrum over
+  0.0116–3 Hz and scaled so that the mirror RMS over [0.0116, 100] Hz equals
+  that of the detailed disturbance :math:`x_m = |T_{pend}|\cdot ISI_{6D}`.
+* **DAC noise** :math:`V_u` flat per channel; **sensing noise** ε on
+  :math:`y = p_3 + d + \varepsilon n`.
+* **Weights**: :math:`W_p` (x_rms in units of 1e-13 m), :math:`W_{dac}` with
+  :math:`W_{dac}^{-1} \approx h_{LF} L / 6` (fitted coefficients below),
+  :math:`W_{rob} = 0.25` (modulus margin), :math:`W_u = 1/(10\,V)`.
+
+Conventions: noise shaping filters of the H2 channels carry a factor 1/√2, so
+that an H2 norm *is* the RMS for one-sided ASDs
+(``RMS² = ∫₀^∞ |V(j2πf)|² df = ‖V‖₂²/2``); the H∞ DAC channel compares ASDs
+and uses V_u itself.
+"""
+
+import json
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import control as ct
+import numpy as np
+import scipy.signal as sig
+
+from .._blocks import TunableGain
+from .._exceptions import DataMissingError
+from .._goals import H2, Hinf
+from .._problem import Problem
+from ._compleib import default_data_dir
+
+__all__ = ["ETLFParams", "SUSPENSION_SETS", "pendulum", "platform_asd", "detailed_disturbance_asd",
+           "wdac", "etlf_problem", "ETLF"]
+
+G_EARTH = 9.81
+SQRT_HALF = np.sqrt(0.5)
+
+#: Masses [kg] and lengths [m] of the three stages (top, middle, mirror).
+SUSPENSION_SETS = {
+    "R": {"m": (422.0, 422.0, 211.0), "l": (2.0, 2.0, 2.0)},
+    "K": {"m": (422.0, 211.0, 211.0), "l": (2.0, 1.0, 1.2)},
+}
+
+#: Our fit of W_dac^{-1} to the ET-D-LF curve × L / 6 (2–10 Hz), SEED_MODEL.md form:
+#: W_dac = (1/A) [s²/(s² + √2 ω0 s + ω0²)]² · Butterworth_12,HP(ω1).
+WDAC_FIT = {"A": 1.8e-21, "f0": 6.3, "f1": 1.8}
+
+
+
+@dataclass(frozen=True)
+class ETLFParams:
+    """Documented parameters of the ET-LF problem (defaults: SEED_MODEL.md)."""
+
+    suspension: str = "R"
+    zeta: float = 0.01                    # modal damping (≤ 0.01, SEED_MODEL)
+    Ka_nominal: tuple = (5.2e-4, 2.3e-6, 4.9e-8)   # N/V, the paper's sizing / G(0)
+    Ka_range: float = 100.0               # bounds: nominal / range … nominal × range
+    Vu: float = 1.0e-8                    # V/√Hz per DAC channel
+    eps: float = 1.0e-15                  # m/√Hz sensing noise
+    Wp: float = 1.0e13                    # 1/m
+    Wrob: float = 0.25                    # modulus margin 0.25 ⇔ ‖S‖∞ ≤ 4
+    u_max_rms: float = 10.0               # V
+    safety: float = 6.0                   # W_dac^{-1} = h L / safety
+    L: float = 1.0e4                      # m, arm length
+    band: tuple = (0.0116, 100.0)         # Hz, RMS band
+    wdac: dict = field(default_factory=lambda: dict(WDAC_FIT))
+
+    def masses_lengths(self):
+        s = SUSPENSION_SETS[self.suspension]
+        return np.array(s["m"]), np.array(s["l"])
+
+
+def _stiffness(m, l):
+    T = G_EARTH * np.cumsum(m[::-1])[::-1]      # tension of wire i carries stages i..3
+    k = T / l
+    K = np.diag(k + np.r_[k[1:], 0.0])
+    K -= np.diag(k[1:], 1) + np.diag(k[1:], -1)
+    return K, k
+
+
+def pendulum(params=ETLFParams()):
+    r"""3-stage pendulum, inputs ``[x0, F1, F2, F3]`` (m, N), outputs ``[p1, p2, p3]`` (m).
+
+    States ``[p; v]`` with :math:`v = \dot p - M^{-1} D \mathbf 1 x_0` (module notes).
+    """
+    m, l = params.masses_lengths()
+    M = np.diag(m)
+    K, _ = _stiffness(m, l)
+    Mi = np.diag(1 / m)
+    # modal damping: D = M Φ diag(2 ζ ω) Φ^T M, Φ mass-normalised modes of K
+    w2, Phi = np.linalg.eigh(np.diag(m ** -0.5) @ K @ np.diag(m ** -0.5))
+    Phi = np.diag(m ** -0.5) @ Phi
+    Dm = M @ Phi @ np.diag(2 * params.zeta * np.sqrt(w2)) @ Phi.T @ M
+    one = np.ones(3)
+    A = np.block([[np.zeros((3, 3)), np.eye(3)], [-Mi @ K, -Mi @ Dm]])
+    b0 = np.r_[Mi @ Dm @ one, Mi @ (K @ one - Dm @ Mi @ Dm @ one)]
+    B = np.column_stack([b0, np.vstack([np.zeros((3, 3)), Mi])])
+    C = np.hstack([np.eye(3), np.zeros((3, 3))])
+    return ct.ss(A, B, C, np.zeros((3, 4)), inputs=["x0", "F1", "F2", "F3"],
+                 outputs=["p1", "p2", "p3"], name="pendulum")
+
+
+def modes_hz(params=ETLFParams()):
+    m, l = params.masses_lengths()
+    K, _ = _stiffness(m, l)
+    return np.sort(np.sqrt(np.linalg.eigvals(np.diag(1 / m) @ K).real)) / (2 * np.pi)
+
+
+# -- spectra -------------------------------------------------------------------------------
+
+def _seismic_tables(path=None):
+    p = Path(path) if path is not None else default_data_dir() / "gwinc0.6.2_seismic_models.json"
+    if not p.exists():
+        raise DataMissingError(f"pygwinc seismic tables not found at {p}; pass path=... or set "
+                               "H2HINF_DATA (the data is not distributed with h2hinf)")
+    return json.loads(p.read_text())
+
+
+def platform_asd(f, path=None):
+    """pygwinc's ``seismic_BSC_ISI_6D`` translational platform ASD [m/√Hz]."""
+    from scipy.interpolate import PchipInterpolator
+    d = _seismic_tables(path)
+    f = np.asarray(f, float)
+    nl = d["NLNM"]
+    P = 1 / f
+    A = np.interp(P, nl["P_s"], nl["A_dB"])
+    B = np.interp(P, nl["P_s"], nl["B_dB"])
+    nlnm = 10 ** ((A + B * np.log10(P)) / 20) / (2 * np.pi * f) ** 2
+    t = d["ISI_6D"]
+    self_ = 10 ** PchipInterpolator(t["F_Hz"], np.log10(t["T_self_m"]))(f)
+    tilt = np.abs(100 / (1 + 1j * f / 0.01) ** 4) * 10 * nlnm
+    return np.sqrt(self_ ** 2 + tilt ** 2)
+
+
+def _mag(sys, f):
+    return np.abs(np.squeeze(ct.frequency_response(sys, 2 * np.pi * np.asarray(f)).complex))
+
+
+def detailed_disturbance_asd(f, params=ETLFParams(), path=None):
+    """x_m(f) = |T_pend(f)| · ISI_6D(f): mirror motion from the platform [m/√Hz]."""
+    T = pendulum(params)[2, 0]
+    return _mag(T, f) * platform_asd(f, path)
+
+
+def _rms(asd, f):
+    return float(np.sqrt(np.trapezoid(asd ** 2, f)))
+
+
+_FIT_CACHE = {}
+
+
+def fit_platform_filter(params=ETLFParams(), path=None, npole=9, nzero=8):
+    """Fit V0(s) = k Π(1 + s/ωz)/Π(1 + s/ωp) to ISI_6D over 0.0116–3 Hz, RMS-matched.
+
+    Returns ``(k, fz, fp, max_error_dB)`` (corner frequencies in Hz) with ``k``
+    scaled so that the mirror RMS over ``params.band`` equals that of x_m.
+    """
+    key = (repr(params), str(path), npole, nzero)
+    if key in _FIT_CACHE:
+        return _FIT_CACHE[key]
+    from scipy.optimize import least_squares
+    f = np.logspace(np.log10(0.0116), np.log10(3.0), 300)
+    target = np.log10(platform_asd(f, path))
+
+    def model(q):
+        lk, lz, lp = q[0], q[1:1 + nzero], q[1 + nzero:]
+        s = 1j * f
+        num = np.prod([1 + s / 10 ** z for z in lz], axis=0) if nzero else 1.0
+        den = np.prod([1 + s / 10 ** p for p in lp], axis=0)
+        fc, fl = PLATFORM_HP_HZ, PLATFORM_HP_HZ * PLATFORM_HP_LEAK
+        hp = (s + fl) ** 2 / (s ** 2 + np.sqrt(2) * s * fc + fc ** 2)
+        return lk + np.log10(np.abs(num / den * hp))
+
+    # interleaved corners from 0.01 Hz to 3 Hz, kept within [0.01, 30] Hz so that the
+    # filter is flat below the band (no spurious low-frequency plateau in the H2 norm)
+    q0 = np.r_[target[0] + 4 * np.log10(0.0116 / 0.01),
+               np.linspace(np.log10(0.015), np.log10(2.0), nzero),
+               np.linspace(np.log10(0.01), np.log10(3.0), npole)]
+    q0[1 + nzero:1 + nzero + 4] = np.log10(0.01)
+    lo = np.r_[-30.0, np.full(nzero + npole, -2.0)]
+    hi = np.r_[30.0, np.full(nzero + npole, np.log10(30.0))]
+    sol = least_squares(lambda q: model(q) - target, np.clip(q0, lo + 1e-9, hi - 1e-9),
+                        bounds=(lo, hi))
+    k, fz, fp = 10 ** sol.x[0], 10 ** sol.x[1:1 + nzero], 10 ** sol.x[1 + nzero:]
+    fit_err_db = 20 * np.max(np.abs(model(sol.x) - target))
+    V0 = _platform_ss(k, fz, fp)
+    fb = np.logspace(np.log10(params.band[0]), np.log10(params.band[1]), 6000)
+    Tp = pendulum(params)[2, 0]
+    rms_model = _rms(_mag(Tp, fb) * _mag(V0, fb), fb)
+    rms_xm = _rms(detailed_disturbance_asd(fb, params, path), fb)
+    _FIT_CACHE[key] = (k * rms_xm / rms_model, fz, fp, fit_err_db)
+    return _FIT_CACHE[key]
+
+
+#: Corner [Hz] of the 2nd-order Butterworth high-pass that ends the disturbance
+#: model below the RMS band: an H2 norm integrates 0…∞, the requirement the band.
+PLATFORM_HP_HZ = 0.008
+#: The high-pass is "leaky" (zeros at -0.3·ω_c, a floor of 0.09 below the band):
+#: zeros at s = 0 would violate the H2 synthesis assumption on (A, B1, C2, D21).
+PLATFORM_HP_LEAK = 0.3
+
+
+def _platform_ss(k, fz, fp):
+    wc = 2 * np.pi * PLATFORM_HP_HZ
+    wl = wc * PLATFORM_HP_LEAK       # zeros off s = 0: (A, B1) must have no jω-axis zeros
+    num = np.array([1.0, 2 * wl, wl ** 2])
+    den = np.array([1.0, np.sqrt(2) * wc, wc ** 2])
+    for z in fz:
+        num = np.polymul(num, [1 / (2 * np.pi * z), 1.0])
+    for p in fp:
+        den = np.polymul(den, [1 / (2 * np.pi * p), 1.0])
+    return ct.ss(ct.tf(k * num, den))
+
+
+def wdac(params=ETLFParams()):
+    r"""W_dac(s): W_dac^{-1} ≈ h_LF·L/safety (our fit; module notes)."""
+    c = params.wdac
+    w0, w1 = 2 * np.pi * c["f0"], 2 * np.pi * c["f1"]
+    notch = ct.ss(ct.tf([1, 0, 0], [1, np.sqrt(2) * w0, w0 ** 2]))
+    # the 12th-order Butterworth as a cascade of second-order sections: a single
+    # polynomial transfer function of degree 16 loses digits (coefficients up to ω1^12)
+    z, p, k = sig.butter(12, w1, btype="high", analog=True, output="zpk")
+    sos = sig.zpk2sos(z, p, k, analog=True) if hasattr(sig, "zpk2sos") else None
+    W = ct.series(notch, notch)
+    for sec in sos:
+        W = ct.series(W, ct.ss(ct.tf(sec[:3], sec[3:])))
+    # safety factor relative to the fit's default 6
+    gain = (1 / c["A"]) * (params.safety / 6.0)
+    return ct.ss(W.A, W.B, W.C * gain, W.D * gain)
+
+
+# -- the generalized plant ---------------------------------------------------------------------
+
+@dataclass
+class ETLF:
+    """The ET-LF problem and its parts (everything in SI units)."""
+
+    params: ETLFParams
+    problem: Problem
+    plant: ct.StateSpace
+    Ka: TunableGain
+    G: ct.StateSpace           # forces [N] → mirror [m]
+    V0: ct.StateSpace          # platform filter (includes 1/√2)
+    Wdac: ct.StateSpace
+    signals: dict
+
+
+def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
+    r"""The ET-LF generalized plant with Ka as a tunable block (copies = 2).
+
+    Inputs ``[w_x, w_u1..3, n, d | v1..3 (Ka in the loop), v4..6 (Ka, open-loop DAC copy) | u1..3]``,
+    outputs ``[z_p, z_dac, z_rob, z_u1..3 | r1..3 = u + V_u w_u, r4..6 = V_u w_u | y]``.
+
+    Goals (paper eq. (7)): objective H2(w_x, n → z_p) (x_rms / 1e-13 m);
+    constraints H∞(w_u → z_dac) ≤ 1, H∞(d → z_rob) ≤ 1, H2(w → z_u,i) ≤ 1 each.
+    """
+    if platform_fit is None:
+        platform_fit = fit_platform_filter(params, path)
+    k, fz, fp = platform_fit[:3]
+    V0 = _platform_ss(SQRT_HALF * k, fz, fp)
+    pend = pendulum(params)
+    G = pend[2, 1:]                        # forces → mirror
+    Gd = ct.ss(G.A, G.B, G.C, G.D)         # the open-loop DAC copy
+    W = wdac(params)
+    p = params
+    Vu = SQRT_HALF * p.Vu
+    eps = SQRT_HALF * p.eps
+    # interconnection by matrices: states [pendulum (6), V0, Gd (6), W]
+    n1, n0, nd, nw_ = pend.nstates, V0.nstates, Gd.nstates, W.nstates
+    N = n1 + n0 + nd + nw_
+    # input order
+    names_in = ["wx", "wu1", "wu2", "wu3", "n", "d", "v1", "v2", "v3", "v4", "v5", "v6", "u1", "u2", "u3"]
+    names_out = ["zp", "zdac", "zrob", "zu1", "zu2", "zu3", "r1", "r2", "r3", "r4", "r5", "r6", "y"]
+    I_ = {s: i for i, s in enumerate(names_in)}
+    O_ = {s: i for i, s in enumerate(names_out)}
+    A = np.zeros((N, N))
+    B = np.zeros((N, len(names_in)))
+    C = np.zeros((len(names_out), N))
+    D = np.zeros((len(names_out), len(names_in)))
+    s1, s0, sd, sw = (slice(0, n1), slice(n1, n1 + n0), slice(n1 + n0, n1 + n0 + nd),
+                      slice(n1 + n0 + nd, N))
+    Ap, Bp, Cp = np.asarray(pend.A), np.asarray(pend.B), np.asarray(pend.C)
+    A0, B0, C0, D0 = (np.asarray(M) for M in (V0.A, V0.B, V0.C, V0.D))
+    # pendulum driven by x0 = V0 w_x and forces v1..3
+    A[s1, s1] = Ap
+    A[s1, s0] = np.outer(Bp[:, 0], C0[0])
+    B[s1, I_["wx"]] = Bp[:, 0] * D0[0, 0]
+    B[s1, I_["v1"]:I_["v3"] + 1] = Bp[:, 1:]
+    A[s0, s0] = A0
+    B[s0, I_["wx"]] = B0[:, 0]
+    # open-loop DAC copy: forces v4..6
+    A[sd, sd] = np.asarray(Gd.A)
+    B[sd, I_["v4"]:I_["v6"] + 1] = np.asarray(Gd.B)
+    # W_dac driven by the copy's mirror output
+    Aw, Bw, Cw, Dw = (np.asarray(M) for M in (W.A, W.B, W.C, W.D))
+    A[sw, sw] = Aw
+    A[sw, sd] = Bw @ np.asarray(Gd.C)
+    x3 = Cp[2]
+    C[O_["zp"], s1] = p.Wp * x3
+    C[O_["zdac"], sw] = Cw[0]
+    C[O_["zdac"], sd] = Dw[0, 0] * np.asarray(Gd.C)[0]
+    C[O_["zrob"], s1] = p.Wrob * x3
+    D[O_["zrob"], I_["d"]] = p.Wrob
+    for i in range(3):
+        D[O_[f"zu{i + 1}"], I_[f"u{i + 1}"]] = 1.0 / p.u_max_rms
+        D[O_[f"r{i + 1}"], I_[f"u{i + 1}"]] = 1.0
+        D[O_[f"r{i + 1}"], I_[f"wu{i + 1}"]] = Vu         # RMS convention (1/√2) in the loop
+        D[O_[f"r{i + 4}"], I_[f"wu{i + 1}"]] = p.Vu       # the ASD itself in the H∞ DAC channel
+    C[O_["y"], s1] = x3
+    D[O_["y"], I_["d"]] = 1.0
+    D[O_["y"], I_["n"]] = eps
+    plant = ct.ss(A, B, C, D, inputs=names_in, outputs=names_out, name="ETLF")
+    nom = np.array(p.Ka_nominal)
+    Ka = TunableGain("Ka", size=3, initial=nom, lower=nom / p.Ka_range, upper=nom * p.Ka_range,
+                     copies=2)
+    goals = dict(
+        objective=H2(["wx", "n"], ["zp"], name="x_rms/1e-13 m"),
+        constraints=[Hinf(["wu1", "wu2", "wu3"], ["zdac"], bound=1.0, name="DAC noise / W_dac^-1"),
+                     Hinf(["d"], ["zrob"], bound=1.0, name="W_rob S")]
+        + [H2(["wx", "wu1", "wu2", "wu3", "n"], [f"zu{i + 1}"], bound=1.0,
+              name=f"u{i + 1}_rms / {p.u_max_rms:g} V") for i in range(3)])
+    prob = Problem(plant, nmeas=1, ncon=3, blocks=[Ka], **goals)
+    return ETLF(params=p, problem=prob, plant=plant, Ka=Ka, G=G, V0=V0, Wdac=W,
+                signals={"inputs": names_in, "outputs": names_out})

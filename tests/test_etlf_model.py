@@ -1,0 +1,98 @@
+"""The ET-LF model set: pendulum, weights, channel algebra (SEED_MODEL.md values)."""
+
+import control as ct
+import numpy as np
+import pytest
+
+from h2hinf import hinfnorm
+from h2hinf.models import ETLFParams, etlf_problem, modes_hz, pendulum, wdac
+from h2hinf.models._etlf import _stiffness
+
+from conftest import data_file
+
+
+def test_modes_and_static_compliances():
+    assert modes_hz() == pytest.approx([0.237, 0.462, 0.775], abs=6e-4)
+    G = pendulum()
+    g0 = [ct.evalfr(G[2, i + 1], 0j).real for i in range(3)]
+    assert g0 == pytest.approx([1.932e-4, 5.153e-4, 1.482e-3], rel=1e-3)
+    # set K (SEED_MODEL): modes 0.279, 0.573, 1.001 Hz
+    assert modes_hz(ETLFParams(suspension="K")) == pytest.approx([0.279, 0.573, 1.001], abs=1e-3)
+
+
+def test_absolute_coordinates_match_the_angle_model():
+    # the paper's model: M q'' + g q = xi (angles), x = l·q, forces through B_F;
+    # ground input -b x0'' with x = x0 + l·q (SEED_MODEL.md), zero damping.
+    p = ETLFParams(zeta=0.0)
+    m, l = p.masses_lengths()
+    Mq = np.array([[m.sum() * l[0] ** 2, m[1:].sum() * l[0] * l[1], m[2] * l[0] * l[2]],
+                   [m[1:].sum() * l[0] * l[1], m[1:].sum() * l[1] ** 2, m[2] * l[1] * l[2]],
+                   [m[2] * l[0] * l[2], m[2] * l[1] * l[2], m[2] * l[2] ** 2]])
+    gq = 9.81 * np.diag([m.sum() * l[0], m[1:].sum() * l[1], m[2] * l[2]])
+    BF = np.array([[l[0], l[0], l[0]], [0, l[1], l[1]], [0, 0, l[2]]])
+    b = np.array([m.sum() * l[0], m[1:].sum() * l[1], m[2] * l[2]])
+    G = pendulum(p)
+    for f in (0.05, 0.3, 1.0, 3.0):
+        s = 2j * np.pi * f
+        Z = s ** 2 * Mq + gq
+        theta_F = np.linalg.solve(Z, BF)              # per unit force at each stage
+        x_F = l @ theta_F
+        theta_x0 = np.linalg.solve(Z, -b * s ** 2)    # per unit platform motion
+        x_x0 = 1.0 + l @ theta_x0
+        Gj = ct.evalfr(G, s)
+        assert Gj[2, 1:] == pytest.approx(x_F, rel=1e-10)
+        assert Gj[2, 0] == pytest.approx(x_x0, rel=1e-10)
+
+
+def test_stiffness_is_the_wire_chain():
+    m, l = ETLFParams().masses_lengths()
+    K, k = _stiffness(m, l)
+    assert k == pytest.approx(9.81 * np.array([m.sum(), m[1:].sum(), m[2]]) / l)
+    assert np.allclose(K @ np.ones(3), [k[0], 0, 0])
+
+
+def test_wdac_fit_follows_the_et_lf_curve():
+    dat = np.loadtxt(data_file("ET_D_strain_ASD_LF_HF_sum.txt"))
+    f, h = dat[:, 0], dat[:, 1]
+    sel = (f >= 2) & (f <= 5)
+    W = wdac()
+    Wm = np.abs(np.squeeze(ct.frequency_response(W, 2 * np.pi * f[sel]).complex))
+    ratio = (1 / Wm) / (h[sel] * 1e4 / 6)
+    assert np.all(np.abs(ratio - 1) < 0.08)     # ±7 % over 2–5 Hz (SEED_MODEL.md), with rounding
+
+
+def test_dac_channel_matches_self_check_and_ignores_K():
+    E = etlf_problem(path=data_file("gwinc0.6.2_seismic_models.json"))
+    prob = E.problem
+    Ka = np.array(E.params.Ka_nominal)
+    # SEED_MODEL self-check at V_u = 1e-8 V/√Hz: peak 0.81 (top actuator, ~1.9 Hz)
+    gamma, w = hinfnorm(E.Wdac * E.G * ct.ss([], [], [], np.diag(Ka * E.params.Vu)))
+    assert gamma == pytest.approx(0.81, abs=0.01)
+    assert w / (2 * np.pi) == pytest.approx(1.9, abs=0.1)
+    # the DAC channel of the closed loop does not depend on K
+    vals = []
+    for k in (1e3, 1e5):
+        K = ct.ss([[-10.0]], [[1.0]], [[k], [0.0], [0.0]], np.zeros((3, 1)))
+        ch = prob.goal_channels(K, block_values=[Ka])[1]
+        vals.append(hinfnorm(ch)[0] if np.max(np.linalg.eigvals(ch.A).real) < 0 else None)
+    ch0 = prob.goal_channels(ct.ss([], [], [], np.zeros((3, 1))), block_values=[Ka])[1]
+    ref = hinfnorm(ch0)[0]
+    for v in vals:
+        if v is not None:
+            assert v == pytest.approx(ref, rel=1e-8)
+    assert ref == pytest.approx(gamma, rel=1e-6)
+
+
+def test_sensitivity_from_the_lft_on_a_grid():
+    # S from the LFT (d → (x + d), scaled by W_rob) equals 1/(1 + G Ka K_paper) on a grid,
+    # with the paper's negative feedback u = -K_paper y, i.e. K_paper = -K (ours: u = K y)
+    E = etlf_problem(path=data_file("gwinc0.6.2_seismic_models.json"))
+    prob = E.problem
+    Ka = np.array(E.params.Ka_nominal)
+    K = ct.ss([[-20.0]], [[20.0]], [[2e3], [1e2], [1e1]], np.zeros((3, 1)))   # any K
+    ch = prob.goal_channels(K, block_values=[Ka])[2]
+    for f in (0.05, 0.5, 2.0, 10.0):
+        s = 2j * np.pi * f
+        L = (ct.evalfr(E.G, s) @ np.diag(Ka) @ (-ct.evalfr(K, s))).item()
+        S = 1.0 / (1.0 + L)
+        assert ct.evalfr(ch, s).item() == pytest.approx(E.params.Wrob * S, rel=1e-8)
