@@ -25,6 +25,13 @@ def build_parser():
     s.add_argument("--orders", type=int, nargs="+", default=[5, 10, 20, 40, 60])
     s.add_argument("--repeats", type=int, default=1)
     s.add_argument("--seed", type=int, default=0)
+    c2 = sub.add_parser("compleib", help="fixed-order (default SOF) H∞ on COMPleib with nonsmooth.tune")
+    c2.add_argument("--out", default="results/compleib")
+    c2.add_argument("--order", type=int, default=0)
+    c2.add_argument("--max-nx", type=int, default=30)
+    c2.add_argument("--plants", nargs="*", default=None)
+    c2.add_argument("--starts", type=int, default=5)
+    c2.add_argument("--seed", type=int, default=0)
     return p
 
 
@@ -33,6 +40,9 @@ def main(argv=None):
     if args.study == "bench-norms":
         from . import bench_norms
         bench_norms.main(args)
+    elif args.study == "compleib":
+        from . import sof
+        sof.main(args)
     elif args.study.startswith("lmi-"):
         from . import lmi_studies
         lmi_studies.main(args)
