@@ -389,22 +389,24 @@ def hinfnorm(sys, tol=1e-10):
     return float(gamma), float(omega)
 
 
-def _real_schur_lyap(T, Z, M, trans):
-    """Solve ``op(A) X + X op(A)^T = -M M^T`` given ``A = Z T Z^T`` (real Schur).
+def _lyap(F, M):
+    """Solve ``F X + X F^T + M M^T = 0`` by Bartels–Stewart on the real Schur form of ``F``.
 
-    ``trans=False``: ``A X + X A^T + M M^T = 0``;
-    ``trans=True``: ``A^T X + X A + M M^T = 0``.  Returns X in original coordinates.
+    Always in the non-transposed form ``T Y + Y T^T = -M̃ M̃^T`` (LAPACK dtrsyl with
+    trana = 'N', tranb = 'T'): the observability Gramian is computed from the
+    Schur form of ``A^T``, not with trana = 'T' on that of ``A``, which lost every
+    digit on an observer-based ET-LF closed loop (cond(A) ~ 1e14) where this
+    form agrees with a frequency-domain LFT grid to 6 digits.
+    Returns ``(X, T)`` (``T`` for the stability test).
     """
+    T, Z = sla.schur(F, output="real", check_finite=False)
     Mt = Z.T @ M
-    rhs = -(Mt @ Mt.T)
-    if trans:
-        X, scale, info = lapack.dtrsyl(T, T, rhs, trana="T", tranb="N", isgn=1)
-    else:
-        X, scale, info = lapack.dtrsyl(T, T, rhs, trana="N", tranb="T", isgn=1)
+    Y, scale, info = lapack.dtrsyl(T, T, -(Mt @ Mt.T), trana="N", tranb="T", isgn=1)
     if info < 0:
         raise RuntimeError(f"LAPACK dtrsyl failed (info={info})")
-    X = X / scale
-    return Z @ ((X + X.T) / 2) @ Z.T, X
+    Y = Y / scale
+    X = Z @ Y @ Z.T
+    return (X + X.T) / 2, T
 
 
 def h2_gramians(sys, gramians="Q"):
@@ -429,21 +431,19 @@ def h2_gramians(sys, gramians="Q"):
         return H2Info(np.inf if np.any(D) else 0.0, np.zeros((0, 0)), np.zeros((0, 0)), True)
     d = balance_states(A, B, C)
     As, Bs, Cs = A * d[None, :] / d[:, None], B / d[:, None], C * d[None, :]
-    T, Z = sla.schur(As, output="real", check_finite=False)
-    ev = np.linalg.eigvals(T) if n < 3 else _quasi_tri_eigs(T)
+    Qs, T = _lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
+    ev = _quasi_tri_eigs(T) if n >= 3 else np.linalg.eigvals(T)
     scale = max(1.0, np.max(np.abs(ev)))
     stable = bool(np.max(ev.real) < -_STAB_RTOL * scale)
     if not stable:
         return H2Info(np.inf, None, None, False)
-    Qs, Qt = _real_schur_lyap(T, Z, Cs.T, trans=True)
-    Bt = Z.T @ Bs
-    val2 = float(np.sum((Qt @ Bt) * Bt))
+    val2 = float(np.sum((Qs @ Bs) * Bs))
     value = np.inf if np.any(D) else np.sqrt(max(val2, 0.0))
     P = Q = None
     if "Q" in gramians:
         Q = Qs / d[:, None] / d[None, :]          # Q = D^-1 Q_s D^-1
     if "P" in gramians:
-        Ps, _ = _real_schur_lyap(T, Z, Bs, trans=False)
+        Ps, _ = _lyap(As, Bs)
         P = d[:, None] * Ps * d[None, :]          # P = D P_s D
     return H2Info(value, P, Q, True)
 

@@ -182,6 +182,33 @@ class Problem:
         return [ct.StateSpace(*self.channel_matrices(i, cl), remove_useless_states=False)
                 for i in range(len(self.goals))]
 
+    def goal_responses(self, K, omega, block_values=None):
+        r"""Each goal's frequency response by the frequency-domain LFT.
+
+        :math:`T(j\omega) = P_{11} + P_{12} K (I - P_{22} K)^{-1} P_{21}` with the
+        plant's and the controller's responses evaluated separately: no
+        closed-loop state-space matrix is formed, so cancellations between
+        plant and controller states (observer-based, high-gain loops) do not
+        enter.  This is the grid oracle for state-space norms of such loops.
+
+        Returns a list (one per goal) of arrays of shape ``(len(omega), nz_j, nw_j)``.
+        """
+        from ._norms import freqresp
+        pl = self._plant_at(block_values)
+        Ak, Bk, Ck, Dk = controller_matrices(K, self.ncon, self.nmeas)
+        omega = np.atleast_1d(np.asarray(omega, float))
+        Pj = freqresp((pl.A, pl.B, pl.C, pl.D), omega)
+        Kj = freqresp((Ak, Bk, Ck, Dk), omega)
+        nw, nz = pl.nw, pl.nz
+        out = [np.empty((omega.size, ch[1].size, ch[0].size), complex) for ch in self.channels]
+        for k in range(omega.size):
+            P11, P12 = Pj[k, :nz, :nw], Pj[k, :nz, nw:]
+            P21, P22 = Pj[k, nz:, :nw], Pj[k, nz:, nw:]
+            T = P11 + P12 @ Kj[k] @ np.linalg.solve(np.eye(pl.ny) - P22 @ Kj[k], P21)
+            for j, (iw, iz, wi, wo) in enumerate(self.channels):
+                out[j][k] = wo[:, None] * T[np.ix_(iz, iw)] * wi[None, :]
+        return out
+
     def _h2_channel(self, i, sysm, P, Dk):
         """Goal ``i``'s channel with a rounding-level feedthrough set to zero.
 
