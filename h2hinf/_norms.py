@@ -50,6 +50,19 @@ _DENSE_N = 24
 _STAB_RTOL = 1e-13
 
 
+def stable_eigs(ev, norm_a=0.0):
+    """True when every eigenvalue satisfies Re λ < -1e-13·|λ| - 1e-15·‖A‖.
+
+    The margin is relative to each eigenvalue (not to the spectral radius: a
+    high-gain loop with poles from 1e-2 to 1e14 rad/s has slow poles that a
+    radius-relative margin would call unstable), plus a floor at rounding level
+    of the (balanced) matrix for poles at the origin.
+    """
+    if ev.size == 0:
+        return True
+    return bool(np.all(ev.real < -_STAB_RTOL * np.abs(ev) - 1e-15 * norm_a))
+
+
 @dataclass
 class HinfPeak:
     """One local maximum of ``σ_max(G(jω))``.
@@ -150,10 +163,7 @@ class _Prepared:
             self.poles = np.zeros(0, complex)
 
     def stable(self):
-        if self.n == 0:
-            return True
-        scale = max(1.0, np.max(np.abs(self.poles)))
-        return bool(np.max(self.poles.real) < -_STAB_RTOL * scale)
+        return stable_eigs(self.poles, np.linalg.norm(self.A, 1) if self.n else 0.0)
 
     def G(self, w):
         """Frequency response at one frequency ``w`` [rad/s]."""
@@ -433,8 +443,7 @@ def h2_gramians(sys, gramians="Q"):
     As, Bs, Cs = A * d[None, :] / d[:, None], B / d[:, None], C * d[None, :]
     Qs, T = _lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
     ev = _quasi_tri_eigs(T) if n >= 3 else np.linalg.eigvals(T)
-    scale = max(1.0, np.max(np.abs(ev)))
-    stable = bool(np.max(ev.real) < -_STAB_RTOL * scale)
+    stable = stable_eigs(ev, np.linalg.norm(As, 1))
     if not stable:
         return H2Info(np.inf, None, None, False)
     val2 = float(np.sum((Qs @ Bs) * Bs))
@@ -506,5 +515,6 @@ def is_stable(sys):
     A, B, C, D = as_abcd(sys)
     if A.shape[0] == 0:
         return True
-    ev = np.linalg.eigvals(A)
-    return bool(np.max(ev.real) < -_STAB_RTOL * max(1.0, np.max(np.abs(ev))))
+    d = balance_states(A, B, C)
+    Ab = A * d[None, :] / d[:, None]
+    return stable_eigs(np.linalg.eigvals(Ab), np.linalg.norm(Ab, 1))

@@ -213,10 +213,10 @@ class Problem:
         """Goal ``i``'s channel with a rounding-level feedthrough set to zero.
 
         ``D_cl = D11 + D12 Dk F D21`` computed in floating point is not exactly
-        zero even when ``Dk`` cancels ``D11`` exactly; entries below
-        ``100·eps`` times the magnitude of the terms that produced them are
-        zero to working precision.  Anything larger is a real feedthrough and
-        gives an infinite H2 norm.
+        zero even when ``Dk`` cancels ``D11`` exactly (and the inverse in ``F``
+        fills structural zeros); entries below ``1e3·eps`` times the largest
+        term that builds ``D_cl`` are zero to working precision.  Anything
+        larger is a real feedthrough and gives an infinite H2 norm.
         """
         A, B, C, D = sysm
         if not np.any(D):
@@ -226,7 +226,7 @@ class Problem:
         if np.any(P.D22):
             mag = mag + np.abs(P.D12) @ np.abs(Dk) @ np.abs(P.D22) @ np.abs(Dk) @ np.abs(P.D21)
         mag = np.abs(wo)[:, None] * mag[np.ix_(iz, iw)] * np.abs(wi)[None, :]
-        if np.all(np.abs(D) <= 100 * np.finfo(float).eps * mag):
+        if np.all(np.abs(D) <= 1e3 * np.finfo(float).eps * np.max(mag, initial=0.0)):
             return A, B, C, np.zeros_like(D)
         return sysm
 

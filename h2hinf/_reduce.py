@@ -12,7 +12,7 @@ import scipy.linalg as sla
 from ._exceptions import DimensionError, UnsupportedSystemError
 from ._statespace import as_abcd, as_statespace
 
-__all__ = ["balred", "stable_unstable_split"]
+__all__ = ["balred", "stable_unstable_split", "hankel_singular_values"]
 
 
 def stable_unstable_split(A, B, C):
@@ -35,6 +35,18 @@ def _psd_sqrt(M):
     w, V = np.linalg.eigh((M + M.T) / 2)
     w = np.clip(w, 0.0, None)
     return V * np.sqrt(w)[None, :]
+
+
+def hankel_singular_values(sys):
+    """Hankel singular values of the stable part, and the number of unstable poles."""
+    A, B, C, D = as_abcd(sys, "sys")
+    (As, Bs, Cs), (Au, _, _) = stable_unstable_split(A, B, C)
+    if As.shape[0] == 0:
+        return np.zeros(0), Au.shape[0]
+    P = sla.solve_continuous_lyapunov(As, -Bs @ Bs.T)
+    Q = sla.solve_continuous_lyapunov(As.T, -Cs.T @ Cs)
+    s = np.linalg.svd(_psd_sqrt(Q).T @ _psd_sqrt(P), compute_uv=False)
+    return s, Au.shape[0]
 
 
 def balred(sys, order, method="truncate"):
@@ -86,7 +98,11 @@ def balred(sys, order, method="truncate"):
             A11, A12 = Ar, Tl @ As @ Tr2
             A21, A22 = Tl2 @ As @ Tr, Tl2 @ As @ Tr2
             B2, C2 = Tl2 @ Bs, Cs @ Tr2
-            X = np.linalg.solve(A22, np.hstack([A21, B2]))
+            try:
+                X = np.linalg.solve(A22, np.hstack([A21, B2]))
+            except np.linalg.LinAlgError:
+                raise UnsupportedSystemError(
+                    "matchdc: the discarded states have a pole at s = 0; use method='truncate'")
             Ar = A11 - A12 @ X[:, :ks]
             Br = Br - A12 @ X[:, ks:]
             Cr = Cr - C2 @ X[:, :ks]

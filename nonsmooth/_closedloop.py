@@ -190,6 +190,11 @@ class ClosedLoopMap:
         Bcl = self.B1 + self.B2 @ Kt @ self.D21
         Ccl = self.C1 + self.D12 @ Kt @ self.C2
         Dcl = self.D11 + self.D12 @ Kt @ self.D21
+        # D_cl entries below 1e3·eps of the largest term that builds D_cl are rounding
+        # (the inverse in K̃ fills structural zeros with ~1e-40 on the ET-LF loop)
+        Dmag = np.abs(self.D11) + np.abs(self.D12) @ np.abs(Kt) @ np.abs(self.D21)
+        Dcl = np.where(np.abs(Dcl) <= 1e3 * np.finfo(float).eps * np.max(Dmag, initial=0.0),
+                       0.0, Dcl)
         return (Acl, Bcl, Ccl, Dcl), (L, R, K, blocks)
 
     def grad_x(self, GA, GB, GC, GD, aux):
@@ -238,9 +243,7 @@ class ClosedLoopMap:
     def goal_value(self, j, cl, tol=1e-8):
         A, B, C, D = self.channel(j, cl)
         if self.prob.goals[j].kind == "H2":
-            if np.any(np.abs(D) > 1e-13 * max(1.0, np.max(np.abs(D), initial=0.0))) and np.any(D):
-                return np.inf
-            return h2_gramians((A, B, C, np.zeros_like(D)), gramians="").value
+            return h2_gramians((A, B, C, D), gramians="").value
         return hinf_peaks((A, B, C, D), tol=tol, active_rtol=0.0).gamma
 
     def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=1e-8):

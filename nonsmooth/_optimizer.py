@@ -31,7 +31,6 @@ multipliers).
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.optimize import minimize
 
 __all__ = ["Evaluation", "progress_descent"]
 
@@ -56,21 +55,38 @@ class Evaluation:
         return max(self.c) if self.c else -np.inf
 
 
-def _simplex_qp(M, v):
-    """max_λ∈Δ λᵀv - ½ λᵀMλ  (M ⪰ 0), small dense problem."""
+def _project_simplex(y):
+    """Euclidean projection onto {λ ≥ 0, Σλ = 1} (Held, Wolfe & Crowder 1974)."""
+    u = np.sort(y)[::-1]
+    css = np.cumsum(u) - 1.0
+    k = np.nonzero(u - css / np.arange(1, y.size + 1) > 0)[0][-1]
+    return np.maximum(y - css[k] / (k + 1), 0.0)
+
+
+def _simplex_qp(M, v, iters=2000, tol=1e-12):
+    """max_λ∈Δ λᵀv - ½ λᵀMλ  (M ⪰ 0), by accelerated projected gradient (FISTA).
+
+    Small and dense; exact projection onto the simplex.  (SLSQP returned
+    non-optimal vertices on badly scaled piece sets — gradients of 1e10.)
+    """
     m = v.size
     if m == 1:
         return np.ones(1)
-    lam0 = np.zeros(m)
-    lam0[int(np.argmax(v))] = 1.0
-    res = minimize(lambda l: 0.5 * l @ M @ l - v @ l, lam0, jac=lambda l: M @ l - v,
-                   bounds=[(0.0, 1.0)] * m,
-                   constraints=[{"type": "eq", "fun": lambda l: np.sum(l) - 1.0,
-                                 "jac": lambda l: np.ones(m)}],
-                   method="SLSQP", options={"ftol": 1e-14, "maxiter": 200})
-    lam = np.clip(res.x, 0.0, None)
-    s = lam.sum()
-    return lam / s if s > 0 else lam0
+    sc = max(np.max(np.abs(np.diag(M))), np.max(np.abs(v)), 1e-300)
+    M, v = M / sc, v / sc
+    L = max(np.linalg.eigvalsh((M + M.T) / 2)[-1], 1e-12)
+    lam = np.zeros(m)
+    lam[int(np.argmax(v))] = 1.0
+    y, t = lam.copy(), 1.0
+    for _ in range(iters):
+        new = _project_simplex(y - (M @ y - v) / L)
+        t2 = 0.5 * (1 + np.sqrt(1 + 4 * t * t))
+        y = new + ((t - 1) / t2) * (new - lam)
+        if np.max(np.abs(new - lam)) < tol:
+            lam = new
+            break
+        lam, t = new, t2
+    return lam
 
 
 def _pieces_of_F(E, f_ref, mu, eps):
@@ -142,6 +158,11 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         if v.size == 0:
             status, message = "converged", "no active pieces"
             break
+        if prev is None:
+            # (re)start: scale the identity so that the first step moves x by ~0.1
+            lam = _simplex_qp(G.T @ G, v)
+            gn = np.linalg.norm(G @ lam)
+            Hinv = np.eye(n) * (0.1 / gn if gn > 0 else 1.0)
         lam = _simplex_qp(G.T @ Hinv @ G, v)
         g_agg = G @ lam
         if prev is not None:                     # BFGS update of the inverse Hessian

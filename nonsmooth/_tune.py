@@ -9,6 +9,7 @@ import numpy as np
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, DimensionError, MAXITER, STALLED, UNSTABLE,
                     Problem, SynthesisResult, balred)
 from h2hinf._exceptions import H2HinfError, UnsupportedSystemError
+from h2hinf._norms import stable_eigs
 from h2hinf._problem import controller_matrices
 
 from ._closedloop import ClosedLoopMap, Structure
@@ -36,8 +37,8 @@ class _Objective:
     def stable_abscissa(self, cl):
         lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0)
         if lam.size == 0:
-            return -np.inf
-        return float(np.max(lam.real))
+            return -np.inf, True
+        return float(np.max(lam.real)), stable_eigs(lam)
 
     def __call__(self, x, pieces, eps=None):
         m = self.m
@@ -46,9 +47,8 @@ class _Objective:
             cl, aux = m.closed_loop(x)
         except np.linalg.LinAlgError:
             return Evaluation(False)
-        a = self.stable_abscissa(cl)
-        scale = max(1.0, np.max(np.abs(np.linalg.eigvals(cl[0])))) if cl[0].size else 1.0
-        if not a < -1e-12 * scale:
+        a, ok = self.stable_abscissa(cl)
+        if not ok:
             return Evaluation(False)
         c, cp = [], []
         if pieces:

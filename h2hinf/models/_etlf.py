@@ -179,7 +179,7 @@ def fit_platform_filter(params=ETLFParams(), path=None, npole=9, nzero=8):
         num = np.prod([1 + s / 10 ** z for z in lz], axis=0) if nzero else 1.0
         den = np.prod([1 + s / 10 ** p for p in lp], axis=0)
         fc, fl = PLATFORM_HP_HZ, PLATFORM_HP_HZ * PLATFORM_HP_LEAK
-        hp = (s + fl) ** 2 / (s ** 2 + np.sqrt(2) * s * fc + fc ** 2)
+        hp = ((s + fl) ** 2 / (s ** 2 + np.sqrt(2) * s * fc + fc ** 2)) ** PLATFORM_HP_SECTIONS
         return lk + np.log10(np.abs(num / den * hp))
 
     # interleaved corners from 0.01 Hz to 3 Hz, kept within [0.01, 30] Hz so that the
@@ -205,17 +205,22 @@ def fit_platform_filter(params=ETLFParams(), path=None, npole=9, nzero=8):
 
 #: Corner [Hz] of the 2nd-order Butterworth high-pass that ends the disturbance
 #: model below the RMS band: an H2 norm integrates 0…∞, the requirement the band.
-PLATFORM_HP_HZ = 0.008
-#: The high-pass is "leaky" (zeros at -0.3·ω_c, a floor of 0.09 below the band):
-#: zeros at s = 0 would violate the H2 synthesis assumption on (A, B1, C2, D21).
-PLATFORM_HP_LEAK = 0.3
+PLATFORM_HP_HZ = 0.0116
+#: The high-pass is "leaky" (zeros at -0.1·ω_c: a floor of 1e-4 below the band, two
+#: sections): zeros at s = 0 would violate the H2 synthesis assumption on
+#: (A, B1, C2, D21).  Measured: with one section and a 0.3 leak the model's
+#: below-band motion raised the top actuator's minimum RMS from 6.2 V (band) to 18 V.
+PLATFORM_HP_LEAK = 0.1
+PLATFORM_HP_SECTIONS = 2
 
 
 def _platform_ss(k, fz, fp):
     wc = 2 * np.pi * PLATFORM_HP_HZ
     wl = wc * PLATFORM_HP_LEAK       # zeros off s = 0: (A, B1) must have no jω-axis zeros
-    num = np.array([1.0, 2 * wl, wl ** 2])
-    den = np.array([1.0, np.sqrt(2) * wc, wc ** 2])
+    num, den = np.array([1.0]), np.array([1.0])
+    for _ in range(PLATFORM_HP_SECTIONS):
+        num = np.polymul(num, [1.0, 2 * wl, wl ** 2])
+        den = np.polymul(den, [1.0, np.sqrt(2) * wc, wc ** 2])
     for z in fz:
         num = np.polymul(num, [1 / (2 * np.pi * z), 1.0])
     for p in fp:
