@@ -180,8 +180,15 @@ class ClosedLoopMap:
         K, blocks = self.unpack(x)
         Kh = self.Khat(K, blocks)
         if self.has_D22:
-            L = np.linalg.inv(np.eye(Kh.shape[0]) - Kh @ self.D22)
-            R = np.linalg.inv(np.eye(Kh.shape[1]) - self.D22 @ Kh)
+            N = self.D22 @ Kh
+            if not np.any(N @ N):
+                # nilpotent loop (e.g. Ka in series with the controller): the inverse
+                # is I + N exactly, with no rounding fill of structural zeros
+                R = np.eye(N.shape[0]) + N
+                L = np.eye(Kh.shape[0]) + Kh @ self.D22
+            else:
+                L = np.linalg.inv(np.eye(Kh.shape[0]) - Kh @ self.D22)
+                R = np.linalg.inv(np.eye(Kh.shape[1]) - N)
             Kt = Kh @ R
         else:
             L = R = None
@@ -190,11 +197,9 @@ class ClosedLoopMap:
         Bcl = self.B1 + self.B2 @ Kt @ self.D21
         Ccl = self.C1 + self.D12 @ Kt @ self.C2
         Dcl = self.D11 + self.D12 @ Kt @ self.D21
-        # D_cl entries below 1e3·eps of the largest term that builds D_cl are rounding
-        # (the inverse in K̃ fills structural zeros with ~1e-40 on the ET-LF loop)
+        # D_cl entries below 100·eps of the terms that build them are rounding
         Dmag = np.abs(self.D11) + np.abs(self.D12) @ np.abs(Kt) @ np.abs(self.D21)
-        Dcl = np.where(np.abs(Dcl) <= 1e3 * np.finfo(float).eps * np.max(Dmag, initial=0.0),
-                       0.0, Dcl)
+        Dcl = np.where(np.abs(Dcl) <= 100 * np.finfo(float).eps * Dmag, 0.0, Dcl)
         return (Acl, Bcl, Ccl, Dcl), (L, R, K, blocks)
 
     def grad_x(self, GA, GB, GC, GD, aux):

@@ -167,6 +167,25 @@ def _run_start(problem, structure, K0, blocks0, label, opts):
             "stabilised": stab_info is not None}
 
 
+def _h2_feedthrough_mask(problem):
+    """Fix the entries of D_K that would give an H2 goal a feedthrough (H2 = ∞).
+
+    On an H2 channel with ``D12 ≠ 0`` and ``D21 ≠ 0`` the closed loop has the
+    feedthrough ``D11 + D12 D_K D21``; the tuner keeps those entries of ``D_K``
+    at their start value (0 from a strictly proper start) instead of letting
+    them drift by rounding.  Returns ``None`` when nothing needs fixing.
+    """
+    pl = problem.plant
+    free = np.ones((pl.nu, pl.ny), bool)
+    for g, (iw, iz, wi, wo) in zip(problem.goals, problem.channels):
+        if g.kind != "H2":
+            continue
+        E_ = np.abs(pl.D12[iz]).sum(axis=0) > 0          # controls reaching z_j directly
+        F_ = np.abs(pl.D21[:, iw]).sum(axis=1) > 0       # measurements with w_j directly
+        free &= ~np.outer(E_, F_)
+    return None if free.all() else {"D": free}
+
+
 def _run_start_packed(args):
     return _run_start(*args)
 
@@ -229,6 +248,8 @@ def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None
         if start is None:
             raise DimensionError("give order=... (or a start controller to take it from)")
         order = controller_matrices(start, nu, ny)[0].shape[0]
+    if structure is None:
+        structure = _h2_feedthrough_mask(problem)
     st = Structure(order, nu, ny, free=structure)
     rng = np.random.default_rng(seed)
     jobs = []
