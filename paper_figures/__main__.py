@@ -1,47 +1,112 @@
-"""``python -m paper_figures --out DIR``: regenerate the paper's figures.
+"""``python -m paper_figures --out DIR``: the seed paper's ET-LF case, end to end.
 
-Until the ET-LF pipeline lands, this runs a small end-to-end demo on a real
-example (Scherer, Gahinet & Chilali 1997, Example 7) and prints its norms.
+Builds the ET-LF generalized plant, designs a controller (Riccati start,
+non-smooth refinement of K and Ka), verifies every requirement independently
+(state-space norms and a frequency-domain LFT grid), and writes the paper's
+figures (PNG + PDF), the actuator table (Markdown + CSV) and ``results.json``.
+The data files are read from ``$H2HINF_DATA`` or ``../shared/data``.
 """
 
 import argparse
 import json
 import sys
+import time
 from pathlib import Path
 
-import control as ct
 import numpy as np
 
-from h2hinf import h2norm, hinfnorm
+from h2hinf.models import ETLFParams
 
 
-def _sgc_ex7_open_loop_channels():
-    # Scherer, Gahinet & Chilali (1997), Example 7: the plant's w -> z channels
-    # with u = 0 (the open loop is stable), in python-control's example form.
-    A = np.array([[0, 10, 2], [-1, 1, 0], [0, 2, -5.0]])
-    B1 = np.array([[1.0], [0], [1]])
-    C1 = np.array([[0, 1.0, 0], [0, 0, 1], [0, 0, 0]])
-    return ct.ss(A, B1, C1, np.zeros((3, 1)))
+def _jsonable(o):
+    if isinstance(o, dict):
+        return {k: _jsonable(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_jsonable(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _jsonable(o.tolist())
+    if isinstance(o, (np.floating, float)):
+        return float(o) if np.isfinite(o) else str(float(o))
+    if isinstance(o, (np.integer,)):
+        return int(o)
+    if isinstance(o, (np.bool_,)):
+        return bool(o)
+    return o
+
+
+def _ss(sys):
+    return {k: np.asarray(getattr(sys, k)).tolist() for k in "ABCD"}
 
 
 def main(argv=None):
-    p = argparse.ArgumentParser(prog="python -m paper_figures", description=__doc__,
-                                formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--out", default="figures", help="output folder")
-    args = p.parse_args(argv)
+    ap = argparse.ArgumentParser(prog="python -m paper_figures", description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--out", default="figures", help="output folder")
+    ap.add_argument("--suspension", choices=["R", "K"], default="R", help="mass/length set")
+    ap.add_argument("--safety", type=float, default=6.0, help="W_dac^-1 = h_LF L / safety")
+    ap.add_argument("--modulus-margin", type=float, default=0.25)
+    ap.add_argument("--dac-noise", type=float, default=1e-8, help="V/√Hz per DAC channel")
+    ap.add_argument("--order", type=int, default=None,
+                    help="controller order (default: lowest order whose truncated start meets every requirement)")
+    ap.add_argument("--maxiter", type=int, default=40, help="non-smooth iterations")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--data", default=None, help="folder with the shared data files")
+    args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    G = _sgc_ex7_open_loop_channels()
-    poles = np.linalg.eigvals(G.A)
-    res = {"example": "SGC97 Ex.7 open loop (u = 0)", "poles": [str(z) for z in poles]}
-    if np.max(poles.real) < 0:
-        g, w = hinfnorm(G)
-        res.update(hinf=g, omega_peak=w, h2=h2norm(G))
-    else:
-        res.update(hinf=float("inf"), h2=float("inf"), note="open loop unstable: norms are inf")
-    print(json.dumps(res, indent=2))
-    (out / "demo.json").write_text(json.dumps(res, indent=2))
-    return 0
+    if args.data:
+        import os
+        os.environ["H2HINF_DATA"] = args.data
+    from . import figures
+    from .pipeline import PAPER, design, verify
+
+    t_all = time.perf_counter()
+    params = ETLFParams(suspension=args.suspension, safety=args.safety, Wrob=args.modulus_margin,
+                        Vu=args.dac_noise)
+    d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter)
+    t0 = time.perf_counter()
+    v = verify(d)
+    d["times"]["verify"] = time.perf_counter() - t0
+    print("[verify] " + ", ".join(f"{k}: {'ok' if ok else 'FAILED'}" for k, ok in v["requirements"].items()))
+    t0 = time.perf_counter()
+    files = []
+    files += figures.fig_cumulative_rms(d, v, out)
+    files += figures.fig_dac_noise(d, v, out)
+    files += figures.fig_nyquist(d, v, out)
+    files += figures.fig_bode(d, v, out)
+    files += figures.table_sizing(v, out)
+    d["times"]["figures"] = time.perf_counter() - t0
+    d["times"]["total"] = time.perf_counter() - t_all
+    E = d["E"]
+    prob = E.problem
+    res = {k: v[k] for k in ("x_rms_m", "x_rms_model", "gamma_dac", "gamma_rob", "modulus_margin",
+                             "gain_margin", "gain_reduction_margin", "phase_margin", "u_rms", "Ka",
+                             "sizing", "stable", "requirements", "values_state_space", "values_grid",
+                             "closed_loop_max_real_pole")}
+    res.update({
+        "controller": _ss(-d["K"]) | {"convention": "paper: u = -K y (S = 1/(1 + G diag(Ka) K))"},
+        "suspension": _ss(E.G) | {"inputs": "forces F1..F3 [N]", "outputs": "mirror displacement [m]"},
+        "generalized_plant": _ss(E.plant) | {"inputs": E.signals["inputs"],
+                                               "outputs": E.signals["outputs"],
+                                               "nmeas": 1, "ncon": 3, "blocks": "Ka (3 gains, 2 copies)"},
+        "goals": [g.label() for g in prob.goals],
+        "controller_order": d["order"], "lowest_order_by_truncation": d["k_min"],
+        "controller_source": d["controller_source"],
+        "start": "Riccati H2 (SciPy CARE) on [w_x, w_u, n] -> [z_p, z_u]; LMI not used: it does not "
+                 "solve this problem in double precision (issue 7)",
+        "tune": {"status": d["tune"].status, "message": d["tune"].message,
+                 "values": d["tune"].values, "nit": d["tune"].nit},
+        "start_values": d["start_values"],
+        "stage_seconds": d["times"], "paper": PAPER,
+        "parameters": {k: getattr(params, k) for k in params.__dataclass_fields__},
+        "files": files,
+    })
+    (out / "results.json").write_text(json.dumps(_jsonable(res), indent=2))
+    print(f"[done] {len(files)} files and results.json in {out} ({d['times']['total']:.1f} s)")
+    print(f"       x_rms (x_m) {v['x_rms_m']:.3e} m (paper {PAPER['x_rms_m']:.3g}), gamma_dac "
+          f"{v['gamma_dac']:.3f} ({PAPER['gamma_dac']}), MM {v['modulus_margin']:.3f}, u_rms "
+          + " / ".join(f"{u:.2f}" for u in v["u_rms"]) + " V")
+    return 0 if all(v["requirements"].values()) else 1
 
 
 if __name__ == "__main__":

@@ -1,0 +1,162 @@
+"""Figures and tables of the seed paper, from a verified design (paper Sections 4–5)."""
+
+from pathlib import Path
+
+import control as ct
+import numpy as np
+
+from h2hinf.models import detailed_disturbance_asd
+
+L_ARM = 1.0e4
+
+
+def _plt():
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    plt.rcParams.update({"font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
+                         "figure.dpi": 150, "savefig.bbox": "tight"})
+    return plt
+
+
+def _save(fig, out, name):
+    paths = []
+    for ext in ("png", "pdf"):
+        p = Path(out) / f"{name}.{ext}"
+        fig.savefig(p)
+        paths.append(str(p))
+    return paths
+
+
+def _cumrms(asd, f):
+    """Cumulative RMS integrated from high to low frequency (paper Fig. 3)."""
+    seg = 0.5 * (asd[1:] ** 2 + asd[:-1] ** 2) * np.diff(f)
+    c = np.concatenate([np.cumsum(seg[::-1])[::-1], [0.0]])
+    return np.sqrt(c)
+
+
+def _mag(sys, w):
+    return np.abs(np.squeeze(ct.frequency_response(sys, w).complex))
+
+
+def fig_cumulative_rms(d, v, out):
+    plt = _plt()
+    E, p = d["E"], d["E"].params
+    f = v["loop"]["f"]
+    w = 2 * np.pi * f
+    S = np.abs(v["loop"]["S"])
+    Tp = E.plant  # noqa: F841
+    xd = _mag(ct.series(E.V0, _pendulum_T(E)), w) * np.sqrt(2)    # x_d model ASD (undo 1/√2)
+    xm = detailed_disturbance_asd(f, p)
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    for asd, lab, st in ((xd, "open loop, model $x_d$", "C0--"), (xm, "open loop, detailed $x_m$", "C1--"),
+                         (S * xd, "closed loop, model $x_d$", "C0-"), (S * xm, "closed loop, detailed $x_m$", "C1-")):
+        ax.loglog(f, asd, st, lw=1.0, label=f"ASD, {lab}")
+    ax2 = ax
+    for asd, lab, st in ((S * xm, "cumulative RMS, closed loop $x_m$", "k-"),
+                         (xm, "cumulative RMS, open loop $x_m$", "k:")):
+        ax2.loglog(f, _cumrms(asd, f), st, lw=1.4, label=lab)
+    ax.axhline(1e-13, color="r", lw=0.8, ls="-.", label="requirement $10^{-13}$ m")
+    ax.set_xlim(1e-3, 1e2)
+    ax.set_ylim(1e-22, 1e-3)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("ASD [m/√Hz], cumulative RMS [m]")
+    ax.set_title(f"Mirror motion: x_rms = {v['x_rms_m']:.2e} m (detailed $x_m$)")
+    ax.legend(fontsize=6.5, loc="upper right")
+    return _save(fig, out, "fig3_cumulative_rms")
+
+
+def _pendulum_T(E):
+    from h2hinf.models import pendulum
+    return pendulum(E.params)[2, 0]
+
+
+def fig_dac_noise(d, v, out, data_path=None):
+    plt = _plt()
+    E, p, Ka = d["E"], d["E"].params, d["Ka"]
+    f = v["loop"]["f"]
+    sel = (f >= 1.0) & (f <= 100.0)
+    f, w = f[sel], 2 * np.pi * f[sel]
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    tot = np.zeros_like(f)
+    names = ("top", "middle", "bottom (mirror)")
+    for i in range(3):
+        a = _mag(E.G[0, i], w) * Ka[i] * p.Vu
+        tot += a ** 2
+        ax.loglog(f, a, lw=1.0, label=f"DAC noise, {names[i]} actuator")
+    ax.loglog(f, np.sqrt(tot), "k", lw=1.4, label="DAC noise, total")
+    ax.loglog(f, 1 / _mag(E.Wdac, w), "r--", lw=1.2, label="$W_{dac}^{-1}$ (our fit)")
+    try:
+        from h2hinf.models._compleib import default_data_dir
+        path = Path(data_path) if data_path else default_data_dir() / "ET_D_strain_ASD_LF_HF_sum.txt"
+        dat = np.loadtxt(path)
+        ax.loglog(dat[:, 0], dat[:, 1] * L_ARM / p.safety, "m:", lw=1.2,
+                  label=f"ET-D-LF × L / {p.safety:g}")
+    except OSError:
+        pass
+    ax.set_xlim(1, 100)
+    ax.set_ylim(1e-24, 1e-15)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("open-loop equivalent [m/√Hz]")
+    ax.set_title(f"Open-loop-equivalent DAC noise: γ_dac = {v['gamma_dac']:.3f}")
+    ax.legend(fontsize=7)
+    return _save(fig, out, "fig4_dac_noise")
+
+
+def fig_nyquist(d, v, out):
+    plt = _plt()
+    L = v["loop"]["L"]
+    mm = v["modulus_margin"]
+    fig, axs = plt.subplots(1, 2, figsize=(8.0, 3.8))
+    th = np.linspace(0, 2 * np.pi, 400)
+    for ax, lim in ((axs[0], None), (axs[1], 3.0)):
+        ax.plot(L.real, L.imag, "C0", lw=1.0, label="L(j2πf), f > 0")
+        ax.plot(L.real, -L.imag, "C0:", lw=0.8, label="f < 0")
+        ax.plot(-1 + 0.25 * np.cos(th), 0.25 * np.sin(th), "r", lw=1.0, label="modulus margin 0.25")
+        ax.plot(-1 + mm * np.cos(th), mm * np.sin(th), "g--", lw=0.8, label=f"achieved {mm:.2f}")
+        ax.plot(-1, 0, "r+")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_xlabel("Re L")
+        ax.set_ylabel("Im L")
+        if lim:
+            ax.set_xlim(-lim, lim)
+            ax.set_ylim(-lim, lim)
+            ax.set_title("zoom around −1")
+        else:
+            r = np.max(np.abs(L))
+            ax.set_xlim(-r, r)
+            ax.set_ylim(-r, r)
+            ax.set_title("Nyquist plot of L = G·Ka·K")
+    axs[1].legend(fontsize=6.5)
+    return _save(fig, out, "fig5_nyquist")
+
+
+def fig_bode(d, v, out):
+    plt = _plt()
+    f, L = v["loop"]["f"], v["loop"]["L"]
+    fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.0, 4.4))
+    a1.loglog(f, np.abs(L), "C0")
+    a1.axhline(1, color="k", lw=0.6)
+    a1.set_ylabel("|L|")
+    a1.set_title(f"Loop gain: GM {v['gain_margin']:.2f} (increase), {v['gain_reduction_margin']:.2f} "
+                 f"(reduction), PM {v['phase_margin']:.1f}°")
+    a2.semilogx(f, np.degrees(np.unwrap(np.angle(L))), "C0")
+    a2.set_ylabel("phase [deg]")
+    a2.set_xlabel("frequency [Hz]")
+    return _save(fig, out, "figA1_bode")
+
+
+def table_sizing(v, out):
+    from .pipeline import PAPER
+    rows = [("top", 0), ("middle", 1), ("bottom", 2)]
+    md = ["| actuator | Ka [N/V] | Ka·G(0) [m/V] | paper Ka·G(0) | u_rms [V] | paper u_rms |",
+          "|---|---|---|---|---|---|"]
+    csv = ["actuator,Ka_N_per_V,sizing_m_per_V,paper_sizing_m_per_V,u_rms_V,paper_u_rms_V"]
+    for name, i in rows:
+        md.append(f"| {name} | {v['Ka'][i]:.3g} | {v['sizing'][i]:.3g} | {PAPER['sizing'][i]:.2g} | "
+                  f"{v['u_rms'][i]:.3g} | {PAPER['u_rms'][i]:.2g} |")
+        csv.append(f"{name},{v['Ka'][i]:.6g},{v['sizing'][i]:.6g},{PAPER['sizing'][i]:.6g},"
+                   f"{v['u_rms'][i]:.6g},{PAPER['u_rms'][i]:.6g}")
+    (Path(out) / "tableA3_sizing.md").write_text("\n".join(md) + "\n")
+    (Path(out) / "tableA3_sizing.csv").write_text("\n".join(csv) + "\n")
+    return [str(Path(out) / "tableA3_sizing.md"), str(Path(out) / "tableA3_sizing.csv")]
