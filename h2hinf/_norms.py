@@ -158,9 +158,35 @@ class _Prepared:
                     ab[u + k, :n - k] = diag
             self._ab = ab
             self._lu = (1, u)
-            self.poles = np.linalg.eigvals(H)
+            self.poles = None
+            self._H_full = H
         else:
             self.poles = np.zeros(0, complex)
+        self._modal = None
+        if n:
+            self._eig()
+
+    def _eig(self):
+        """Poles, and a modal form for cheap screening when it is well conditioned."""
+        n = self.n
+        if n > _DENSE_N:
+            lam, V = np.linalg.eig(self._H_full)
+            self.poles = lam
+            cv = np.linalg.cond(V)
+            if np.isfinite(cv) and cv < 1e8:
+                # modes of H (Hessenberg): G(jω) ≈ Σ_i (C_h v_i)(w_i^T B_h)/(jω - λ_i) + D
+                self._modal = (self.Ch @ V, np.linalg.solve(V, self.Bh))
+        else:
+            self.poles = np.linalg.eigvals(self._H_full)
+
+    def screen(self, omegas):
+        """Approximate σ_max(G(jω)) at many frequencies from the modal form (or None)."""
+        if self._modal is None:
+            return None
+        Cv, Bv = self._modal
+        W = 1.0 / (1j * np.asarray(omegas)[:, None] - self.poles[None, :])      # (K, n)
+        G = np.einsum("pi,ki,im->kpm", Cv, W, Bv) + self.D[None]
+        return np.linalg.svd(G, compute_uv=False)[:, 0]
 
     def stable(self):
         return stable_eigs(self.poles, np.linalg.norm(self.A, 1) if self.n else 0.0)
@@ -254,6 +280,12 @@ def _level_set(prep, tol, maxiter=50):
     picked = order[: min(12, order.size)]
     cand.extend(np.abs(poles[picked].imag))
     cand.extend(mag[picked])
+    approx = prep.screen(np.unique(np.r_[np.abs(poles.imag), mag]))
+    if approx is not None:
+        # every pole frequency screened through the modal form; the best few evaluated exactly
+        allw = np.unique(np.r_[np.abs(poles.imag), mag])
+        top = allw[np.argsort(approx)[-4:]]
+        cand.extend(top)
     vals = [prep.smax(w) for w in cand]
     k = int(np.argmax(vals))
     lb, wpk = vals[k], cand[k]
