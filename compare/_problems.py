@@ -15,7 +15,6 @@ def random_stable(rng, n, m, p, zeta_min=1e-3, mag=1.0, feedthrough=False):
     frequencies log-uniform in [0.1, 100] rad/s, plus a real pole when ``n`` is
     odd.  ``B`` and ``C`` are scaled so that entries are of size ``sqrt(mag)``.
     """
-    blocks = []
     npair = n // 2
     zetas = np.exp(rng.uniform(np.log(zeta_min), np.log(0.7), npair))
     if npair:

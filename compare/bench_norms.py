@@ -22,6 +22,7 @@ import numpy as np
 
 from h2hinf import h2norm, hinfnorm
 
+from ._plot import loglog_axes, pyplot, save
 from ._problems import random_stable
 
 
@@ -85,9 +86,7 @@ def _fmt_row(r):
 
 
 def plot(rows, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     n = [r["n"] for r in rows]
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
     for ax, kind, series in (
@@ -98,14 +97,8 @@ def plot(rows, path):
         for key, label in series:
             if key in rows[0]:
                 ax.loglog(n, [r[key] for r in rows], "o-", label=label)
-        ax.set_xlabel("state dimension n")
-        ax.set_ylabel("median time [s]")
-        ax.set_title(kind)
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=8)
-    for ext in ("png", "pdf"):
-        fig.savefig(Path(path).with_suffix("." + ext), dpi=150)
-    plt.close(fig)
+        loglog_axes(ax, "state dimension n", "median time [s]", kind)
+    save(fig, path)
 
 
 def main(args):

@@ -22,6 +22,7 @@ import lmi
 from h2hinf import H2, AssumptionError, Hinf, Problem
 from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 
+from ._plot import loglog_axes, pyplot, save
 from ._problems import random_plant
 
 
@@ -116,22 +117,15 @@ def scaling(orders=(5, 10, 20, 40, 60), seed=0, repeats=1, progress=print, ricca
 
 
 def plot_scaling(rows, expo, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 3.6), constrained_layout=True)
     n = [r["n"] for r in rows]
     ax.loglog(n, [r["lmi_seconds"] for r in rows], "o-", label=f"lmi.synthesize (∝ n^{expo:.1f})")
     if "hinfsyn_seconds" in rows[0]:
         ax.loglog(n, [r["hinfsyn_seconds"] for r in rows], "s-", label="control.hinfsyn (SB10AD)")
         ax.loglog(n, [r["bisection_seconds"] for r in rows], "^-", label="SB10FD γ-bisection")
-    ax.set_xlabel("plant order n")
-    ax.set_ylabel("time [s]")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
-    for ext in ("png", "pdf"):
-        fig.savefig(Path(path).with_suffix("." + ext), dpi=150)
-    plt.close(fig)
+    loglog_axes(ax, "plant order n", "time [s]")
+    save(fig, path)
 
 
 def main(args):

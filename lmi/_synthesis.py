@@ -59,7 +59,7 @@ import cvxpy as cp
 import numpy as np
 
 from h2hinf import (GoalError, INFEASIBLE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
-                    SOLVER_ERROR, UNBOUNDED, UNSTABLE, UNVERIFIED, CONSTRAINTS_VIOLATED, Problem,
+                    UNBOUNDED, UNSTABLE, UNVERIFIED, CONSTRAINTS_VIOLATED, Problem,
                     SynthesisResult, balance_states)
 
 __all__ = ["synthesize"]

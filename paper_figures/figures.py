@@ -5,27 +5,21 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
+from compare._plot import pyplot, save
 from h2hinf.models import detailed_disturbance_asd
 
 L_ARM = 1.0e4
 
 
 def _plt():
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     plt.rcParams.update({"font.size": 9, "axes.grid": True, "grid.alpha": 0.3,
                          "figure.dpi": 150, "savefig.bbox": "tight"})
     return plt
 
 
 def _save(fig, out, name):
-    paths = []
-    for ext in ("png", "pdf"):
-        p = Path(out) / f"{name}.{ext}"
-        fig.savefig(p)
-        paths.append(str(p))
-    return paths
+    return save(fig, Path(out) / name)
 
 
 def _cumrms(asd, f):
@@ -45,7 +39,6 @@ def fig_cumulative_rms(d, v, out):
     f = v["loop"]["f"]
     w = 2 * np.pi * f
     S = np.abs(v["loop"]["S"])
-    Tp = E.plant  # noqa: F841
     xd = _mag(ct.series(E.V0, _pendulum_T(E)), w) * np.sqrt(2)    # x_d model ASD (undo 1/√2)
     xm = detailed_disturbance_asd(f, p)
     fig, ax = plt.subplots(figsize=(6.0, 3.6))

@@ -27,7 +27,7 @@ and uses V_u itself.
 """
 
 import json
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import control as ct
