@@ -84,8 +84,10 @@ class Plant:
 
     @property
     def sys(self):
-        """The plant as a ``control.StateSpace``."""
-        return ct.StateSpace(self.A, self.B, self.C, self.D, remove_useless_states=False)
+        """The plant as a ``control.StateSpace`` (w and z keep their signal names)."""
+        return ct.StateSpace(self.A, self.B, self.C, self.D, remove_useless_states=False,
+                             inputs=list(self.w_labels) + [f"u[{i}]" for i in range(self.nu)],
+                             outputs=list(self.z_labels) + [f"y[{i}]" for i in range(self.ny)])
 
     # -- standard assumptions --------------------------------------------------
     def _uncontrollable_modes(self, A, B, tol):

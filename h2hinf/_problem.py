@@ -130,10 +130,7 @@ class Problem:
         if not self.blocks:
             return self
         pl = self._closed_blocks_plant(values)
-        sys = ct.StateSpace(pl.A, pl.B, pl.C, pl.D, remove_useless_states=False,
-                            inputs=list(pl.w_labels) + [f"u[{i}]" for i in range(pl.nu)],
-                            outputs=list(pl.z_labels) + [f"y[{i}]" for i in range(pl.ny)])
-        return Problem(sys, pl.ny, pl.nu, self.objective, self.constraints)
+        return Problem(pl.sys, pl.ny, pl.nu, self.objective, self.constraints)
 
     @property
     def nmeas(self):

@@ -479,7 +479,6 @@ def _diagnose_constraints(problem, base):
         solo = Problem(problem.plant.sys, problem.nmeas, problem.ncon,
                        objective=type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
                                          output_weight=g.output_weight))
-        solo.plant.w_labels, solo.plant.z_labels = problem.plant.w_labels, problem.plant.z_labels
         solo.channels = [problem.channels[j]]
         r = _attempt(solo, [g.kind], **{**base, "obj_scale": g.bound})
         if r.status in (OPTIMAL, OPTIMAL_INACCURATE, UNVERIFIED, UNSTABLE) and \

@@ -205,3 +205,13 @@ def test_decay_rate_region():
     poles = np.linalg.eigvals(prob.closed_loop(r.K).A)
     assert np.all(poles.real < -2.0)
     assert r.values[0] >= free.values[0] * (1 - 1e-3)   # a region costs performance
+
+
+def test_infeasibility_diagnosis_with_signal_names():
+    # goals given by signal name: the per-constraint diagnosis must resolve them too
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2("w", ["z20", "z21", "z22"]),
+                   constraints=[Hinf("w", ["zinf0", "zinf1"], bound=5.0)])
+    r = lmi.synthesize(prob)
+    assert r.status == INFEASIBLE and "constraint 1" in r.message
+    assert r.infeasible_goals == [1]
