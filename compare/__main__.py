@@ -32,6 +32,13 @@ def build_parser():
     c2.add_argument("--plants", nargs="*", default=None)
     c2.add_argument("--starts", type=int, default=5)
     c2.add_argument("--seed", type=int, default=0)
+    cv = sub.add_parser("conservatism", help="LMI bound vs achieved vs fixed order vs lower bounds")
+    cv.add_argument("--problem", default="scherer-ex7", help="scherer-ex7, etlf or compleib:NAME")
+    cv.add_argument("--out", default="results/conservatism")
+    cv.add_argument("--orders", type=int, nargs="*", default=[1, 2])
+    cv.add_argument("--starts", type=int, default=2)
+    cv.add_argument("--maxiter", type=int, default=300)
+    cv.add_argument("--seed", type=int, default=0)
     return p
 
 
@@ -40,6 +47,9 @@ def main(argv=None):
     if args.study == "bench-norms":
         from . import bench_norms
         bench_norms.main(args)
+    elif args.study == "conservatism":
+        from . import conservatism
+        conservatism.main(args)
     elif args.study == "compleib":
         from . import sof
         sof.main(args)

@@ -260,6 +260,7 @@ def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None
     for i in range(nrand):
         K0 = _random_start(np.random.default_rng([0 if seed is None else seed, i]) if seed is not None
                            else rng, problem.plant, order)
+        K0[3][~st.masks["D"]] = 0.0          # fixed feedthrough entries start (and stay) at 0
         jobs.append((problem, st, K0, block_start, f"random{i}"))
     opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": max_abscissa}
     jobs = [j + (opts,) for j in jobs]

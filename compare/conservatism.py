@@ -1,0 +1,155 @@
+"""How conservative is the LMI relaxation, and what does the refinement buy?
+
+``conservatism(problem, orders=...)`` returns rows
+``{"method", "order", "goal", "value", "bound", "stable", "seconds"}``:
+
+* ``lmi``: the full-order SGC97 controller — its certified bound and achieved value;
+* ``lmi-truncated``: its balanced truncations to each order (stable or not);
+* ``nonsmooth-warm`` / ``nonsmooth-random``: :func:`nonsmooth.tune` at each
+  order, from the truncated LMI controller and from random starts;
+* ``lower-*``: lower bounds no controller meeting the constraints can beat —
+  each goal minimised alone at full order (single-goal LMIs are exact, no
+  common-Lyapunov conservatism; for the H2 objective also the Riccati optimum
+  where the channel is regular).
+
+``python -m compare conservatism --problem scherer-ex7|etlf|compleib:NAME --out DIR``
+writes ``conservatism.json``, ``conservatism.csv`` and a plot.
+"""
+
+import time
+
+import numpy as np
+
+import lmi
+import nonsmooth
+from h2hinf import H2, Hinf, Problem, balred
+from h2hinf._exceptions import H2HinfError
+from h2hinf._riccati import h2syn
+
+from ._plot import pyplot, save
+
+
+def _rows(method, order, problem, values, bounds, stable, seconds):
+    out = []
+    for i, g in enumerate(problem.goals):
+        out.append({"method": method, "order": int(order), "goal": problem.goal_label(i),
+                    "value": float(values[i]) if values is not None else None,
+                    "bound": (float(bounds[i]) if bounds is not None and np.isfinite(bounds[i])
+                              else None),
+                    "stable": bool(stable), "seconds": float(seconds)})
+    return out
+
+
+def lower_bounds(problem):
+    """Each goal minimised alone (full order): values no constrained design beats."""
+    rows = []
+    for i, g in enumerate(problem.goals):
+        solo = Problem(problem.plant.sys, problem.nmeas, problem.ncon,
+                       objective=type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
+                                         output_weight=g.output_weight))
+        t0 = time.perf_counter()
+        r = lmi.synthesize(solo)
+        if r.success:
+            rows.append({"method": "lower-lmi-goal-alone", "order": problem.plant.nx,
+                         "goal": problem.goal_label(i), "value": float(r.values[0]),
+                         "bound": float(r.bounds[0]), "stable": True,
+                         "seconds": time.perf_counter() - t0})
+        if i == 0 and g.kind == "H2":
+            iw, iz, wi, wo = problem.channels[0]
+            t0 = time.perf_counter()
+            try:
+                K, _ = h2syn(problem.plant, iw, iz) if np.all(wi == 1) and np.all(wo == 1) else (None, None)
+            except H2HinfError:
+                K = None
+            if K is not None:
+                ev = solo.evaluate(K)
+                if ev["stable"]:
+                    rows.append({"method": "lower-riccati-h2", "order": K.nstates,
+                                 "goal": problem.goal_label(0), "value": float(ev["values"][0]),
+                                 "bound": None, "stable": True,
+                                 "seconds": time.perf_counter() - t0})
+    return rows
+
+
+def conservatism(problem, orders=(), starts=2, seed=0, maxiter=300, progress=print):
+    rows = []
+    t0 = time.perf_counter()
+    r = lmi.synthesize(problem)
+    rows += _rows("lmi", problem.plant.nx, problem, r.values, r.bounds, r.get("stable", False),
+                  time.perf_counter() - t0)
+    progress(f"lmi: {r.status}, values {np.round(r.values, 6)}, bounds {np.round(r.bounds, 6)}")
+    for k in orders:
+        if r.K is not None:
+            try:
+                t0 = time.perf_counter()
+                Kr = balred(r.K, k)
+                ev = problem.evaluate(Kr)
+                rows += _rows("lmi-truncated", k, problem, ev["values"], None, ev["stable"],
+                              time.perf_counter() - t0)
+            except H2HinfError:
+                pass
+            t0 = time.perf_counter()
+            s = nonsmooth.tune(problem, order=k, start=r, seed=seed, maxiter=maxiter)
+            rows += _rows("nonsmooth-warm", k, problem, s.values, None, s.stable,
+                          time.perf_counter() - t0)
+            progress(f"order {k} warm: {s.status}, values {np.round(s.values, 6)}")
+        t0 = time.perf_counter()
+        s = nonsmooth.tune(problem, order=k, starts=starts, seed=seed, maxiter=maxiter)
+        rows += _rows("nonsmooth-random", k, problem, s.values, None, s.stable,
+                      time.perf_counter() - t0)
+        progress(f"order {k} random: {s.status}, values {np.round(s.values, 6)}")
+    rows += lower_bounds(problem)
+    return rows
+
+
+def problem_by_name(name):
+    from h2hinf.models import etlf_problem, load_compleib, scherer_ex7
+    if name == "scherer-ex7":
+        P, part = scherer_ex7()
+        return Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                       constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)])
+    if name.startswith("compleib:"):
+        P, info = load_compleib(name.split(":", 1)[1])
+        return Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    if name == "etlf":
+        # Ka fixed at the nominal sizing; the open-loop DAC channel (K-independent) and
+        # its states are left out of the LMI: they are uncontrollable from u
+        E = etlf_problem()
+        P0 = E.problem.with_blocks([E.Ka.initial])
+        pl = P0.plant
+        n_loop = 6 + E.V0.nstates
+        import control as ct
+        keep = np.arange(n_loop)
+        P = ct.ss(pl.A[np.ix_(keep, keep)], pl.B[keep], pl.C[:, keep], pl.D,
+                  inputs=list(pl.w_labels) + ["u1", "u2", "u3"], outputs=list(pl.z_labels) + ["y"])
+        goals = E.problem.goals
+        return Problem(P, 1, 3, objective=goals[0], constraints=[goals[2]] + goals[3:])
+    raise ValueError(f"unknown problem {name!r}: scherer-ex7, etlf or compleib:NAME")
+
+
+def plot(rows, path):
+    plt = pyplot()
+    goals = list(dict.fromkeys(r["goal"] for r in rows))
+    fig, axs = plt.subplots(1, len(goals), figsize=(3.2 * len(goals), 3.2), squeeze=False)
+    for ax, g in zip(axs[0], goals):
+        for method in dict.fromkeys(r["method"] for r in rows):
+            pts = [(r["order"], r["value"]) for r in rows if r["goal"] == g and r["method"] == method
+                   and r["value"] is not None and np.isfinite(r["value"])]
+            if pts:
+                o, v = zip(*sorted(pts))
+                ax.semilogy(o, v, "o-" if not method.startswith("lower") else "k--", label=method, ms=4)
+        ax.set_title(g, fontsize=8)
+        ax.set_xlabel("controller order")
+        ax.grid(True, alpha=0.3)
+    axs[0][0].legend(fontsize=6)
+    return save(fig, path)
+
+
+def main(args):
+    from .lmi_studies import _write
+    prob = problem_by_name(args.problem)
+    rows = conservatism(prob, orders=args.orders, starts=args.starts, seed=args.seed,
+                        maxiter=args.maxiter)
+    path = _write(rows, args.out, "conservatism")
+    plot(rows, path.with_suffix(""))
+    print("wrote", path)

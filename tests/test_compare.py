@@ -1,0 +1,47 @@
+"""Consistency checks of the conservatism study (checks that can fail)."""
+
+import numpy as np
+import pytest
+
+from compare.conservatism import conservatism, problem_by_name
+
+
+@pytest.mark.slow
+def test_conservatism_rows_are_consistent():
+    prob = problem_by_name("scherer-ex7")
+    rows = conservatism(prob, orders=[1, 3], starts=1, seed=0, maxiter=200, progress=lambda *a: None)
+    for r in rows:
+        assert set(r) == {"method", "order", "goal", "value", "bound", "stable", "seconds"}
+    obj = prob.goal_label(0)
+    lower = min(r["value"] for r in rows if "lower" in r["method"] and r["goal"] == obj)
+    # rows of designs that meet the constraint (value of goal 1 within its bound)
+    by = {}
+    for r in rows:
+        by.setdefault((r["method"], r["order"]), {})[r["goal"]] = r
+    cons = prob.goal_label(1)
+    for (method, order), g in by.items():
+        if "lower" in method or cons not in g:
+            continue
+        feasible = g[cons]["value"] <= 15.0 and g[obj]["stable"]
+        if feasible:
+            assert lower <= g[obj]["value"] * (1 + 1e-6), (method, order)
+    for r in rows:
+        if r["method"] == "lmi" and r["bound"] is not None:
+            assert r["value"] <= r["bound"] * (1 + 1e-4)
+    # the refinement removes the relaxation's conservatism at full order
+    assert by[("nonsmooth-warm", 3)][obj]["value"] <= by[("lmi", 3)][obj]["value"] * (1 + 1e-6)
+    # the Riccati H2 optimum is the published 7.748350599
+    ric = [r for r in rows if r["method"] == "lower-riccati-h2"][0]
+    assert ric["value"] == pytest.approx(7.748350599360575, rel=1e-8)
+
+
+def test_reported_stability_is_real():
+    import lmi
+    from h2hinf import balred
+    prob = problem_by_name("scherer-ex7")
+    r = lmi.synthesize(prob)
+    for k in (1, 2, 3):
+        Kr = balred(r.K, k)
+        ev = prob.evaluate(Kr)
+        poles = np.linalg.eigvals(prob.closed_loop(Kr).A)
+        assert ev["stable"] == bool(np.all(poles.real < 0))
