@@ -135,9 +135,13 @@ system_params = st.tuples(
 def test_hinf_matches_ab13dd(params):
     seed, n, m, p, zmin, mag, ft = params
     A, B, C, D = random_stable(np.random.default_rng(seed), n, m, p, zmin, mag, ft)
-    ref, _ = ab13dd(A, B, C, D, tol=1e-10)
+    ref, wref = ab13dd(A, B, C, D, tol=1e-10)
     g, w = hinfnorm((A, B, C, D), tol=1e-10)
-    assert g == pytest.approx(ref, rel=1e-8)
+    # 1e-8, or what the data allow near a lightly damped peak: evaluating G(jω) there has
+    # condition cond(jωI - A) (5e8 for ζ = 1e-6 at 0.16 rad/s beside 100 rad/s modes,
+    # where AB13DD, a dense solve and ours spread by 1.1e-8)
+    kappa = np.linalg.cond(1j * wref * np.eye(n) - A) if np.isfinite(wref) else 1.0
+    assert g == pytest.approx(ref, rel=max(1e-8, 10 * np.finfo(float).eps * kappa))
     # the returned frequency attains γ (independent dense evaluation, whose own
     # accuracy is limited by cond(jωI - A)·eps near a lightly damped pole)
     if np.isfinite(w):
