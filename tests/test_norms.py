@@ -130,7 +130,8 @@ system_params = st.tuples(
 )
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=60, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(system_params)
 def test_hinf_matches_ab13dd(params):
     seed, n, m, p, zmin, mag, ft = params
@@ -149,7 +150,7 @@ def test_hinf_matches_ab13dd(params):
         assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=max(1e-9, acc))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=40, deadline=None, derandomize=True)
 @given(system_params)
 def test_h2_matches_lyapunov_and_ab13bd(params):
     seed, n, m, p, zmin, mag, _ = params
