@@ -29,7 +29,8 @@ def h2syn(plant, inputs=None, outputs=None):
     """H2-optimal controller for ``plant`` (an :class:`h2hinf.Plant`) on a w/z sub-channel.
 
     Returns ``(K, info)`` with ``K`` a ``control.StateSpace`` and ``info`` the
-    Riccati residuals and condition numbers.
+    Riccati solutions ``X``, ``Y`` (original state coordinates) and their
+    condition numbers.
     """
     P = plant
     iw = np.arange(P.nw) if inputs is None else np.asarray(inputs)
@@ -56,5 +57,6 @@ def h2syn(plant, inputs=None, outputs=None):
     Ak = As + B2s @ F + L @ C2s + L @ P.D22 @ F
     # back to the original state coordinates of the controller (x̂ = D^-1 x̂_s)
     K = as_statespace(Ak, -L, F, np.zeros((P.nu, P.ny)))
-    info = {"cond_X": float(np.linalg.cond(X)), "cond_Y": float(np.linalg.cond(Y))}
+    info = {"cond_X": float(np.linalg.cond(X)), "cond_Y": float(np.linalg.cond(Y)),
+            "X": X / d[:, None] / d[None, :], "Y": d[:, None] * Y * d[None, :]}
     return K, info
