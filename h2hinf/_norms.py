@@ -273,27 +273,25 @@ def _level_set(prep, tol, maxiter=50):
     if prep.n == 0:
         return sD, 0.0, 0
     poles = prep.poles
-    cand = [0.0]
     mag = np.abs(poles)
     zeta = np.where(mag > 0, -poles.real / np.maximum(mag, 1e-300), 1.0)
-    order = np.argsort(zeta)
-    picked = order[: min(12, order.size)]
-    cand.extend(np.abs(poles[picked].imag))
-    cand.extend(mag[picked])
-    approx = prep.screen(np.unique(np.r_[np.abs(poles.imag), mag]))
+    picked = np.argsort(zeta)[: min(12, zeta.size)]
+    cand = [0.0] + list(np.abs(poles[picked].imag)) + list(mag[picked])
+    czeta = [0.5] + list(zeta[picked]) * 2          # damping of the pole behind each candidate
+    allw = np.r_[np.abs(poles.imag), mag]
+    approx = prep.screen(allw)
     if approx is not None:
         # every pole frequency screened through the modal form; the best few evaluated exactly
-        allw = np.unique(np.r_[np.abs(poles.imag), mag])
-        top = allw[np.argsort(approx)[-4:]]
-        cand.extend(top)
+        top = np.argsort(approx)[-4:]
+        cand += list(allw[top])
+        czeta += list(np.r_[zeta, zeta][top])
     vals = [prep.smax(w) for w in cand]
     k = int(np.argmax(vals))
     lb, wpk = vals[k], cand[k]
     if lb < sD:
         lb, wpk = sD, np.inf
     elif wpk > 0:
-        zk = zeta[picked[(k - 1) % picked.size]] if k else 0.5
-        r = min(0.5, 4.0 * zk + 1e-6)
+        r = min(0.5, 4.0 * czeta[k] + 1e-6)
         w2, f2 = _peak_in(prep, wpk * (1 - r), wpk * (1 + r))
         if f2 > lb:
             lb, wpk = f2, w2
@@ -316,9 +314,12 @@ def _level_set(prep, tol, maxiter=50):
         if vals[k] <= lb:
             break  # crossings are numerical artefacts at this level: converged
         lb, wpk = vals[k], mids[k]
-        w2, f2 = _peak_in(prep, lo[k], hi[k])
-        if f2 > lb:
-            lb, wpk = f2, w2
+        if prep.n > _DENSE_N:
+            # polishing saves a Hamiltonian eigenproblem (2n × 2n) at the cost of ~20
+            # frequency evaluations: worth it only for larger n
+            w2, f2 = _peak_in(prep, lo[k], hi[k])
+            if f2 > lb:
+                lb, wpk = f2, w2
     return lb, wpk, it
 
 
