@@ -314,12 +314,9 @@ def _level_set(prep, tol, maxiter=50):
         if vals[k] <= lb:
             break  # crossings are numerical artefacts at this level: converged
         lb, wpk = vals[k], mids[k]
-        if prep.n > _DENSE_N:
-            # polishing saves a Hamiltonian eigenproblem (2n × 2n) at the cost of ~20
-            # frequency evaluations: worth it only for larger n
-            w2, f2 = _peak_in(prep, lo[k], hi[k])
-            if f2 > lb:
-                lb, wpk = f2, w2
+        w2, f2 = _peak_in(prep, lo[k], hi[k])
+        if f2 > lb:
+            lb, wpk = f2, w2
     return lb, wpk, it
 
 

@@ -63,7 +63,7 @@ def _project_simplex(y):
     return np.maximum(y - css[k] / (k + 1), 0.0)
 
 
-def _simplex_qp(M, v, iters=2000, tol=1e-12):
+def _simplex_qp(M, v, iters=400, tol=1e-10):
     """max_λ∈Δ λᵀv - ½ λᵀMλ  (M ⪰ 0), by accelerated projected gradient (FISTA).
 
     Small and dense; exact projection onto the simplex.  (SLSQP returned

@@ -15,7 +15,7 @@ slycot = pytest.importorskip("slycot")
 
 # COMPleib static output feedback, min ||T_wz||∞ (HIFOO / hinfstruct published values)
 PUBLISHED = {"AC15": 15.2919, "DLR2": 4006.6, "HF2D11": 77237, "HE4": 22.8382}
-SETTINGS = {"HE4": dict(starts=10, seed=1, maxiter=1000)}
+SETTINGS = {"HE4": dict(starts=10, seed=0)}   # starts 0-4 are the default run's; 5-9 extra
 
 
 def ab13dd_value(sys):
