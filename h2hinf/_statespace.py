@@ -92,10 +92,9 @@ def as_abcd(sys, name="sys"):
     return A, B, C, D
 
 
-def as_statespace(A, B, C, D, like=None):
-    """Build a continuous-time ``control.StateSpace`` (keeping empty shapes)."""
-    return ct.StateSpace(A, B, C, D, remove_useless_states=False) if like is None else \
-        ct.StateSpace(A, B, C, D, remove_useless_states=False)
+def as_statespace(A, B, C, D):
+    """Build a continuous-time ``control.StateSpace`` (keeping empty shapes and all states)."""
+    return ct.StateSpace(A, B, C, D, remove_useless_states=False)
 
 
 def balance_states(A, B, C, iters=40):

@@ -98,9 +98,9 @@ def compleib_params(regular, max_nx):
     return names
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("name", compleib_params(True, 30))
-def test_compleib_regular_matches_riccati(name):
+def synthesize_compleib(name):
+    """LMI H∞ synthesis on a COMPleib plant; r is None for a non-stabilisable plant,
+    after checking that synthesize raises before any solve."""
     P, info = load_compleib(name, path=data_file("compleib.json"))
     prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
     try:
@@ -108,8 +108,16 @@ def test_compleib_regular_matches_riccati(name):
     except NotStabilizableError:
         with pytest.raises(NotStabilizableError):
             lmi.synthesize(prob)
+        return P, info, prob, None
+    return P, info, prob, lmi.synthesize(prob)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", compleib_params(True, 30))
+def test_compleib_regular_matches_riccati(name):
+    P, info, prob, r = synthesize_compleib(name)
+    if r is None:
         return
-    r = lmi.synthesize(prob)
     check_verified(prob, r)
     ric = riccati_hinf_achieved(P, info["nmeas"], info["ncon"])
     # independent γ-bisection with SB10FD, bracketed from above by a feasible γ
@@ -135,14 +143,9 @@ KNOWN_BAD = {  # badly scaled plants (COMPleib's own note): Clarabel fails at ev
     pytest.param(n, marks=pytest.mark.xfail(reason=KNOWN_BAD[n], strict=False)) if n in KNOWN_BAD
     else n for n in compleib_params(False, 12)])
 def test_compleib_singular_verified(name):
-    P, info = load_compleib(name, path=data_file("compleib.json"))
-    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
-    try:
-        prob.check_assumptions()
-    except NotStabilizableError:
-        return
-    r = lmi.synthesize(prob)
-    check_verified(prob, r)
+    P, info, prob, r = synthesize_compleib(name)
+    if r is not None:
+        check_verified(prob, r)
 
 
 # -- mixed H2/H∞: Scherer Ex. 7 trade-off ----------------------------------------------
