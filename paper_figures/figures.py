@@ -108,7 +108,7 @@ def fig_nyquist(d, v, out):
         ax.plot(-1 + 0.25 * np.cos(th), 0.25 * np.sin(th), "r", lw=1.0, label="modulus margin 0.25")
         ax.plot(-1 + mm * np.cos(th), mm * np.sin(th), "g--", lw=0.8, label=f"achieved {mm:.2f}")
         ax.plot(-1, 0, "r+")
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("Re L")
         ax.set_ylabel("Im L")
         if lim:
