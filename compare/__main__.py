@@ -39,6 +39,15 @@ def build_parser():
     cv.add_argument("--starts", type=int, default=2)
     cv.add_argument("--maxiter", type=int, default=300)
     cv.add_argument("--seed", type=int, default=0)
+    sw = sub.add_parser("sweep", help="ET-LF design-space sweep (cached, resumable, joblib/Dask)")
+    sw.add_argument("--param", required=True, choices=["modulus-margin", "dac-noise", "safety",
+                                                       "suspension", "order"])
+    sw.add_argument("--values", nargs="+", required=True)
+    sw.add_argument("--out", default="results/sweep")
+    sw.add_argument("--jobs", type=int, default=1, help="processes (joblib loky backend)")
+    sw.add_argument("--scheduler", default=None, help="Dask scheduler address (joblib's dask backend)")
+    sw.add_argument("--seed", type=int, default=0)
+    sw.add_argument("--maxiter", type=int, default=20)
     return p
 
 
@@ -47,6 +56,9 @@ def main(argv=None):
     if args.study == "bench-norms":
         from . import bench_norms
         bench_norms.main(args)
+    elif args.study == "sweep":
+        from . import sweep
+        sweep.main(args)
     elif args.study == "conservatism":
         from . import conservatism
         conservatism.main(args)

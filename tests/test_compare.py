@@ -45,3 +45,23 @@ def test_reported_stability_is_real():
         ev = prob.evaluate(Kr)
         poles = np.linalg.eigvals(prob.closed_loop(Kr).A)
         assert ev["stable"] == bool(np.all(poles.real < 0))
+
+
+@pytest.mark.slow
+def test_sweep_parallel_and_resume(tmp_path, monkeypatch):
+    from conftest import data_file
+    monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
+    from compare.sweep import sweep
+    first = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=2, maxiter=2,
+                  progress=lambda *a: None)
+    assert [r["cached"] for r in first] == [False, False]
+    files = sorted((tmp_path / "points").glob("*.json"))
+    mtimes = [f.stat().st_mtime_ns for f in files]
+    again = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=1, maxiter=2,
+                  progress=lambda *a: None)
+    assert [r["cached"] for r in again] == [True, True]          # nothing recomputed
+    assert [f.stat().st_mtime_ns for f in files] == mtimes
+    for a, b in zip(first, again):
+        assert a["x_rms_m"] == b["x_rms_m"] and a["feasible"] == b["feasible"]
+    # every point meets the requirements at these margins
+    assert all(r["feasible"] for r in first)
