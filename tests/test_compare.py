@@ -65,3 +65,22 @@ def test_sweep_parallel_and_resume(tmp_path, monkeypatch):
         assert a["x_rms_m"] == b["x_rms_m"] and a["feasible"] == b["feasible"]
     # every point meets the requirements at these margins
     assert all(r["feasible"] for r in first)
+
+
+@pytest.mark.slow
+def test_sweep_on_a_dask_local_cluster_matches_processes(tmp_path, monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    from conftest import data_file
+    monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
+    from compare.sweep import sweep
+    values = ["0.25", "0.3"]
+    local = sweep("modulus-margin", values, tmp_path / "jobs", jobs=2, maxiter=2,
+                  progress=lambda *a: None)
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+                                  dashboard_address=None) as cluster:
+        remote = sweep("modulus-margin", values, tmp_path / "dask", scheduler=cluster.scheduler_address,
+                       maxiter=2, progress=lambda *a: None)
+    assert [r["cached"] for r in remote] == [False, False]
+    for a, b in zip(local, remote):
+        assert a["x_rms_m"] == b["x_rms_m"] and a["gamma_dac"] == b["gamma_dac"]
+        assert a["u_rms"] == b["u_rms"] and a["feasible"] == b["feasible"]
