@@ -147,19 +147,14 @@ class _Prepared:
             H = np.triu(H, -1)
             self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
             self._H = H
-            # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1)
+            # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1):
+            # ab[u + i - j, j] = -H[i, j]
             u = n - 1
             ab = np.zeros((2 + u, n), dtype=complex)
-            for k in range(-u, 2):
-                diag = np.diagonal(-H, offset=-k)
-                if k <= 0:
-                    ab[u + k, -k:] = diag if diag.size else ab[u + k, -k:]
-                else:
-                    ab[u + k, :n - k] = diag
+            i, j = np.nonzero(np.triu(np.ones((n, n), bool), -1))
+            ab[u + i - j, j] = -H[i, j]
             self._ab = ab
             self._lu = (1, u)
-            self.poles = None
-            self._H_full = H
         else:
             self.poles = np.zeros(0, complex)
         self._modal = None
@@ -170,14 +165,14 @@ class _Prepared:
         """Poles, and a modal form for cheap screening when it is well conditioned."""
         n = self.n
         if n > _DENSE_N:
-            lam, V = np.linalg.eig(self._H_full)
+            lam, V = np.linalg.eig(self._H)
             self.poles = lam
             cv = np.linalg.cond(V)
             if np.isfinite(cv) and cv < 1e8:
                 # modes of H (Hessenberg): G(jω) ≈ Σ_i (C_h v_i)(w_i^T B_h)/(jω - λ_i) + D
                 self._modal = (self.Ch @ V, np.linalg.solve(V, self.Bh))
         else:
-            self.poles = np.linalg.eigvals(self._H_full)
+            self.poles = np.linalg.eigvals(self._H)
 
     def screen(self, omegas):
         """Approximate σ_max(G(jω)) at many frequencies from the modal form (or None)."""
@@ -342,12 +337,20 @@ def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
     return _hinf_info(prep, tol, active_rtol)
 
 
-def _hinf_info(prep, tol, active_rtol):
+def _hinf_trivial(prep):
+    """The result for an empty channel or an unstable system, else None."""
     if prep.m == 0 or prep.p == 0:
         return HinfInfo(0.0, 0.0, [], True, 0)
     if not prep.stable():
         k = int(np.argmax(prep.poles.real))
         return HinfInfo(np.inf, float(abs(prep.poles[k].imag)), [], False, 0)
+    return None
+
+
+def _hinf_info(prep, tol, active_rtol):
+    trivial = _hinf_trivial(prep)
+    if trivial is not None:
+        return trivial
     gamma, omega, it = _level_set(prep, tol)
     peaks = []
     if gamma > 0 and prep.n:
@@ -364,7 +367,7 @@ def _hinf_info(prep, tol, active_rtol):
                 found.append((fk, wk))
         if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):
             found.append((gamma, omega))
-        if sD >= (1.0 - active_rtol) * gamma and prep.n:
+        if sD >= (1.0 - active_rtol) * gamma:
             found.append((sD, np.inf))
         found.sort(reverse=True)
         if found and found[0][0] > gamma:
@@ -418,13 +421,10 @@ def hinfnorm(sys, tol=1e-10):
     >>> round(gamma, 7), round(omega, 6)
     (1.1547005, 7.071068)
     """
-    A, B, C, D = as_abcd(sys)
-    prep = _Prepared(A, B, C, D)
-    if prep.m == 0 or prep.p == 0:
-        return 0.0, 0.0
-    if not prep.stable():
-        k = int(np.argmax(prep.poles.real))
-        return np.inf, float(abs(prep.poles[k].imag))
+    prep = _Prepared(*as_abcd(sys))
+    trivial = _hinf_trivial(prep)
+    if trivial is not None:
+        return trivial.gamma, trivial.omega
     gamma, omega, _ = _level_set(prep, tol)
     return float(gamma), float(omega)
 
