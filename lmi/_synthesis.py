@@ -161,8 +161,7 @@ class _LMI:
         XX = cp.bmat([[Y, I], [I, X]])
         self.AA, self.XX = AA, XX
         self.t = cp.Variable(nonneg=True, name="t0")       # objective: γ0² or ν0²
-        self.beta = cp.Parameter(nonneg=True, value=1.0, name="beta")
-        cons = [_sym(cp.bmat([[Y, self.beta * I], [self.beta * I, X]])) >> margin * np.eye(2 * n)]
+        cons = [_sym(XX) >> margin * np.eye(2 * n)]      # first: replaced in the conditioning solve
         if max_norm is not None:
             cons += [X << max_norm * I, Y << max_norm * I]
         self.goal_cons = []
@@ -396,8 +395,7 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
                           success=False, status=status, solver_status=raw, setup_time=setup_time,
                           solve_time=solve_time, stable=False, beta=1.0)
     if status not in (OPTIMAL, OPTIMAL_INACCURATE) or lmi.X.value is None:
-        res.message = _failure_message(problem, S, kinds, regions, margin, max_norm, status, raw,
-                                       solver, options)
+        res.message = _failure_message(kinds, regions, status, raw)
         return res
     t_opt = float(lmi.t.value)
     v = lmi.values()
@@ -456,7 +454,7 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
     return res
 
 
-def _failure_message(problem, S, kinds, regions, margin, max_norm, status, raw, solver, options):
+def _failure_message(kinds, regions, status, raw):
     if status == INFEASIBLE:
         return ("infeasible: no controller meets the LMI conditions"
                 + (" with these pole regions" if regions else "")
