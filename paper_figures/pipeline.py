@@ -23,7 +23,7 @@ import control as ct
 import numpy as np
 
 import nonsmooth
-from h2hinf import hinfnorm
+from h2hinf import freqresp, hinfnorm
 from h2hinf._reduce import balred, hankel_singular_values
 from h2hinf._riccati import h2syn
 from h2hinf.models import ETLFParams, detailed_disturbance_asd, etlf_problem
@@ -109,8 +109,8 @@ def verify(d, f=None):
         else:
             grid.append(float(max(np.linalg.norm(r, 2) for r in resp[j])))
     # loop quantities with the paper's sign (u = -K_paper y)
-    Gj = np.array([ct.evalfr(E.G, 1j * x) for x in w])[:, 0, :]        # (nf, 3)
-    Kj = -np.array([ct.evalfr(K, 1j * x) for x in w])[:, :, 0]          # (nf, 3)
+    Gj = freqresp(E.G, w)[:, 0, :]                                       # (nf, 3)
+    Kj = -freqresp(K, w)[:, :, 0]                                        # (nf, 3)
     L = np.einsum("fi,i,fi->f", Gj, Ka, Kj)
     S = 1.0 / (1.0 + L)
     xm = detailed_disturbance_asd(f, p)
