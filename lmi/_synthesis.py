@@ -153,7 +153,18 @@ class _LMI:
         self.Kh = cp.Variable((n, n), name="K_hat")
         self.Lh = cp.Variable((n, ny), name="L_hat")
         self.Mh = cp.Variable((nu, n), name="M_hat")
-        self.Nh = cp.Variable((nu, ny), name="N_hat")
+        # N̂ on the affine set {N : D_j + E_j N F_j = 0 for every H2 goal} (SGC97, eq. (27)):
+        # N̂ = N0 + reshape(Z θ), so the feedthrough conditions are met exactly and the SDP
+        # has no equality constraints (some interior-point codes split free variables of
+        # equalities, which leaves the problem without an interior)
+        N0, Z = _feedthrough_subspace(S, kinds, active)
+        self.N0, self.Zn = N0, Z
+        if Z.shape[1]:
+            self.theta = cp.Variable(Z.shape[1], name="theta_N")
+            self.Nh = N0 + cp.reshape(Z @ self.theta, (nu, ny), order="F")
+        else:
+            self.theta = None
+            self.Nh = cp.Constant(N0)
         X, Y, Kh, Lh, Mh, Nh = self.X, self.Y, self.Kh, self.Lh, self.Mh, self.Nh
         A, B, C = S.A, S.B2, S.C2
         I = np.eye(n)
@@ -187,8 +198,6 @@ class _LMI:
                 cj += [_sym(M1) << -margin * np.eye(2 * n + nwj),
                        _sym(M2) >> margin * np.eye(2 * n + nzj),
                        cp.trace(Q) <= bound2]
-                if np.any(Dj) or (np.any(Ej) and np.any(Fj)):
-                    cj.append(DD == 0)
             self.goal_cons.append(cj)
             cons += cj
         for reg in regions:
@@ -197,7 +206,34 @@ class _LMI:
         self.constraints = cons
 
     def values(self):
-        return {k: getattr(self, k).value for k in ("X", "Y", "Kh", "Lh", "Mh", "Nh")}
+        v = {k: getattr(self, k).value for k in ("X", "Y", "Kh", "Lh", "Mh")}
+        v["Nh"] = np.asarray(self.Nh.value, float).reshape(self.N0.shape)
+        return v
+
+
+def _feedthrough_subspace(S, kinds, active=None):
+    """``N0, Z`` with ``{N : D_j + E_j N F_j = 0, H2 goals j} = {N0 + vec⁻¹(Z θ)}``.
+
+    ``vec(E N F) = (Fᵀ ⊗ E) vec N``; ``N0`` is the least-squares solution and
+    ``Z`` an orthonormal basis of the null space (SVD, rank at ``1e-12·σ_max``).
+    Without H2 goals ``Z = I``.  An inconsistent system (no ``N`` cancels the
+    feedthrough) leaves ``N0`` with a residual; the goal check reports it.
+    """
+    nu, ny = S.nu, S.ny
+    active = range(len(kinds)) if active is None else active
+    rows, rhs = [], []
+    for j in active:
+        ch = S.channels[j]
+        if kinds[j] == "H2" and (np.any(ch["Dj"]) or (np.any(ch["Ej"]) and np.any(ch["Fj"]))):
+            rows.append(np.kron(ch["Fj"].T, ch["Ej"]))
+            rhs.append(-ch["Dj"].ravel(order="F"))
+    if not rows:
+        return np.zeros((nu, ny)), np.eye(nu * ny)
+    Mat, b = np.vstack(rows), np.concatenate(rhs)
+    U, s, Vt = np.linalg.svd(Mat)
+    r = int(np.sum(s > 1e-12 * s[0])) if s.size and s[0] > 0 else 0
+    x0 = Vt[:r].T @ ((U[:, :r].T @ b) / s[:r]) if r else np.zeros(nu * ny)
+    return x0.reshape((nu, ny), order="F"), Vt[r:].T
 
 
 def _project_feedthrough(S, kinds, Nh):
@@ -327,6 +363,15 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
                 f"{problem.goal_label(j)}: the channel has feedthrough D11 ≠ 0 that no controller "
                 "can cancel (D12 or D21 is zero on it), so its H2 norm is infinite for every K; "
                 "remove the direct term or use an Hinf goal")
+    N0, _ = _feedthrough_subspace(S0, kinds)
+    for j, ch in enumerate(S0.channels):
+        if kinds[j] == "H2":
+            res = ch["Dj"] + ch["Ej"] @ N0 @ ch["Fj"]
+            if np.max(np.abs(res), initial=0.0) > 1e-9 * max(1.0, np.max(np.abs(ch["Dj"]), initial=0.0)):
+                raise GoalError(
+                    f"{problem.goal_label(j)}: no controller feedthrough D_K makes "
+                    "D11 + D12 D_K D21 vanish on this channel (together with the other H2 goals), "
+                    "so its H2 norm is infinite for every K; use an Hinf goal for it")
     options = {} if solver_options is None else dict(solver_options)
     s0 = 1.0 if obj_scale is None else float(obj_scale)
     base = dict(regions=regions, margin=margin, slack=slack, condition=condition, scale=scale,
