@@ -146,7 +146,7 @@ def plot(rows, path):
 
 
 def main(args):
-    from .lmi_studies import _write
+    from ._io import write_rows as _write
     prob = problem_by_name(args.problem)
     rows = conservatism(prob, orders=args.orders, starts=args.starts, seed=args.seed,
                         maxiter=args.maxiter)

@@ -11,8 +11,6 @@
   and an SB10FD γ-bisection; the fitted growth exponent.
 """
 
-import csv
-import json
 import time
 from pathlib import Path
 
@@ -22,20 +20,9 @@ import lmi
 from h2hinf import H2, AssumptionError, Hinf, Problem
 from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 
+from ._io import write_rows as _write
 from ._plot import loglog_axes, pyplot, save
 from ._problems import random_plant
-
-
-def _write(rows, out, stem):
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / f"{stem}.json").write_text(json.dumps(rows, indent=2, default=float))
-    keys = list(dict.fromkeys(k for r in rows for k in r))
-    with open(out / f"{stem}.csv", "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=keys)
-        w.writeheader()
-        w.writerows(rows)
-    return out / f"{stem}.json"
 
 
 def compleib_table(max_nx=30, names=None, path=None, progress=print):

@@ -3,28 +3,39 @@
 ``python -m compare compleib --order 0 --max-nx 30 --out DIR``: per plant
 the non-smooth result (value recomputed with our norms, status, time, starts),
 the full-order LMI value (a lower bound the fixed-order value can never beat:
-checked), and the published HIFOO / hinfstruct values where known.
+checked), and the published HIFOO / hinfstruct values where known.  Three
+fixed-order methods — non-smooth from random starts, non-smooth warm-started
+from the LMI controller, and the LMI controller's balanced truncation — are
+compared by Dolan–Moré performance profiles of value and run time
+(``DIR/compleib_order<k>_profile.png``).
 """
 
 import time
+from pathlib import Path
 
 import numpy as np
 
 import lmi
 import nonsmooth
-from h2hinf import AssumptionError, Hinf, Problem
+from h2hinf import AssumptionError, Hinf, Problem, balred
+from h2hinf._exceptions import H2HinfError
 from h2hinf.models import compleib_names, load_compleib
 
-from .lmi_studies import _write
+from ._io import Progress, write_rows as _write
 
 #: Published static-output-feedback H∞ values (HIFOO / hinfstruct), DESIGN.md.
 PUBLISHED = {"AC15": (15.2919, 15.2), "HE4": (22.8382, 22.8), "DLR2": (4006.6, 4010),
              "HF2D11": (77237, 77200)}
 
 
+#: Methods of the performance profile (columns), each a fixed-order design.
+METHODS = ("nonsmooth, random starts", "nonsmooth, LMI warm start", "LMI truncated")
+
+
 def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=print):
     rows = []
     names = names or compleib_names(path=path, max_nx=max_nx)
+    bar = Progress(len(names), "compleib")
     for name in names:
         P, info = load_compleib(name, path=path)
         prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
@@ -34,24 +45,65 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
         except AssumptionError as exc:
             row.update(status="not_stabilisable", message=str(exc)[:100])
             rows.append(row)
-            progress(row)
+            bar.update(f"{name}: not stabilisable")
             continue
-        t0 = time.perf_counter()
-        r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed)
-        row.update(value=float(r.values[0]), status=r.status, success=bool(r.success),
-                   seconds=time.perf_counter() - t0, nit=int(r.nit))
         t0 = time.perf_counter()
         full = lmi.synthesize(prob)
         row.update(full_order_lmi=float(full.values[0]) if full.success else None,
                    full_order_lmi_status=full.status, lmi_seconds=time.perf_counter() - t0)
-        if full.success and r.success:
-            row["above_full_order"] = bool(r.values[0] >= full.values[0] * (1 - 1e-4))
-        if name in PUBLISHED:
+        t0 = time.perf_counter()
+        r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed)
+        row.update(value=float(r.values[0]), status=r.status, success=bool(r.success),
+                   seconds=time.perf_counter() - t0, nit=int(r.nit))
+        if full.success and full.K is not None:
+            try:
+                ev = prob.evaluate(balred(full.K, order))
+                row["lmi_truncated"] = float(ev["values"][0]) if ev["stable"] else None
+            except H2HinfError:
+                row["lmi_truncated"] = None
+            t0 = time.perf_counter()
+            try:
+                w = nonsmooth.tune(prob, order=order, start=full, seed=seed)
+                row.update(value_warm=float(w.values[0]) if w.success else None,
+                           status_warm=w.status, seconds_warm=time.perf_counter() - t0)
+            except H2HinfError as exc:     # e.g. more unstable controller poles than `order`
+                row.update(value_warm=None, status_warm=f"no warm start: {exc}"[:100])
+        best = min(v for v in (row["value"] if r.success else None, row.get("value_warm"))
+                   if v is not None) if (r.success or row.get("value_warm") is not None) else None
+        if full.success and best is not None:
+            row["above_full_order"] = bool(best >= full.values[0] * (1 - 1e-4))
+        if name in PUBLISHED and best is not None:
             row["hifoo"], row["hinfstruct"] = PUBLISHED[name]
-            row["rel_to_hifoo"] = float(r.values[0] / PUBLISHED[name][0] - 1)
+            row["rel_to_hifoo"] = float(best / PUBLISHED[name][0] - 1)
         rows.append(row)
-        progress(" ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}" for k, v in row.items()))
+        bar.update(" ".join(f"{k}={v:.6g}" if isinstance(v, float) else f"{k}={v}"
+                            for k, v in row.items()))
     return rows
+
+
+def profile_costs(rows):
+    """Per plant, the achieved value of each method in :data:`METHODS` (``None`` = failed)."""
+    out = []
+    for r in rows:
+        if "value" not in r:
+            continue
+        out.append([r["value"] if r.get("success") else None, r.get("value_warm"),
+                    r.get("lmi_truncated")])
+    return out
+
+
+def plot(rows, stem, order):
+    from ._plot import pyplot, save
+    from .profile import plot_profile
+    plt = pyplot()
+    fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
+    plot_profile(axs[0], profile_costs(rows), METHODS,
+                 title=f"COMPleib, order {order}: achieved H∞ norm")
+    times = [[r.get("seconds") if r.get("success") else None,
+              r.get("seconds_warm") if r.get("value_warm") is not None else None]
+             for r in rows if "value" in r]
+    plot_profile(axs[1], times, METHODS[:2], title="run time (s)")
+    return save(fig, stem)
 
 
 def main(args):
@@ -62,6 +114,9 @@ def main(args):
     summary = {"summary": True, "plants": len(rows), "solved": len(ok),
                "median_seconds_nx_le_20": float(np.median(secs)) if secs else None,
                "never_below_full_order": all(r.get("above_full_order", True) for r in rows)}
-    rows.append(summary)
     print(summary)
-    print("wrote", _write(rows, args.out, f"compleib_order{args.order}"))
+    stem = f"compleib_order{args.order}"
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    plot(rows, Path(args.out) / f"{stem}_profile", args.order)
+    rows.append(summary)
+    print("wrote", _write(rows, args.out, stem))

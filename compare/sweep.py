@@ -11,10 +11,13 @@ Dask backend (needs ``dask[distributed]``).
 """
 
 import json
+import sys
 import time
 from pathlib import Path
 
 from h2hinf._exceptions import BackendMissingError
+
+from ._io import Progress
 
 #: CLI name → (ETLFParams field, type)
 PARAMS = {"modulus-margin": ("Wrob", float), "dac-noise": ("Vu", float),
@@ -39,9 +42,12 @@ def run_point(param, value, seed, maxiter, out):
     d = design(ETLFParams(**kw), order=typ(value) if field is None else None, seed=seed,
                maxiter=maxiter, progress=lambda *a: None)
     v = verify(d)
+    from paper_figures.pipeline import riccati_bound
+    J, J_opt = riccati_bound(d["E"], d["K"], d["Ka"])
     rec = {"param": param, "value": value, "x_rms_m": v["x_rms_m"], "x_rms_model": v["x_rms_model"],
            "gamma_dac": v["gamma_dac"], "modulus_margin": v["modulus_margin"], "u_rms": v["u_rms"],
            "feasible": all(v["requirements"].values()), "order": d["order"],
+           "J": J, "J_lower_riccati": J_opt, "controller_source": d["controller_source"],
            "seconds": time.perf_counter() - t0}
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(rec, indent=1))
@@ -59,13 +65,23 @@ def sweep(param, values, out, jobs=1, scheduler=None, seed=0, maxiter=20, progre
                                       "'dask[distributed]')") from exc
         client = Client(scheduler)
         with parallel_config(backend="dask"):
-            recs = Parallel(verbose=0)(tasks)
+            recs = _collect(Parallel(verbose=0, return_as="generator")(tasks), param, progress,
+                            len(tasks))
         client.close()
     else:
-        recs = Parallel(n_jobs=jobs, backend="loky", verbose=0)(tasks)
-    for r in recs:
-        progress(f"{param}={r['value']}: x_rms {r['x_rms_m']:.3e} m, feasible {r['feasible']}"
-                 f"{' (cached)' if r['cached'] else ''}")
+        recs = _collect(Parallel(n_jobs=jobs, backend="loky", verbose=0,
+                                 return_as="generator")(tasks), param, progress, len(tasks))
+    return recs
+
+
+def _collect(gen, param, progress, total=None):
+    recs = []
+    bar = Progress(total or 1, f"sweep {param}", stream=sys.stderr if progress else None)
+    for r in gen:
+        recs.append(r)
+        bar.update(f"{param}={r['value']}: x_rms {r['x_rms_m']:.3e} m, J {r['J']:.4g} "
+                   f"(Riccati lower bound {r['J_lower_riccati']:.4g}), feasible {r['feasible']}"
+                   f"{' (cached)' if r['cached'] else ''}")
     return recs
 
 
@@ -76,14 +92,20 @@ def main(args):
     out = Path(args.out)
     (out / "sweep.json").write_text(json.dumps(recs, indent=1))
     plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5, 3.4))
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
     xs = [r["value"] for r in recs]
-    ax.semilogy(range(len(xs)), [r["x_rms_m"] for r in recs], "o-", label="x_rms (x_m), verified")
+    pos = range(len(xs))
+    ax.semilogy(pos, [r["x_rms_m"] for r in recs], "o-", label="x_rms (x_m), verified")
     ax.axhline(1e-13, color="r", ls="--", lw=0.8, label="requirement")
-    ax.set_xticks(range(len(xs)), [str(x) for x in xs])
-    ax.set_xlabel(args.param)
     ax.set_ylabel("x_rms [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax2.plot(pos, [r["J"] for r in recs], "o-", label="design (non-smooth / reduced start)")
+    ax2.plot(pos, [r["J_lower_riccati"] for r in recs], "k--", marker="v",
+             label="lower bound: full-order Riccati optimum")
+    ax2.set_ylabel("combined H2 cost J (x and u, normalised)")
+    for a in (ax, ax2):
+        a.set_xticks(pos, [str(x) for x in xs])
+        a.set_xlabel(args.param)
+        a.grid(True, alpha=0.3)
+        a.legend(fontsize=7)
     save(fig, out / "sweep")
     print("wrote", out / "sweep.json")

@@ -57,8 +57,8 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     t0 = time.perf_counter()
     P0 = prob.with_blocks([Ka])
     pl = P0.plant
-    iw = [pl.w_labels.index(s) for s in ("wx", "wu1", "wu2", "wu3", "n")]
-    iz = [pl.z_labels.index(s) for s in ("zp", "zu1", "zu2", "zu3")]
+    iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
+    iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
     K_full, ric_info = h2syn(pl, iw, iz)
     hsv, nunst = hankel_singular_values(K_full)
     k_min = None
@@ -90,6 +90,28 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     return {"E": E, "K": K, "Ka": np.asarray(Ka_final), "tune": res, "K_full": K_full,
             "order": order, "k_min": k_min, "riccati": ric_info, "hsv": hsv, "times": times,
             "controller_source": source, "start_values": ev0["values"]}
+
+
+#: The Riccati start's channel: the combined cost J = ‖[w_x, w_u, n] → [z_p, z_u]‖₂.
+RICCATI_INPUTS = ("wx", "wu1", "wu2", "wu3", "n")
+RICCATI_OUTPUTS = ("zp", "zu1", "zu2", "zu3")
+
+
+def riccati_bound(E, K, Ka):
+    """``(J, J_opt)``: the combined cost of ``K`` and its full-order Riccati optimum.
+
+    Both at the same actuator gains ``Ka``: ``J_opt`` (every stabilising
+    controller of any order, no constraint) is a lower bound on ``J``; the
+    design trades ``J`` for the constraints.
+    """
+    P0 = E.problem.with_blocks([np.asarray(Ka, float)])
+    pl = P0.plant
+    iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
+    iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
+    from h2hinf import H2, Problem
+    prob = Problem(pl.sys, P0.nmeas, P0.ncon, objective=H2(iw, iz))
+    K_opt, _ = h2syn(pl, iw, iz)
+    return float(prob.evaluate(K)["values"][0]), float(prob.evaluate(K_opt)["values"][0])
 
 
 def verify(d, f=None):

@@ -65,6 +65,8 @@ def test_sweep_parallel_and_resume(tmp_path, monkeypatch):
         assert a["x_rms_m"] == b["x_rms_m"] and a["feasible"] == b["feasible"]
     # every point meets the requirements at these margins
     assert all(r["feasible"] for r in first)
+    # the lower-bound curve: no design beats the unconstrained Riccati optimum of its own cost
+    assert all(r["J"] >= r["J_lower_riccati"] * (1 - 1e-9) for r in first)
 
 
 @pytest.mark.slow
@@ -84,3 +86,17 @@ def test_sweep_on_a_dask_local_cluster_matches_processes(tmp_path, monkeypatch):
     for a, b in zip(local, remote):
         assert a["x_rms_m"] == b["x_rms_m"] and a["gamma_dac"] == b["gamma_dac"]
         assert a["u_rms"] == b["u_rms"] and a["feasible"] == b["feasible"]
+
+
+def test_performance_profile_against_hand_computed_ratios():
+    from compare.profile import performance_profile, performance_ratios
+    costs = [[1.0, 2.0, None],      # A best, B twice as costly, C failed
+             [3.0, 3.0, 6.0],       # tie: both ratio 1
+             [4.0, 1.0, 8.0],       # B best, A ×4, C ×8
+             [None, None, None]]    # solved by nobody: left out
+    r = performance_ratios(costs)
+    np.testing.assert_array_equal(r, [[1, 2, np.inf], [1, 1, 2], [4, 1, 8]])
+    taus, rho = performance_profile(costs, taus=[1, 2, 4, 8, 100])
+    np.testing.assert_array_equal(rho[:, 0], [2 / 3, 2 / 3, 1, 1, 1])
+    np.testing.assert_array_equal(rho[:, 1], [2 / 3, 1, 1, 1, 1])
+    np.testing.assert_array_equal(rho[:, 2], [0, 1 / 3, 1 / 3, 2 / 3, 2 / 3])

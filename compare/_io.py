@@ -1,0 +1,49 @@
+"""Study output: rows as JSON and CSV, and a text progress bar."""
+
+import csv
+import json
+import sys
+import time
+from pathlib import Path
+
+
+def write_rows(rows, out, stem):
+    """Write ``rows`` (a list of dicts) to ``out/stem.json`` and ``out/stem.csv``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{stem}.json").write_text(json.dumps(rows, indent=2, default=float))
+    keys = list(dict.fromkeys(k for r in rows for k in r))
+    with open(out / f"{stem}.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=keys)
+        w.writeheader()
+        w.writerows(rows)
+    return out / f"{stem}.json"
+
+
+class Progress:
+    """A one-line text progress bar on stderr: ``[####......] 4/10  12.3 s  eta 18 s``.
+
+    ``update(message)`` advances by one item; ``message`` is printed above
+    the bar.  With ``stream=None`` nothing is printed (tests, library use).
+    """
+
+    def __init__(self, total, label="", stream=sys.stderr, width=24):
+        self.total, self.label, self.stream, self.width = max(int(total), 1), label, stream, width
+        self.done, self.t0 = 0, time.perf_counter()
+
+    def update(self, message=None):
+        self.done += 1
+        if self.stream is None:
+            return
+        el = time.perf_counter() - self.t0
+        eta = el / self.done * (self.total - self.done)
+        fill = int(self.width * self.done / self.total)
+        bar = "#" * fill + "." * (self.width - fill)
+        status = f"{self.label} [{bar}] {self.done}/{self.total}  {el:.1f} s  eta {eta:.0f} s"
+        if getattr(self.stream, "isatty", lambda: False)():
+            if message:
+                self.stream.write("\r\033[K" + str(message) + "\n")
+            self.stream.write("\r" + status + ("\n" if self.done >= self.total else ""))
+        else:                                   # a log file: one line per item
+            self.stream.write(status + (f"  {message}" if message else "") + "\n")
+        self.stream.flush()
