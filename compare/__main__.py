@@ -48,6 +48,14 @@ def build_parser():
     sw.add_argument("--scheduler", default=None, help="Dask scheduler address (joblib's dask backend)")
     sw.add_argument("--seed", type=int, default=0)
     sw.add_argument("--maxiter", type=int, default=20)
+    cg = sub.add_parser("cost-growth", help="run time against plant order: lmi.synthesize, nonsmooth.tune")
+    cg.add_argument("--out", default="results/cost-growth")
+    cg.add_argument("--orders", type=int, nargs="+", default=[4, 8, 16, 30, 60])
+    cg.add_argument("--repeats", type=int, default=3, help="runs per timing (median)")
+    cg.add_argument("--lmi-max-n", type=int, default=40, help="largest n for lmi.synthesize")
+    cg.add_argument("--tune-order", type=int, default=2, help="controller order for nonsmooth.tune")
+    cg.add_argument("--maxiter", type=int, default=100)
+    cg.add_argument("--seed", type=int, default=0)
     return p
 
 
@@ -59,6 +67,9 @@ def main(argv=None):
     elif args.study == "sweep":
         from . import sweep
         sweep.main(args)
+    elif args.study == "cost-growth":
+        from . import cost_growth
+        cost_growth.main(args)
     elif args.study == "conservatism":
         from . import conservatism
         conservatism.main(args)

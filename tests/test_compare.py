@@ -100,3 +100,13 @@ def test_performance_profile_against_hand_computed_ratios():
     np.testing.assert_array_equal(rho[:, 0], [2 / 3, 2 / 3, 1, 1, 1])
     np.testing.assert_array_equal(rho[:, 1], [2 / 3, 1, 1, 1, 1])
     np.testing.assert_array_equal(rho[:, 2], [0, 1 / 3, 1 / 3, 2 / 3, 2 / 3])
+
+
+def test_growth_exponent_recovers_a_power_law():
+    from compare.cost_growth import growth_exponent
+    n = np.array([4, 8, 16, 32, 64])
+    assert growth_exponent(n, 3.0 * n ** 2.5) == pytest.approx(2.5, rel=1e-12)
+    # points below n_min and failed runs are left out
+    t = 3.0 * n.astype(float) ** 1.5
+    t[0], t[-1] = 1e6, np.nan
+    assert growth_exponent(n, t) == pytest.approx(1.5, rel=1e-12)

@@ -1,0 +1,94 @@
+"""Cost growth: run time against plant order for ``lmi.synthesize`` and ``nonsmooth.tune``.
+
+``python -m compare cost-growth --orders 4 8 16 30 60 --out DIR``: on seeded
+random generalized plants (:func:`compare._problems.random_plant`, H∞ of
+w → z), the median over ``--repeats`` runs of
+
+* ``lmi.synthesize`` (full order; skipped above ``--lmi-max-n``: 679 s at n = 50
+  on this 2-core machine),
+* ``nonsmooth.tune`` of a controller of order ``--tune-order`` from one seeded
+  random start with ``--maxiter`` iterations at most — its total time and its
+  time per iteration (the number of iterations to convergence varies from plant
+  to plant; the time per iteration measures the cost of one step),
+
+and the growth exponents ``p`` of ``t ∝ n^p`` fitted by least squares on
+``log t`` against ``log n`` for ``n ≥ 8``.  Writes ``cost_growth.json``/``.csv``
+and a log–log plot.
+"""
+
+import time
+from pathlib import Path
+
+import numpy as np
+
+import lmi
+import nonsmooth
+from h2hinf import Hinf, Problem
+
+from ._io import Progress, write_rows
+from ._plot import loglog_axes, pyplot, save
+from ._problems import random_plant
+
+
+def growth_exponent(n, t, n_min=8):
+    """Least-squares slope of ``log t`` against ``log n`` over ``n ≥ n_min``."""
+    n, t = np.asarray(n, float), np.asarray(t, float)
+    ok = (n >= n_min) & np.isfinite(t) & (t > 0)
+    if ok.sum() < 2:
+        return float("nan")
+    return float(np.polyfit(np.log(n[ok]), np.log(t[ok]), 1)[0])
+
+
+def run(orders=(4, 8, 16, 30, 60), repeats=3, seed=0, lmi_max_n=40, tune_order=2, maxiter=100,
+        progress=True):
+    rows = []
+    bar = Progress(len(orders), "cost-growth", stream=None if not progress else __import__("sys").stderr)
+    for n in orders:
+        prob = Problem(random_plant(np.random.default_rng([seed, n]), n), 1, 1, objective=Hinf())
+        row = {"n": int(n)}
+        if n <= lmi_max_n:
+            ts = []
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                r = lmi.synthesize(prob)
+                ts.append(time.perf_counter() - t0)
+            row.update(lmi_seconds=float(np.median(ts)), lmi_status=r.status,
+                       lmi_value=float(r.values[0]))
+        ts, per = [], []
+        for _ in range(repeats):
+            t0 = time.perf_counter()
+            s = nonsmooth.tune(prob, order=tune_order, starts=1, seed=seed, maxiter=maxiter)
+            dt = time.perf_counter() - t0
+            ts.append(dt)
+            per.append(dt / max(int(s.nit), 1))
+        row.update(tune_seconds=float(np.median(ts)), tune_seconds_per_iteration=float(np.median(per)),
+                   tune_nit=int(s.nit), tune_status=s.status, tune_value=float(s.values[0]))
+        rows.append(row)
+        bar.update(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
+                            for k, v in row.items()))
+    expo = {k: growth_exponent([r["n"] for r in rows if k in r], [r[k] for r in rows if k in r])
+            for k in ("lmi_seconds", "tune_seconds", "tune_seconds_per_iteration")}
+    return rows, expo
+
+
+def plot(rows, expo, stem):
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.2, 3.8), constrained_layout=True)
+    for key, label, mk in (("lmi_seconds", "lmi.synthesize (full order)", "o-"),
+                           ("tune_seconds", "nonsmooth.tune (total)", "s-"),
+                           ("tune_seconds_per_iteration", "nonsmooth.tune (per iteration)", "^--")):
+        pts = [(r["n"], r[key]) for r in rows if key in r]
+        if pts:
+            n, t = zip(*pts)
+            ax.loglog(n, t, mk, label=f"{label}: ∝ n^{expo[key]:.1f}")
+    loglog_axes(ax, "plant order n", "time [s] (median)")
+    return save(fig, stem)
+
+
+def main(args):
+    rows, expo = run(args.orders, repeats=args.repeats, seed=args.seed, lmi_max_n=args.lmi_max_n,
+                     tune_order=args.tune_order, maxiter=args.maxiter)
+    print("growth exponents:", {k: round(v, 2) for k, v in expo.items()})
+    Path(args.out).mkdir(parents=True, exist_ok=True)
+    plot(rows, expo, Path(args.out) / "cost_growth")
+    print("wrote", write_rows(rows + [{"growth_exponents": expo}], args.out, "cost_growth"))
