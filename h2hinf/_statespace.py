@@ -123,5 +123,11 @@ def balance_states(A, B, C, iters=40):
         if np.all(f == 1.0):
             break
         # damped simultaneous update (half step in the exponent) avoids oscillation
-        d = d * np.exp2(np.round(0.5 * np.log2(f))) if _ > 5 else d * f
+        if _ > 5:
+            step = np.round(0.5 * np.log2(f))
+            if not np.any(step):
+                break               # the damped step is a no-op, and so would every later one be
+            d = d * np.exp2(step)
+        else:
+            d = d * f
     return d
