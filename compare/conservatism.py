@@ -71,28 +71,66 @@ def lower_bounds(problem):
     return rows
 
 
+def _riccati_start(problem):
+    """A full-order H2 Riccati controller to warm-start from when the LMI fails.
+
+    The objective's channel where it is regular, else the combined channel of
+    every H2 goal (objective and H2 constraints, e.g. x and u together where
+    the objective alone has no control penalty); ``None`` where neither applies.
+    """
+    chans = [problem.channels[0]] + [c for g, c in zip(problem.goals, problem.channels)
+                                      if g.kind == "H2"]
+    if problem.goals[0].kind != "H2":
+        return None
+    iw_all = sorted({int(i) for c in chans for i in c[0]})
+    iz_all = sorted({int(i) for c in chans for i in c[1]})
+    for iw, iz in ((list(chans[0][0]), list(chans[0][1])), (iw_all, iz_all)):
+        try:
+            K, _ = h2syn(problem.plant, iw, iz)
+        except H2HinfError:
+            continue
+        if problem.evaluate(K)["stable"]:
+            return K
+    return None
+
+
 def conservatism(problem, orders=(), starts=2, seed=0, maxiter=300, progress=print):
     rows = []
     t0 = time.perf_counter()
     r = lmi.synthesize(problem)
-    rows += _rows("lmi", problem.plant.nx, problem, r.values, r.bounds, r.get("stable", False),
-                  time.perf_counter() - t0)
+    lmi_rows = _rows("lmi", problem.plant.nx, problem, r.values, r.bounds, r.get("stable", False),
+                     time.perf_counter() - t0)
+    for row in lmi_rows:
+        row["status"] = r.status
+    rows += lmi_rows
     progress(f"lmi: {r.status}, values {np.round(r.values, 6)}, bounds {np.round(r.bounds, 6)}")
+    start, warm = (r.K, "nonsmooth-warm") if r.success else (None, None)
+    if start is None:
+        # the finding is reported, never hidden: the LMI failed, the warm start is the
+        # full-order H2 Riccati controller of the objective's channel where it applies
+        K_ric = _riccati_start(problem)
+        if K_ric is not None:
+            start, warm = K_ric, "nonsmooth-warm-riccati"
+            progress(f"lmi failed ({r.status}): warm starts from the Riccati H2 controller "
+                     f"({K_ric.nstates} states)")
     for k in orders:
-        if r.K is not None:
+        if start is not None:
             try:
                 t0 = time.perf_counter()
-                Kr = balred(r.K, k)
+                Kr = balred(start, k)
                 ev = problem.evaluate(Kr)
-                rows += _rows("lmi-truncated", k, problem, ev["values"], None, ev["stable"],
-                              time.perf_counter() - t0)
+                rows += _rows("lmi-truncated" if r.success else "riccati-truncated", k, problem,
+                              ev["values"], None, ev["stable"], time.perf_counter() - t0)
             except H2HinfError:
                 pass
             t0 = time.perf_counter()
-            s = nonsmooth.tune(problem, order=k, start=r, seed=seed, maxiter=maxiter)
-            rows += _rows("nonsmooth-warm", k, problem, s.values, None, s.stable,
-                          time.perf_counter() - t0)
-            progress(f"order {k} warm: {s.status}, values {np.round(s.values, 6)}")
+            try:
+                s = nonsmooth.tune(problem, order=k, start=r if r.success else start, seed=seed,
+                                   maxiter=maxiter)
+                rows += _rows(warm, k, problem, s.values, None, s.stable, time.perf_counter() - t0)
+                progress(f"order {k} warm: {s.status}, values {np.round(s.values, 6)}")
+            except H2HinfError as exc:              # e.g. more unstable poles than the order
+                progress(f"order {k} warm: no start ({exc})")
         t0 = time.perf_counter()
         s = nonsmooth.tune(problem, order=k, starts=starts, seed=seed, maxiter=maxiter)
         rows += _rows("nonsmooth-random", k, problem, s.values, None, s.stable,
