@@ -33,7 +33,8 @@ def _rows(method, order, problem, values, bounds, stable, seconds):
     out = []
     for i, g in enumerate(problem.goals):
         out.append({"method": method, "order": int(order), "goal": problem.goal_label(i),
-                    "value": float(values[i]) if values is not None else None,
+                    "value": (float(values[i]) if values is not None and np.isfinite(values[i])
+                              else None),
                     "bound": (float(bounds[i]) if bounds is not None and np.isfinite(bounds[i])
                               else None),
                     "stable": bool(stable), "seconds": float(seconds)})
@@ -98,11 +99,9 @@ def conservatism(problem, orders=(), starts=2, seed=0, maxiter=300, progress=pri
     rows = []
     t0 = time.perf_counter()
     r = lmi.synthesize(problem)
-    lmi_rows = _rows("lmi", problem.plant.nx, problem, r.values, r.bounds, r.get("stable", False),
-                     time.perf_counter() - t0)
-    for row in lmi_rows:
-        row["status"] = r.status
-    rows += lmi_rows
+    # a failed LMI leaves rows with value None (inf) and bound None: the finding stays visible
+    rows += _rows("lmi", problem.plant.nx, problem, r.values, r.bounds, r.get("stable", False),
+                  time.perf_counter() - t0)
     progress(f"lmi: {r.status}, values {np.round(r.values, 6)}, bounds {np.round(r.bounds, 6)}")
     start, warm = (r.K, "nonsmooth-warm") if r.success else (None, None)
     if start is None:
