@@ -22,7 +22,7 @@ def test_conservatism_rows_are_consistent():
     for (method, order), g in by.items():
         if "lower" in method or cons not in g:
             continue
-        feasible = g[cons]["value"] <= 15.0 and g[obj]["stable"]
+        feasible = g[cons]["value"] is not None and g[cons]["value"] <= 15.0 and g[obj]["stable"]
         if feasible:
             assert lower <= g[obj]["value"] * (1 + 1e-6), (method, order)
     for r in rows:
