@@ -15,6 +15,8 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
+
 from h2hinf._exceptions import BackendMissingError
 
 from ._io import Progress
@@ -48,7 +50,11 @@ def run_point(param, value, seed, maxiter, out):
            "gamma_dac": v["gamma_dac"], "modulus_margin": v["modulus_margin"], "u_rms": v["u_rms"],
            "feasible": all(v["requirements"].values()), "order": d["order"],
            "J": J, "J_lower_riccati": J_opt, "controller_source": d["controller_source"],
+           "stable": v["stable"],
            "seconds": time.perf_counter() - t0}
+    if not rec["stable"]:            # no design at this point: nothing to plot as if it were one
+        rec["x_rms_m"] = rec["x_rms_model"] = None
+    rec = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in rec.items()}
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(rec, indent=1))
     return rec | {"cached": False}
@@ -79,8 +85,10 @@ def _collect(gen, param, progress, total=None):
     bar = Progress(total or 1, f"sweep {param}", stream=sys.stderr if progress else None)
     for r in gen:
         recs.append(r)
-        bar.update(f"{param}={r['value']}: x_rms {r['x_rms_m']:.3e} m, J {r['J']:.4g} "
-                   f"(Riccati lower bound {r['J_lower_riccati']:.4g}), feasible {r['feasible']}"
+        x = f"{r['x_rms_m']:.3e} m" if r["x_rms_m"] is not None else "– (closed loop unstable)"
+        J = f"{r['J']:.4g}" if r["J"] is not None else "–"
+        bar.update(f"{param}={r['value']}: x_rms {x}, J {J} (Riccati lower bound "
+                   f"{r['J_lower_riccati']:.4g}), feasible {r['feasible']}"
                    f"{' (cached)' if r['cached'] else ''}")
     return recs
 
@@ -95,10 +103,16 @@ def main(args):
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
     xs = [r["value"] for r in recs]
     pos = range(len(xs))
-    ax.semilogy(pos, [r["x_rms_m"] for r in recs], "o-", label="x_rms (x_m), verified")
+    st = [bool(r.get("stable", True)) for r in recs]
+    ax.semilogy([p for p, k in zip(pos, st) if k], [r["x_rms_m"] for r, k in zip(recs, st) if k],
+                "o-", label="x_rms (x_m), verified")
+    if not all(st):
+        ax.plot([p for p, k in zip(pos, st) if not k], [1e-13] * (len(st) - sum(st)), "rx", ms=9,
+                label="closed loop unstable (no design)")
     ax.axhline(1e-13, color="r", ls="--", lw=0.8, label="requirement")
     ax.set_ylabel("x_rms [m]")
-    ax2.plot(pos, [r["J"] for r in recs], "o-", label="design (non-smooth / reduced start)")
+    ax2.plot(pos, [r["J"] if r["J"] is not None else np.nan for r in recs], "o-",
+             label="design (non-smooth / reduced start)")
     ax2.plot(pos, [r["J_lower_riccati"] for r in recs], "k--", marker="v",
              label="lower bound: full-order Riccati optimum")
     ax2.set_ylabel("combined H2 cost J (x and u, normalised)")
