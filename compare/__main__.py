@@ -56,6 +56,9 @@ def build_parser():
     cg.add_argument("--tune-order", type=int, default=2, help="controller order for nonsmooth.tune")
     cg.add_argument("--maxiter", type=int, default=100)
     cg.add_argument("--seed", type=int, default=0)
+    el = sub.add_parser("etlf-lmi", help="the LMI on the ET-LF problem: every route, status, bound, conditioning")
+    el.add_argument("--out", default="results/etlf-lmi")
+    el.add_argument("--solver", default=None, help="also try this CVXPY SDP solver on the pure H2 route")
     return p
 
 
@@ -70,6 +73,9 @@ def main(argv=None):
     elif args.study == "cost-growth":
         from . import cost_growth
         cost_growth.main(args)
+    elif args.study == "etlf-lmi":
+        from . import etlf_lmi
+        etlf_lmi.main(args)
     elif args.study == "conservatism":
         from . import conservatism
         conservatism.main(args)

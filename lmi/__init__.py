@@ -5,6 +5,6 @@
 """
 
 from ._regions import DecayRate, Disk, Sector
-from ._synthesis import synthesize
+from ._synthesis import riccati_state_scaling, synthesize
 
-__all__ = ["synthesize", "DecayRate", "Disk", "Sector"]
+__all__ = ["synthesize", "riccati_state_scaling", "DecayRate", "Disk", "Sector"]

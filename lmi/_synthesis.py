@@ -58,7 +58,7 @@ import control as ct
 import cvxpy as cp
 import numpy as np
 
-from h2hinf import (GoalError, INFEASIBLE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
+from h2hinf import (DimensionError, GoalError, INFEASIBLE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
                     UNBOUNDED, UNSTABLE, UNVERIFIED, CONSTRAINTS_VIOLATED, Problem,
                     SynthesisResult, balance_states)
 
@@ -93,8 +93,17 @@ class _Scaled:
         A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
         D11, D12, D21 = P.D11, P.D12, P.D21
         n = P.nx
+        extra = None
+        if not isinstance(scale, (bool, np.bool_)):
+            extra = np.asarray(scale, float).ravel()
+            if extra.shape != (n,) or not np.all(np.isfinite(extra)) or np.any(extra <= 0):
+                raise DimensionError(f"scale: expected True/False or {n} positive finite state "
+                                     f"factors; got shape {extra.shape}")
+            scale = True
         if scale and n:
             d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
+            if extra is not None:
+                d = d * extra
         else:
             d = np.ones(n)
         A = A * d[None, :] / d[:, None]
@@ -289,6 +298,28 @@ def _reconstruct(S, v):
     return (Ak, Bk, Ck, Dk), cond
 
 
+def riccati_state_scaling(problem, iw, iz):
+    """Diagonal state factors that balance the H2 Riccati solutions' diagonals.
+
+    With ``X`` the control and ``Y`` the filter Riccati solution of the H2
+    problem on channel ``iw → iz`` (regular ``D12``, ``D21``), in the balanced
+    coordinates ``synthesize`` uses, ``s_i = (Y_ii / X_ii)^{1/4}`` (powers of
+    two) makes ``X̃_ii = Ỹ_ii = sqrt(X_ii Y_ii)``: the diagonal part of the
+    Riccati-based congruence scaling, exact (no eigenvalue clipping).
+    Returns the factors for ``synthesize(..., scale=s)``.
+    """
+    from h2hinf._riccati import h2syn
+    P = problem.plant
+    A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
+    d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
+    _, info = h2syn(P, iw, iz)
+    X = info["X"] * d[:, None] * d[None, :]          # x = D x̃:  X̃ = D X D,  Ỹ = D⁻¹ Y D⁻¹
+    Y = info["Y"] / d[:, None] / d[None, :]
+    x, y = np.abs(np.diag(X)), np.abs(np.diag(Y))
+    x, y = np.maximum(x, 1e-16 * x.max()), np.maximum(y, 1e-16 * y.max())
+    return np.exp2(np.round(np.log2((y / x) ** 0.25)))
+
+
 def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False, scale=True,
                max_norm=None, obj_scale=None, retry=True, solver="CLARABEL",
                solver_options=None, verbose=False):
@@ -317,8 +348,11 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
         notes) for a better-conditioned reconstruction.  Off by default: on
         the reference cases it raised β only to 1.001–1.04 and cost accuracy
         (Clarabel ended 'optimal_inaccurate' more often).
-    scale : bool
+    scale : bool or array_like
         Balance states and normalise controls/measurements before solving.
+        An array of ``nx`` positive factors ``s`` applies the extra diagonal
+        state scaling ``x = diag(s) x̃`` on top of the balancing (e.g. chosen
+        from Riccati solutions, see :func:`riccati_state_scaling`).
     max_norm : float or None
         Explicit bound ``X, Y ≼ max_norm·I`` (scaled units); none by default
         (a cap of 1e4 made Skogestad–Postlethwaite Ex. 2.11 18 % worse).

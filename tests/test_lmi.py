@@ -218,3 +218,29 @@ def test_infeasibility_diagnosis_with_signal_names():
     r = lmi.synthesize(prob)
     assert r.status == INFEASIBLE and "constraint 1" in r.message
     assert r.infeasible_goals == [1]
+
+
+@pytest.mark.parametrize("cid", ["sgc97_ex7_h2", "zdg_ex19_1_h2", "forbes_ex4_2"])
+def test_riccati_state_scaling_route_matches_the_plain_lmi(cid):
+    """The Riccati-diagonal scaling route (issue: ET-LF LMI) against the plain LMI and the
+    Riccati optimum on small, well-conditioned problems where every route solves."""
+    P, c = case_plant(cid)
+    prob = Problem(P, c["nmeas"], c["ncon"], objective=H2())
+    iw, iz = prob.channels[0][0], prob.channels[0][1]
+    s = lmi.riccati_state_scaling(prob, iw, iz)
+    assert s.shape == (prob.plant.nx,) and np.all(np.log2(s) == np.round(np.log2(s)))
+    plain, scaled = lmi.synthesize(prob), lmi.synthesize(prob, scale=s)
+    check_verified(prob, scaled)
+    ric = riccati_h2_achieved(P, c["nmeas"], c["ncon"], H2())
+    assert scaled.values[0] == pytest.approx(plain.values[0], rel=5e-3)
+    assert ric * (1 - 1e-6) <= scaled.values[0] <= 1.005 * ric
+
+
+def test_scale_array_is_validated():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]))
+    from h2hinf import DimensionError
+    with pytest.raises(DimensionError, match="positive finite state factors"):
+        lmi.synthesize(prob, scale=np.ones(prob.plant.nx + 1))
+    with pytest.raises(DimensionError):
+        lmi.synthesize(prob, scale=-np.ones(prob.plant.nx))

@@ -1,0 +1,110 @@
+"""The LMI baseline on the ET-LF problem: every route, its status, bound and conditioning.
+
+``python -m compare etlf-lmi --out DIR [--solver NAME]`` runs the SGC97 LMIs
+(:func:`lmi.synthesize`) on the loop-only ET-LF plant (Ka nominal; the
+open-loop DAC channel and its states are uncontrollable from u and left out)
+along each route below and writes one row per route (status, bound, achieved
+value, the full-order Riccati reference, cond(I − XY), time) to
+``etlf_lmi.json``/``.csv``, with a markdown table on stdout:
+
+* ``pure-h2``: H2 of ``[w_x, w_u, n] → [z_p, z_u]`` alone (the Riccati
+  problem: its optimum is the reference), default scaling and retry ladder;
+* ``pure-h2-riccati-scaling``: the same with the diagonal state scaling of
+  :func:`lmi.riccati_state_scaling` (the exact, clipping-free part of a
+  Riccati-based congruence);
+* ``mixed`` / ``mixed-riccati-scaling``: H2 of ``[w_x, n] → z_p`` subject to
+  ``‖W_rob S‖∞ ≤ 1`` and each ``u_rms ≤ 10 V``.
+
+``--solver NAME`` repeats the pure-H2 route with another CVXPY SDP solver
+that the user has installed (e.g. ``SDPA`` with the multiprecision SDPA
+build; it is not a dependency of this package).
+
+The table also reports the coordinate-free obstacle: the eigenvalues of
+``X Y`` (Riccati solutions) are invariant under any state transformation, and
+``cond(X) · cond(Y) ≥ λ_max(XY) / λ_min(XY)`` in every coordinate system.
+"""
+
+import time
+
+import control as ct
+import numpy as np
+
+import lmi
+from h2hinf import H2, Problem
+from h2hinf._riccati import h2syn
+
+from ._io import write_rows
+from .conservatism import problem_by_name
+
+W_IN, Z_OUT = ("wx", "wu1", "wu2", "wu3", "n"), ("zp", "zu1", "zu2", "zu3")
+
+
+def _pure_h2_problem():
+    P = problem_by_name("etlf")
+    pl = P.plant
+    wi = [pl.w_labels.index(s) for s in W_IN]
+    zi = [pl.z_labels.index(s) for s in Z_OUT]
+    sysr = ct.ss(pl.A, np.hstack([pl.B1[:, wi], pl.B2]), np.vstack([pl.C1[zi], pl.C2]),
+                 np.block([[pl.D11[np.ix_(zi, wi)], pl.D12[zi]], [pl.D21[:, wi], pl.D22]]))
+    return P, Problem(sysr, 1, 3, objective=H2(list(range(len(wi))), list(range(len(zi)))))
+
+
+def riccati_invariants(prob):
+    """Spread of λ(XY) and the conditioning of the Riccati solutions."""
+    _, info = h2syn(prob.plant, prob.channels[0][0], prob.channels[0][1])
+    X, Y = info["X"], info["Y"]
+    lam = np.sort(np.abs(np.linalg.eigvals(X @ Y)))
+    return {"lambda_XY_max": float(lam[-1]), "lambda_XY_min": float(lam[0]),
+            "lambda_XY_spread": float(lam[-1] / lam[0]) if lam[0] > 0 else float("inf"),
+            "cond_X_riccati": info["cond_X"], "cond_Y_riccati": info["cond_Y"]}
+
+
+def _route(name, prob, reference, progress, **kw):
+    t0 = time.perf_counter()
+    r = lmi.synthesize(prob, **kw)
+    row = {"route": name, "status": r.status, "success": bool(r.success),
+           "bound": float(r.bounds[0]) if np.isfinite(r.bounds[0]) else None,
+           "value": float(r.values[0]) if np.isfinite(r.values[0]) else None,
+           "riccati_reference": reference, "cond_I_minus_XY": r.get("cond"),
+           "attempts": len(r.get("attempts", [])) or 1, "seconds": time.perf_counter() - t0,
+           "message": r.message[:160]}
+    if row["bound"] is not None and reference:
+        row["bound_over_reference"] = row["bound"] / reference
+    progress(f"{name}: {r.status}, bound {row['bound']}, value {row['value']} "
+             f"({row['seconds']:.1f} s)")
+    return row
+
+
+def run(solver=None, progress=print):
+    P_mixed, pure = _pure_h2_problem()
+    K, _ = h2syn(pure.plant, pure.channels[0][0], pure.channels[0][1])
+    ref = float(pure.evaluate(K)["values"][0])
+    inv = riccati_invariants(pure)
+    progress(f"Riccati H2 optimum {ref:.6g}; λ(XY) spread {inv['lambda_XY_spread']:.2e}, "
+             f"cond X {inv['cond_X_riccati']:.1e}, cond Y {inv['cond_Y_riccati']:.1e}")
+    s_ric = lmi.riccati_state_scaling(pure, pure.channels[0][0], pure.channels[0][1])
+    rows = [_route("pure-h2", pure, ref, progress),
+            _route("pure-h2-riccati-scaling", pure, ref, progress, scale=s_ric),
+            _route("mixed", P_mixed, None, progress),
+            _route("mixed-riccati-scaling", P_mixed, None, progress, scale=s_ric)]
+    if solver:
+        rows.append(_route(f"pure-h2-{solver}", pure, ref, progress, solver=solver, retry=False))
+    for r in rows:
+        r.update(inv)
+    return rows
+
+
+def markdown(rows):
+    out = ["| route | status | bound | achieved | Riccati optimum | cond(I−XY) | s |",
+           "|---|---|---|---|---|---|---|"]
+    f = (lambda v: "–" if v is None else f"{v:.4g}")
+    for r in rows:
+        out.append(f"| {r['route']} | {r['status']} | {f(r['bound'])} | {f(r['value'])} | "
+                   f"{f(r['riccati_reference'])} | {f(r['cond_I_minus_XY'])} | {r['seconds']:.1f} |")
+    return "\n".join(out)
+
+
+def main(args):
+    rows = run(solver=args.solver)
+    print(markdown(rows))
+    print("wrote", write_rows(rows, args.out, "etlf_lmi"))
