@@ -22,7 +22,7 @@ import numpy as np
 
 import lmi
 import nonsmooth
-from h2hinf import H2, Hinf, Problem, balred
+from h2hinf import OPTIMAL, H2, Hinf, Problem, balred
 from h2hinf._exceptions import H2HinfError
 from h2hinf._riccati import h2syn
 
@@ -51,7 +51,13 @@ def lower_bounds(problem):
         t0 = time.perf_counter()
         r = lmi.synthesize(solo)
         if r.success:
-            rows.append({"method": "lower-lmi-goal-alone", "order": problem.plant.nx,
+            # a single-goal LMI is exact, so its value is the goal's full-order optimum — when
+            # the solve reached it: status optimal on the first attempt.  A result of the retry
+            # ladder (rescaled, larger margin) is a feasible design, not a lower bound
+            # (on ET-LF: 0.607 while the Riccati-based design reaches 0.052).
+            exact = r.status == OPTIMAL and len(r.get("attempts", [])) <= 1
+            rows.append({"method": "lower-lmi-goal-alone" if exact else "lmi-goal-alone",
+                         "order": problem.plant.nx,
                          "goal": problem.goal_label(i), "value": float(r.values[0]),
                          "bound": float(r.bounds[0]), "stable": True,
                          "seconds": time.perf_counter() - t0})

@@ -65,7 +65,7 @@ def _route(name, prob, reference, progress, **kw):
     row = {"route": name, "status": r.status, "success": bool(r.success),
            "bound": float(r.bounds[0]) if np.isfinite(r.bounds[0]) else None,
            "value": float(r.values[0]) if np.isfinite(r.values[0]) else None,
-           "riccati_reference": reference, "cond_I_minus_XY": r.get("cond"),
+           "riccati_reference": reference, "cond_I_minus_XY": r.get("cond_I_minus_XY"),
            "attempts": len(r.get("attempts", [])) or 1, "seconds": time.perf_counter() - t0,
            "message": r.message[:160]}
     if row["bound"] is not None and reference:
