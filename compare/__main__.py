@@ -58,7 +58,12 @@ def build_parser():
     cg.add_argument("--seed", type=int, default=0)
     el = sub.add_parser("etlf-lmi", help="the LMI on the ET-LF problem: every route, status, bound, conditioning")
     el.add_argument("--out", default="results/etlf-lmi")
-    el.add_argument("--solver", default=None, help="also try this CVXPY SDP solver on the pure H2 route")
+    el.add_argument("--solver", default=None, help="also try this CVXPY SDP solver on the pure H2 route "
+                    "(e.g. SDPA from the separately installed, GPL, sdpa-multiprecision)")
+    el.add_argument("--solver-options", default="{}", help="JSON dict of options for --solver, e.g. "
+                    "'{\"lambdaStar\": 1e10, \"epsilonStar\": 1e-20, \"epsilonDash\": 1e-20}'")
+    el.add_argument("--margin", type=float, default=1e-6, help="LMI strictness margin of the --solver route")
+    el.add_argument("--mixed", action="store_true", help="also run the mixed problem with --solver")
     return p
 
 

@@ -75,7 +75,7 @@ def _route(name, prob, reference, progress, **kw):
     return row
 
 
-def run(solver=None, progress=print):
+def run(solver=None, solver_options=None, margin=1e-6, mixed=False, progress=print):
     P_mixed, pure = _pure_h2_problem()
     K, _ = h2syn(pure.plant, pure.channels[0][0], pure.channels[0][1])
     ref = float(pure.evaluate(K)["values"][0])
@@ -88,7 +88,10 @@ def run(solver=None, progress=print):
             _route("mixed", P_mixed, None, progress),
             _route("mixed-riccati-scaling", P_mixed, None, progress, scale=s_ric)]
     if solver:
-        rows.append(_route(f"pure-h2-{solver}", pure, ref, progress, solver=solver, retry=False))
+        kw = dict(solver=solver, solver_options=solver_options or {}, retry=False, margin=margin)
+        rows.append(_route(f"pure-h2-{solver}", pure, ref, progress, **kw))
+        if mixed:
+            rows.append(_route(f"mixed-{solver}", P_mixed, None, progress, **kw))
     for r in rows:
         r.update(inv)
     return rows
@@ -105,6 +108,8 @@ def markdown(rows):
 
 
 def main(args):
-    rows = run(solver=args.solver)
+    import json
+    rows = run(solver=args.solver, solver_options=json.loads(args.solver_options),
+               margin=args.margin, mixed=args.mixed)
     print(markdown(rows))
     print("wrote", write_rows(rows, args.out, "etlf_lmi"))
