@@ -315,6 +315,20 @@ def _level_set(prep, tol, maxiter=50):
     return lb, wpk, it
 
 
+def _hinf_peaks_known(sys, tol, active_rtol, known=None):
+    """:func:`hinf_peaks`, and the level-set result ``(γ, ω, its)`` to pass back as ``known``.
+
+    With ``known`` from an earlier call on the same matrices (bitwise), the
+    result is the one :func:`hinf_peaks` would return, without repeating the
+    level-set iteration.
+    """
+    A, B, C, D = as_abcd(sys)
+    prep = _Prepared(A, B, C, D)
+    if known is None and _hinf_trivial(prep) is None:
+        known = _level_set(prep, tol)
+    return _hinf_info(prep, tol, active_rtol, known), known
+
+
 def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
     """H∞ norm with every active peak, for subgradient computations.
 
@@ -347,11 +361,13 @@ def _hinf_trivial(prep):
     return None
 
 
-def _hinf_info(prep, tol, active_rtol):
+def _hinf_info(prep, tol, active_rtol, known=None):
     trivial = _hinf_trivial(prep)
     if trivial is not None:
         return trivial
-    gamma, omega, it = _level_set(prep, tol)
+    # ``known``: the (γ, ω, its) that _level_set returned for this very system
+    # (a caller that computed the norm first and asks for the peaks afterwards)
+    gamma, omega, it = _level_set(prep, tol) if known is None else known
     peaks = []
     if gamma > 0 and prep.n:
         # Local peaks within active_rtol of the maximum: the level set at

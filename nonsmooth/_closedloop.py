@@ -45,7 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from h2hinf import DimensionError, h2_gramians, hinf_peaks
+from h2hinf import DimensionError, h2_gramians
+from h2hinf._norms import _hinf_peaks_known
 from h2hinf._problem import Problem
 
 __all__ = ["Structure", "ClosedLoopMap", "Piece"]
@@ -245,14 +246,21 @@ class ClosedLoopMap:
         return FB, FC, FD
 
     # -- goals ------------------------------------------------------------------------
-    def goal_value(self, j, cl, tol=1e-8):
+    def goal_value(self, j, cl, tol=1e-8, level=None):
+        """Value of goal j; for an H∞ goal, ``level`` (a dict) receives the level-set result
+        that :meth:`goal_pieces` can reuse on the same closed loop."""
         A, B, C, D = self.channel(j, cl)
         if self.prob.goals[j].kind == "H2":
             return h2_gramians((A, B, C, D), gramians="").value
-        return hinf_peaks((A, B, C, D), tol=tol, active_rtol=0.0).gamma
+        info, known = _hinf_peaks_known((A, B, C, D), tol, 0.0)
+        if level is not None:
+            level[j] = known
+        return info.gamma
 
-    def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=1e-8):
-        """Value and the pieces (value, x-gradient) of goal j."""
+    def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
+        """Value and the pieces (value, x-gradient) of goal j.
+
+        ``known``: the level-set result of :meth:`goal_value` on the same closed loop."""
         A, B, C, D = self.channel(j, cl)
         goal = self.prob.goals[j]
         if goal.kind == "H2":
@@ -268,7 +276,7 @@ class ClosedLoopMap:
             GC = C @ P / nu_
             FB, FC, _ = self._lift(j, GB, GC, None, cl)
             return nu_, [Piece(nu_, self.grad_x(GA, FB, FC, None, aux), j)]
-        info = hinf_peaks((A, B, C, D), tol=tol, active_rtol=active_rtol)
+        info, _ = _hinf_peaks_known((A, B, C, D), tol, active_rtol, known)
         if not np.isfinite(info.gamma):
             return np.inf, []
         pieces = []

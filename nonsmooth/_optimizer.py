@@ -49,6 +49,8 @@ class Evaluation:
     c: list = field(default_factory=list)
     f_pieces: list = field(default_factory=list)
     c_pieces: list = field(default_factory=list)
+    #: the evaluator proved ``f > f_max`` or some ``c_j > c_max`` without computing all goals
+    rejected: bool = False
 
     @property
     def cmax(self):
@@ -109,7 +111,7 @@ def _pieces_of_F(E, f_ref, mu, eps):
 
 
 def _F(Ey, Ex, f_ref, mu):
-    if not Ey.ok:
+    if not Ey.ok or Ey.rejected:
         return np.inf
     cp = max(Ex.cmax, 0.0)
     a = (Ey.f - Ex.f) / f_ref - mu * cp
@@ -124,8 +126,11 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
     Parameters
     ----------
     evaluate : callable
-        ``evaluate(x, pieces: bool, eps=None) -> Evaluation``; ``eps`` widens
-        the activity threshold of the pieces when the line search fails.
+        ``evaluate(x, pieces: bool, eps=None, reject=None) -> Evaluation``; ``eps``
+        widens the activity threshold of the pieces when the line search fails;
+        ``reject=(f_max, c_max)`` lets the evaluator stop early with
+        ``rejected=True`` once it has proved ``f(x) > f_max`` or a
+        ``c_j(x) > c_max`` (the Armijo test then fails, as it would have).
     x0, lower, upper : ndarray
         Start and box bounds (``x0`` is projected into the box).
     stop : callable, optional
@@ -191,11 +196,13 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             break
         t = 1.0
         accepted = False
+        cp_x = max(E.cmax, 0.0)
         for _ in range(max_backtracks):
             y = np.clip(x + t * d, lower, upper)
-            Ey = evaluate(y, False)
+            thr = 1e-4 * t * theta               # Armijo: F(y, x) <= thr, F as in _F
+            Ey = evaluate(y, False, reject=(E.f + f_ref * (thr + mu * cp_x), cp_x + thr))
             nfev += 1
-            if _F(Ey, E, f_ref, mu) <= 1e-4 * t * theta:
+            if _F(Ey, E, f_ref, mu) <= thr:
                 accepted = True
                 break
             t *= 0.5

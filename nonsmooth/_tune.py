@@ -33,6 +33,8 @@ class _Objective:
     def __init__(self, cmap, eps_rel, max_abscissa):
         self.m, self.eps_rel, self.max_abscissa = cmap, eps_rel, max_abscissa
         self.goals = cmap.prob.goals
+        self.omegas = {}          # peak frequencies of each H∞ goal at the last pieces evaluation
+        self._level = None        # (x bytes, {goal: level-set result}) of the last value-only call
 
     def stable_abscissa(self, cl):
         lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0)
@@ -40,34 +42,74 @@ class _Objective:
             return -np.inf, True
         return float(np.max(lam.real)), stable_eigs(lam)
 
-    def __call__(self, x, pieces, eps=None):
+    def _lower_bound_exceeds(self, cl, reject):
+        """True when σ_max at the current peaks already proves F(y) above the Armijo level.
+
+        ``hinf_peaks(tol)`` returns γ with ``γ ≥ ‖G‖∞ / (1 + 2 tol)``; a sampled
+        ``σ_max(G(jω)) > (1 + 1e-7) · limit`` therefore means the full evaluation
+        would exceed ``limit`` too: the line search rejects the same points, sooner.
+        """
+        f_max, c_max = reject
+        for j, g in enumerate(self.goals):
+            om = self.omegas.get(j)
+            if g.kind != "Hinf" or not om:
+                continue
+            limit = f_max if j == 0 else g.bound * (1 - _CMARGIN) * (1.0 + c_max)
+            A, B, C, D = self.m.channel(j, cl)
+            n = A.shape[0]
+            for w in om:
+                if np.isfinite(w) and n:
+                    G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D
+                else:
+                    G = D.astype(complex)
+                if G.size and np.linalg.norm(G, 2) > (1 + 1e-7) * limit:
+                    return True
+        return False
+
+    def __call__(self, x, pieces, eps=None, reject=None):
         m = self.m
         eps_rel = self.eps_rel if eps is None else eps
         try:
             cl, aux = m.closed_loop(x)
         except np.linalg.LinAlgError:
             return Evaluation(False)
+        if reject is not None and not pieces:
+            try:
+                if self._lower_bound_exceeds(cl, reject):
+                    return Evaluation(True, rejected=True)
+            except np.linalg.LinAlgError:
+                pass                                  # (jωI - A) singular: the full path decides
         a, ok = self.stable_abscissa(cl)
         if not ok:
             return Evaluation(False)
         c, cp = [], []
+        # the line search evaluates a point without pieces and, if it accepts it, again with
+        # pieces: the second call reuses the first's level-set results (same matrices)
+        key = x.tobytes()
+        known = self._level[1] if pieces and self._level is not None and self._level[0] == key \
+            else {}
+        level = {} if not pieces else None
         if pieces:
-            f, fp = m.goal_pieces(0, cl, aux, active_rtol=eps_rel)
+            f, fp = m.goal_pieces(0, cl, aux, active_rtol=eps_rel, known=known.get(0))
             fpieces = [(p.value, p.grad) for p in fp]
+            self.omegas[0] = sorted({p.omega for p in fp if np.isfinite(p.omega)})[:4]
         else:
-            f, fpieces = m.goal_value(0, cl), []
+            f, fpieces = m.goal_value(0, cl, level=level), []
         if not np.isfinite(f):
             return Evaluation(False)
         for j, g in enumerate(self.goals[1:], start=1):
             if pieces:
-                v, pj = m.goal_pieces(j, cl, aux, active_rtol=eps_rel)
+                v, pj = m.goal_pieces(j, cl, aux, active_rtol=eps_rel, known=known.get(j))
+                self.omegas[j] = sorted({p.omega for p in pj if np.isfinite(p.omega)})[:4]
                 b = g.bound * (1 - _CMARGIN)
                 cp.append([(p.value / b - 1.0, p.grad / b) for p in pj])
             else:
-                v = m.goal_value(j, cl)
+                v = m.goal_value(j, cl, level=level)
             if not np.isfinite(v):
                 return Evaluation(False)
             c.append(v / (g.bound * (1 - _CMARGIN)) - 1.0)
+        if level is not None:
+            self._level = (key, level)
         if self.max_abscissa is not None:
             ref = abs(self.max_abscissa)
             c.append((a - self.max_abscissa) / ref)
@@ -78,7 +120,7 @@ class _Objective:
 
 
 def _abscissa_eval(cmap):
-    def ev(x, pieces, eps=None):
+    def ev(x, pieces, eps=None, reject=None):
         cl, aux = cmap.closed_loop(x)
         if pieces:
             a0 = float(np.max(np.linalg.eigvals(cl[0]).real))

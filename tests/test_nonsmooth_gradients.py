@@ -163,3 +163,41 @@ def test_spectral_abscissa_gradient():
         d /= np.linalg.norm(d)
         # a complex pair gives two pieces with equal value and gradient
         assert g @ d == pytest.approx(fd(f, x, d, h=1e-7), rel=1e-4, abs=1e-8)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_line_search_shortcuts_change_no_decision(seed):
+    """The two savings of the evaluator are exact: reusing the level set of a value-only
+    call gives the same pieces as a fresh call, and the early rejection from σ_max at the
+    last peaks only rejects points whose full evaluation is above the threshold."""
+    from h2hinf import hinf_peaks
+    from nonsmooth._tune import _Objective
+    prob, K, rng = stabilised_problem(seed, 2, "Hinf")
+    cmap = full_order_map(prob, K, 2, rng)
+    x0 = cmap.x0()
+    obj = _Objective(cmap, 0.1, None)
+    obj(x0, True)                                   # records the peaks of the current point
+    fresh = _Objective(cmap, 0.1, None)
+    rejected = 0
+    for k in range(30):
+        y = x0 + 10.0 ** rng.uniform(-4, -0.5) * rng.standard_normal(x0.size)
+        full = obj(y, False)
+        if not full.ok:
+            continue
+        # reuse: the pieces after a value-only call equal those of a fresh evaluator
+        a, b = obj(y, True), fresh(y, True)
+        assert a.f == b.f
+        assert [v for v, _ in a.f_pieces] == [v for v, _ in b.f_pieces]
+        for (_, ga), (_, gb) in zip(a.f_pieces, b.f_pieces):
+            np.testing.assert_array_equal(ga, gb)
+        obj(x0, True)
+        # early rejection: only where the full value is above the threshold
+        for f_max in (full.f * (1 - 1e-3), full.f * (1 + 1e-6), full.f * 2):
+            E = obj(y, False, reject=(f_max, np.inf))
+            if E.rejected:
+                rejected += 1
+                assert full.f > f_max
+        # and the value-only path is the norm (tighter tolerance, fresh computation)
+        gam = hinf_peaks(cmap.channel(0, cmap.closed_loop(y)[0]), tol=1e-10).gamma
+        assert full.f == pytest.approx(gam, rel=1e-7)
+    assert rejected > 0                             # the shortcut was exercised
