@@ -315,17 +315,23 @@ def _level_set(prep, tol, maxiter=50):
     return lb, wpk, it
 
 
-def _hinf_peaks_known(sys, tol, active_rtol, known=None):
+def _hinf_peaks_known(sys, tol, active_rtol, known=None, value_only=False):
     """:func:`hinf_peaks`, and the level-set result ``(γ, ω, its)`` to pass back as ``known``.
 
     With ``known`` from an earlier call on the same matrices (bitwise), the
     result is the one :func:`hinf_peaks` would return, without repeating the
-    level-set iteration.
+    level-set iteration.  ``value_only``: the level-set value alone (``γ``
+    certified to ``tol``, no peak list) — what :func:`hinfnorm` returns.
     """
     A, B, C, D = as_abcd(sys)
     prep = _Prepared(A, B, C, D)
-    if known is None and _hinf_trivial(prep) is None:
+    trivial = _hinf_trivial(prep)
+    if trivial is not None:
+        return trivial, None
+    if known is None:
         known = _level_set(prep, tol)
+    if value_only:
+        return HinfInfo(float(known[0]), float(known[1]), [], True, known[2]), known
     return _hinf_info(prep, tol, active_rtol, known), known
 
 

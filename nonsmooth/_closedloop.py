@@ -252,7 +252,7 @@ class ClosedLoopMap:
         A, B, C, D = self.channel(j, cl)
         if self.prob.goals[j].kind == "H2":
             return h2_gramians((A, B, C, D), gramians="").value
-        info, known = _hinf_peaks_known((A, B, C, D), tol, 0.0)
+        info, known = _hinf_peaks_known((A, B, C, D), tol, 0.0, value_only=True)
         if level is not None:
             level[j] = known
         return info.gamma
