@@ -244,3 +244,22 @@ def test_scale_array_is_validated():
         lmi.synthesize(prob, scale=np.ones(prob.plant.nx + 1))
     with pytest.raises(DimensionError):
         lmi.synthesize(prob, scale=-np.ones(prob.plant.nx))
+
+
+@pytest.mark.parametrize("mixed", [False, True])
+def test_multiprecision_sdp_route_matches_clarabel(mixed):
+    """The multiprecision route (CVXPY's SDPA interface on the GMP build of SDPA, the one that
+    solves the ET-LF LMI) against Clarabel on Scherer Ex. 7, where both solve."""
+    pytest.importorskip("sdpap")
+    P, part = scherer_ex7()
+    cons = [Hinf(0, part["hinf_outputs"], bound=15.0)] if mixed else []
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]), constraints=cons)
+    opts = dict(epsilonStar=1e-12, epsilonDash=1e-12, lambdaStar=1e4, print="no", numThreads=1)
+    mp = lmi.synthesize(prob, solver="SDPA", solver_options=opts, retry=False)
+    ref = lmi.synthesize(prob)
+    check_verified(prob, mp)
+    assert mp.status == OPTIMAL
+    assert mp.bounds[0] == pytest.approx(ref.bounds[0], rel=1e-3)
+    # the certificate of the pure H2 problem is the Riccati optimum 7.748350599
+    if not mixed:
+        assert 7.748350599 * (1 - 1e-6) <= mp.values[0] <= mp.bounds[0] <= 7.748350599 * 1.001
