@@ -32,7 +32,8 @@ PUBLISHED = {"AC15": (15.2919, 15.2), "HE4": (22.8382, 22.8), "DLR2": (4006.6, 4
 METHODS = ("nonsmooth, random starts", "nonsmooth, LMI warm start", "LMI truncated")
 
 
-def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=print):
+def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=print, jobs=1,
+        lmi_columns=True):
     rows = []
     names = names or compleib_names(path=path, max_nx=max_nx)
     bar = Progress(len(names), "compleib")
@@ -48,14 +49,15 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
             bar.update(f"{name}: not stabilisable")
             continue
         t0 = time.perf_counter()
-        full = lmi.synthesize(prob)
-        row.update(full_order_lmi=float(full.values[0]) if full.success else None,
-                   full_order_lmi_status=full.status, lmi_seconds=time.perf_counter() - t0)
+        full = lmi.synthesize(prob) if lmi_columns else None
+        if full is not None:
+            row.update(full_order_lmi=float(full.values[0]) if full.success else None,
+                       full_order_lmi_status=full.status, lmi_seconds=time.perf_counter() - t0)
         t0 = time.perf_counter()
-        r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed)
+        r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed, n_jobs=jobs)
         row.update(value=float(r.values[0]), status=r.status, success=bool(r.success),
                    seconds=time.perf_counter() - t0, nit=int(r.nit))
-        if full.success and full.K is not None:
+        if full is not None and full.success and full.K is not None:
             try:
                 ev = prob.evaluate(balred(full.K, order))
                 row["lmi_truncated"] = float(ev["values"][0]) if ev["stable"] else None
@@ -63,14 +65,14 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
                 row["lmi_truncated"] = None
             t0 = time.perf_counter()
             try:
-                w = nonsmooth.tune(prob, order=order, start=full, seed=seed)
+                w = nonsmooth.tune(prob, order=order, start=full, seed=seed, n_jobs=jobs)
                 row.update(value_warm=float(w.values[0]) if w.success else None,
                            status_warm=w.status, seconds_warm=time.perf_counter() - t0)
             except H2HinfError as exc:     # e.g. more unstable controller poles than `order`
                 row.update(value_warm=None, status_warm=f"no warm start: {exc}"[:100])
         best = min(v for v in (row["value"] if r.success else None, row.get("value_warm"))
                    if v is not None) if (r.success or row.get("value_warm") is not None) else None
-        if full.success and best is not None:
+        if full is not None and full.success and best is not None:
             row["above_full_order"] = bool(best >= full.values[0] * (1 - 1e-4))
         if name in PUBLISHED and best is not None:
             row["hifoo"], row["hinfstruct"] = PUBLISHED[name]
@@ -108,7 +110,7 @@ def plot(rows, stem, order):
 
 def main(args):
     rows = run(order=args.order, max_nx=args.max_nx, names=args.plants, starts=args.starts,
-               seed=args.seed)
+               seed=args.seed, jobs=args.jobs, lmi_columns=not args.no_lmi)
     ok = [r for r in rows if r.get("success")]
     secs = [r["seconds"] for r in ok if r["nx"] <= 20]
     summary = {"summary": True, "plants": len(rows), "solved": len(ok),
