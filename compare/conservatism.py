@@ -157,16 +157,9 @@ def problem_by_name(name):
     if name == "etlf":
         # Ka fixed at the nominal sizing; the open-loop DAC channel (K-independent) and
         # its states are left out of the LMI: they are uncontrollable from u
+        from paper_figures.pipeline import lmi_problem
         E = etlf_problem()
-        P0 = E.problem.with_blocks([E.Ka.initial])
-        pl = P0.plant
-        n_loop = 6 + E.V0.nstates
-        import control as ct
-        keep = np.arange(n_loop)
-        P = ct.ss(pl.A[np.ix_(keep, keep)], pl.B[keep], pl.C[:, keep], pl.D,
-                  inputs=list(pl.w_labels) + ["u1", "u2", "u3"], outputs=list(pl.z_labels) + ["y"])
-        goals = E.problem.goals
-        return Problem(P, 1, 3, objective=goals[0], constraints=[goals[2]] + goals[3:])
+        return lmi_problem(E, E.Ka.initial)
     raise ValueError(f"unknown problem {name!r}: scherer-ex7, etlf or compleib:NAME")
 
 

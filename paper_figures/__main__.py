@@ -51,6 +51,12 @@ def main(argv=None):
     ap.add_argument("--maxiter", type=int, default=40, help="non-smooth iterations")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", default=None, help="folder with the shared data files")
+    ap.add_argument("--lmi-solver", default=None,
+                    help="start from the full-order LMI solved by this CVXPY solver (e.g. SDPA from "
+                         "the separately installed, GPL, sdpa-multiprecision; ~10 min) instead of "
+                         "the Riccati controller; falls back to Riccati if it fails")
+    ap.add_argument("--lmi-solver-options", default="{}", help="JSON dict of solver options")
+    ap.add_argument("--lmi-margin", type=float, default=1e-6, help="LMI strictness margin")
     args = ap.parse_args(argv)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -63,7 +69,12 @@ def main(argv=None):
     t_all = time.perf_counter()
     params = ETLFParams(suspension=args.suspension, safety=args.safety, Wrob=args.modulus_margin,
                         Vu=args.dac_noise)
-    d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter)
+    lmi_options = None
+    if args.lmi_solver:
+        lmi_options = {"solver": args.lmi_solver, "margin": args.lmi_margin, "retry": False,
+                       "solver_options": json.loads(args.lmi_solver_options)}
+    d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter,
+               lmi_options=lmi_options)
     t0 = time.perf_counter()
     v = verify(d)
     d["times"]["verify"] = time.perf_counter() - t0
@@ -92,8 +103,7 @@ def main(argv=None):
         "goals": [g.label() for g in prob.goals],
         "controller_order": d["order"], "lowest_order_by_truncation": d["k_min"],
         "controller_source": d["controller_source"],
-        "start": "Riccati H2 (SciPy CARE) on [w_x, w_u, n] -> [z_p, z_u]; LMI not used: it does not "
-                 "solve this problem in double precision (issue 7)",
+        "start": d["start"] | {"riccati": "H2 (SciPy CARE) on [w_x, w_u, n] -> [z_p, z_u]"},
         "tune": {"status": d["tune"].status, "message": d["tune"].message,
                  "values": d["tune"].values, "nit": d["tune"].nit},
         "start_values": d["start_values"],

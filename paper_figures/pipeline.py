@@ -38,7 +38,15 @@ def frequency_grid(fmin=1e-3, fmax=1e3, n=4000):
     return np.unique(np.concatenate([f, np.logspace(np.log10(0.2), np.log10(1.5), 1500)]))
 
 
-def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print):
+def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
+           lmi_options=None):
+    """The ET-LF design: sizing, a full-order start, reduction, refinement.
+
+    ``lmi_options``: keyword arguments of :func:`lmi.synthesize` (e.g.
+    ``solver="SDPA"`` with its options) for a full-order LMI start on
+    :func:`lmi_problem`; where it fails or is not asked for, the start is the
+    H2 Riccati controller, and ``d["start"]`` says which and why.
+    """
     times = {}
     t0 = time.perf_counter()
     E = etlf_problem(params, path=data_path)
@@ -60,6 +68,20 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
     iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
     K_full, ric_info = h2syn(pl, iw, iz)
+    start = {"source": "riccati", "why": "LMI not asked for (lmi_options=None): with Clarabel it "
+             "does not solve this problem in double precision (python -m compare etlf-lmi)"}
+    if lmi_options is not None:
+        import lmi
+        r = lmi.synthesize(lmi_problem(E, Ka), **lmi_options)
+        start["lmi"] = {"status": r.status, "message": r.message, "bounds": list(r.bounds),
+                        "values": list(r.values), "seconds": time.perf_counter() - t0}
+        if r.success:
+            K_full = r.K
+            start.update(source="lmi", why="verified full-order LMI controller")
+        else:
+            start["why"] = f"LMI failed ({r.status}): {r.message}; Riccati start instead"
+        progress(f"[lmi] {r.status}: bounds {np.round(r.bounds, 4)}, values "
+                 f"{np.round(r.values, 4)} -> start from {start['source']}")
     hsv, nunst = hankel_singular_values(K_full)
     k_min = None
     for k in range(max(nunst, 1), K_full.nstates + 1):
@@ -74,7 +96,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     K_start = balred(K_full, order)
     times["start"] = time.perf_counter() - t0
     ev0 = P0.evaluate(K_start)
-    progress(f"[start] Riccati H2 controller ({K_full.nstates} states) reduced to {order} "
+    progress(f"[start] {start['source']} controller ({K_full.nstates} states) reduced to {order} "
              f"(lowest order meeting every requirement by truncation: {k_min}); "
              f"feasible={ev0['feasible']} ({times['start']:.1f} s)")
 
@@ -89,12 +111,33 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         K, Ka_final, source = K_start, Ka, "Riccati start (tune did not improve it)"
     return {"E": E, "K": K, "Ka": np.asarray(Ka_final), "tune": res, "K_full": K_full,
             "order": order, "k_min": k_min, "riccati": ric_info, "hsv": hsv, "times": times,
+            "start": start,
             "controller_source": source, "start_values": ev0["values"]}
 
 
 #: The Riccati start's channel: the combined cost J = ‖[w_x, w_u, n] → [z_p, z_u]‖₂.
 RICCATI_INPUTS = ("wx", "wu1", "wu2", "wu3", "n")
 RICCATI_OUTPUTS = ("zp", "zu1", "zu2", "zu3")
+
+
+def lmi_problem(E, Ka):
+    """The ET-LF problem for the LMI: Ka fixed, the loop-only plant.
+
+    The open-loop DAC channel and its states (G copy and W_dac) are
+    uncontrollable from u and independent of K: left out.  Objective
+    ``H2(w_x, n → z_p)``, constraints ``‖W_rob S‖∞ ≤ 1`` and each ``u_rms ≤ 10 V``
+    (the DAC goal is K-independent and checked with Ka).
+    """
+    from h2hinf import Problem
+    P0 = E.problem.with_blocks([np.asarray(Ka, float)])
+    pl = P0.plant
+    n_loop = 6 + E.V0.nstates
+    keep = np.arange(n_loop)
+    P = ct.ss(pl.A[np.ix_(keep, keep)], pl.B[keep], pl.C[:, keep], pl.D,
+              inputs=list(pl.w_labels) + [f"u{i + 1}" for i in range(P0.ncon)],
+              outputs=list(pl.z_labels) + ["y"])
+    goals = E.problem.goals
+    return Problem(P, P0.nmeas, P0.ncon, objective=goals[0], constraints=[goals[2]] + goals[3:])
 
 
 def riccati_bound(E, K, Ka):
