@@ -156,6 +156,7 @@ class _LMI:
     """CVXPY model of the SGC97 conditions for the scaled plant."""
 
     def __init__(self, S, kinds, regions, margin, max_norm, active=None):
+        margin, m_xx = _margins(margin)
         n, nu, ny = S.n, S.nu, S.ny
         self.X = cp.Variable((n, n), symmetric=True, name="X")
         self.Y = cp.Variable((n, n), symmetric=True, name="Y")
@@ -181,7 +182,7 @@ class _LMI:
         XX = cp.bmat([[Y, I], [I, X]])
         self.AA, self.XX = AA, XX
         self.t = cp.Variable(nonneg=True, name="t0")       # objective: γ0² or ν0²
-        cons = [_sym(XX) >> margin * np.eye(2 * n)]      # first: replaced in the conditioning solve
+        cons = [_sym(XX) >> m_xx * np.eye(2 * n)]        # first: replaced in the conditioning solve
         if max_norm is not None:
             cons += [X << max_norm * I, Y << max_norm * I]
         self.goal_cons = []
@@ -243,6 +244,14 @@ def _feedthrough_subspace(S, kinds, active=None):
     r = int(np.sum(s > 1e-12 * s[0])) if s.size and s[0] > 0 else 0
     x0 = Vt[:r].T @ ((U[:, :r].T @ b) / s[:r]) if r else np.zeros(nu * ny)
     return x0.reshape((nu, ny), order="F"), Vt[r:].T
+
+
+def _margins(margin):
+    """``(goal margin, coupling margin)`` from a float or a pair."""
+    if np.ndim(margin) == 0:
+        return float(margin), float(margin)
+    m_goal, m_xx = (float(m) for m in margin)
+    return m_goal, m_xx
 
 
 def _project_feedthrough(S, kinds, Nh):
@@ -336,8 +345,12 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
     problem : h2hinf.Problem
     regions : sequence of DecayRate, Disk or Sector
         Optional closed-loop pole regions (Chilali & Gahinet 1996).
-    margin : float
+    margin : float or (float, float)
         Strictness margin: ``≺ 0`` is imposed as ``≼ -margin·I`` (scaled units).
+        A pair ``(m_goals, m_coupling)`` sets the goal LMIs' and the coupling
+        ``[[Y, I], [I, X]] ≽ m_coupling·I`` separately: the coupling margin
+        keeps ``I - XY`` invertible for the reconstruction, the goal margins
+        inflate the certificate where it has a large dynamic range (ET-LF).
         1e-6 sits above Clarabel's feasibility tolerance (1e-8): with 1e-8 the
         reference cases ended 'optimal_inaccurate' and achieved values could
         exceed their bounds.
@@ -412,7 +425,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
                 max_norm=max_norm, solver=solver, options=options, verbose=verbose)
     ladder = [dict(obj_scale=s0)]
     if retry:
-        ladder += [dict(obj_scale=s0, margin=max(margin, 1e-4)),
+        ladder += [dict(obj_scale=s0, margin=tuple(max(m, 1e-4) for m in _margins(margin))),
                    dict(obj_scale=s0, condition=True, slack=max(slack, 1e-2))]
         ladder += [dict(obj_scale=s0 * 10.0 ** k) for k in range(1, 8)]
     attempts, verified, rescaled, first = [], [], False, None
@@ -484,8 +497,8 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
         lmi2 = _LMI(S, kinds, regions, margin, max_norm)
         cons2 = [c for c in lmi2.constraints[1:]] + [
             _sym(cp.bmat([[lmi2.Y, beta * np.eye(S.n)], [beta * np.eye(S.n), lmi2.X]]))
-            >> margin * np.eye(2 * S.n),
-            lmi2.t <= (1 + slack) * t_opt + margin, beta >= 1, beta <= 1e3]
+            >> _margins(margin)[1] * np.eye(2 * S.n),
+            lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0], beta >= 1, beta <= 1e3]
         cvx2 = cp.Problem(cp.Maximize(beta), cons2)
         st2, raw2, t2 = _solve(cvx2, solver, options, verbose)
         res.solve_time += t2
