@@ -1,8 +1,9 @@
 """Cost growth: run time against plant order for ``lmi.synthesize`` and ``nonsmooth.tune``.
 
-``python -m compare cost-growth --orders 4 8 16 30 60 --out DIR``: on seeded
-random generalized plants (:func:`compare._problems.random_plant`, H∞ of
-w → z), the median over ``--repeats`` runs of
+``python -m compare cost-growth --orders 4 8 16 30 60 --out DIR``: on
+``--plants`` seeded random generalized plants per order
+(:func:`compare._problems.random_plant`, H∞ of w → z), the median over plants
+and ``--repeats`` runs of
 
 * ``lmi.synthesize`` (full order; skipped above ``--lmi-max-n``: 679 s at n = 50
   on this 2-core machine),
@@ -39,30 +40,36 @@ def growth_exponent(n, t, n_min=8):
     return float(np.polyfit(np.log(n[ok]), np.log(t[ok]), 1)[0])
 
 
-def run(orders=(4, 8, 16, 30, 60), repeats=3, seed=0, lmi_max_n=40, tune_order=2, maxiter=100,
-        progress=True):
+def run(orders=(4, 8, 16, 30, 60), repeats=1, seed=0, lmi_max_n=40, tune_order=2, maxiter=100,
+        plants=3, progress=True):
+    """Median times over ``plants`` seeded random plants per order × ``repeats`` runs each."""
+    import sys
     rows = []
-    bar = Progress(len(orders), "cost-growth", stream=None if not progress else __import__("sys").stderr)
+    bar = Progress(len(orders), "cost-growth", stream=sys.stderr if progress else None)
     for n in orders:
-        prob = Problem(random_plant(np.random.default_rng([seed, n]), n), 1, 1, objective=Hinf())
-        row = {"n": int(n)}
+        probs = [Problem(random_plant(np.random.default_rng([seed, n, k]), n), 1, 1, objective=Hinf())
+                 for k in range(plants)]
+        row = {"n": int(n), "plants": plants, "repeats": repeats}
         if n <= lmi_max_n:
-            ts = []
+            ts, st = [], []
+            for prob in probs:
+                for _ in range(repeats):
+                    t0 = time.perf_counter()
+                    r = lmi.synthesize(prob)
+                    ts.append(time.perf_counter() - t0)
+                st.append(r.status)
+            row.update(lmi_seconds=float(np.median(ts)), lmi_status=",".join(st))
+        ts, per, nit = [], [], []
+        for prob in probs:
             for _ in range(repeats):
                 t0 = time.perf_counter()
-                r = lmi.synthesize(prob)
-                ts.append(time.perf_counter() - t0)
-            row.update(lmi_seconds=float(np.median(ts)), lmi_status=r.status,
-                       lmi_value=float(r.values[0]))
-        ts, per = [], []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            s = nonsmooth.tune(prob, order=tune_order, starts=1, seed=seed, maxiter=maxiter)
-            dt = time.perf_counter() - t0
-            ts.append(dt)
-            per.append(dt / max(int(s.nit), 1))
+                s = nonsmooth.tune(prob, order=tune_order, starts=1, seed=seed, maxiter=maxiter)
+                dt = time.perf_counter() - t0
+                ts.append(dt)
+                per.append(dt / max(int(s.nit), 1))
+            nit.append(int(s.nit))
         row.update(tune_seconds=float(np.median(ts)), tune_seconds_per_iteration=float(np.median(per)),
-                   tune_nit=int(s.nit), tune_status=s.status, tune_value=float(s.values[0]))
+                   tune_nit_median=float(np.median(nit)))
         rows.append(row)
         bar.update(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
                             for k, v in row.items()))
@@ -82,12 +89,15 @@ def plot(rows, expo, stem):
             n, t = zip(*pts)
             ax.loglog(n, t, mk, label=f"{label}: ∝ n^{expo[key]:.1f}")
     loglog_axes(ax, "plant order n", "time [s] (median)")
+    ns = [r["n"] for r in rows]
+    ax.set_xticks(ns, [str(n) for n in ns])
+    ax.minorticks_off()
     return save(fig, stem)
 
 
 def main(args):
     rows, expo = run(args.orders, repeats=args.repeats, seed=args.seed, lmi_max_n=args.lmi_max_n,
-                     tune_order=args.tune_order, maxiter=args.maxiter)
+                     tune_order=args.tune_order, maxiter=args.maxiter, plants=args.plants)
     print("growth exponents:", {k: round(v, 2) for k, v in expo.items()})
     Path(args.out).mkdir(parents=True, exist_ok=True)
     plot(rows, expo, Path(args.out) / "cost_growth")
