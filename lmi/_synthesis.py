@@ -348,9 +348,12 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
     margin : float or (float, float)
         Strictness margin: ``≺ 0`` is imposed as ``≼ -margin·I`` (scaled units).
         A pair ``(m_goals, m_coupling)`` sets the goal LMIs' and the coupling
-        ``[[Y, I], [I, X]] ≽ m_coupling·I`` separately: the coupling margin
-        keeps ``I - XY`` invertible for the reconstruction, the goal margins
-        inflate the certificate where it has a large dynamic range (ET-LF).
+        ``[[Y, I], [I, X]] ≽ m_coupling·I`` separately.  Both trade the
+        certificate against a reconstructable controller where the certificate
+        has a large dynamic range: on ET-LF (SDPA, 200 bit) margins (0, 0) gave
+        the optimum 0.83997 but cond(I - XY) = 6e26, (0, 1e-9) a certificate
+        3.64 and still no stable reconstruction, (1e-9, 1e-9) a certificate
+        5.23 with a verified controller (``python -m compare etlf-lmi``).
         1e-6 sits above Clarabel's feasibility tolerance (1e-8): with 1e-8 the
         reference cases ended 'optimal_inaccurate' and achieved values could
         exceed their bounds.
