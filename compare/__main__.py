@@ -1,6 +1,7 @@
 """Command-line entry point: ``python -m compare <study> --help``."""
 
 import argparse
+import importlib
 import sys
 
 
@@ -70,29 +71,15 @@ def build_parser():
     return p
 
 
+#: study → module of this package whose ``main(args)`` runs it (imported on demand)
+MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_growth",
+           "etlf-lmi": "etlf_lmi", "conservatism": "conservatism", "compleib": "sof",
+           "lmi-compleib": "lmi_studies", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies"}
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
-    if args.study == "bench-norms":
-        from . import bench_norms
-        bench_norms.main(args)
-    elif args.study == "sweep":
-        from . import sweep
-        sweep.main(args)
-    elif args.study == "cost-growth":
-        from . import cost_growth
-        cost_growth.main(args)
-    elif args.study == "etlf-lmi":
-        from . import etlf_lmi
-        etlf_lmi.main(args)
-    elif args.study == "conservatism":
-        from . import conservatism
-        conservatism.main(args)
-    elif args.study == "compleib":
-        from . import sof
-        sof.main(args)
-    elif args.study.startswith("lmi-"):
-        from . import lmi_studies
-        lmi_studies.main(args)
+    importlib.import_module(f".{MODULES[args.study]}", __package__).main(args)
     return 0
 
 

@@ -110,3 +110,12 @@ def test_growth_exponent_recovers_a_power_law():
     t = 3.0 * n.astype(float) ** 1.5
     t[0], t[-1] = 1e6, np.nan
     assert growth_exponent(n, t) == pytest.approx(1.5, rel=1e-12)
+
+
+def test_every_study_has_a_module_with_main():
+    import importlib
+    from compare.__main__ import MODULES, build_parser
+    subs = build_parser()._subparsers._group_actions[0].choices
+    assert sorted(subs) == sorted(MODULES)
+    for study, mod in MODULES.items():
+        assert callable(importlib.import_module(f"compare.{mod}").main), study
