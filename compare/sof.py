@@ -70,8 +70,9 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
                            status_warm=w.status, seconds_warm=time.perf_counter() - t0)
             except H2HinfError as exc:     # e.g. more unstable controller poles than `order`
                 row.update(value_warm=None, status_warm=f"no warm start: {exc}"[:100])
-        best = min(v for v in (row["value"] if r.success else None, row.get("value_warm"))
-                   if v is not None) if (r.success or row.get("value_warm") is not None) else None
+        found = [v for v in (row["value"] if r.success else None, row.get("value_warm"))
+                 if v is not None]
+        best = min(found) if found else None
         if full is not None and full.success and best is not None:
             row["above_full_order"] = bool(best >= full.values[0] * (1 - 1e-4))
         if name in PUBLISHED and best is not None:
