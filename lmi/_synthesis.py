@@ -257,19 +257,15 @@ def _margins(margin):
 def _project_feedthrough(S, kinds, Nh):
     """Project ``N̂`` onto ``{N : D_j + E_j N F_j = 0}`` for every H2 goal.
 
-    The solver meets the equality only to its tolerance; the H2 norm needs it
-    to rounding level.  Least-squares projection of ``vec N``.
+    ``N̂`` is built on that set (:func:`_feedthrough_subspace`); the solver's
+    ``θ`` and the affine map leave rounding the H2 norm must not see.
+    Orthogonal projection onto ``{N0 + vec⁻¹(Z θ)}``, tiny entries zeroed.
     """
-    rows, rhs = [], []
-    for ch, kind in zip(S.channels, kinds):
-        if kind == "H2":
-            rows.append(np.kron(ch["Fj"].T, ch["Ej"]))      # vec(E N F) = (F^T ⊗ E) vec N
-            rhs.append(-ch["Dj"].ravel(order="F"))
-    if not rows:
+    if "H2" not in kinds:
         return Nh
-    Mat, b = np.vstack(rows), np.concatenate(rhs)
-    x = Nh.ravel(order="F")
-    x = x - np.linalg.pinv(Mat) @ (Mat @ x - b)
+    N0, Z = _feedthrough_subspace(S, kinds)
+    x0, x = N0.ravel(order="F"), Nh.ravel(order="F")
+    x = x0 + Z @ (Z.T @ (x - x0))
     x[np.abs(x) <= 1e-13 * max(1.0, np.max(np.abs(x)))] = 0.0
     return x.reshape(Nh.shape, order="F")
 
