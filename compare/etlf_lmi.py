@@ -33,10 +33,10 @@ import lmi
 from h2hinf import H2, Problem
 from h2hinf._riccati import h2syn
 
+from paper_figures.pipeline import RICCATI_INPUTS as W_IN, RICCATI_OUTPUTS as Z_OUT
+
 from ._io import write_rows
 from .conservatism import problem_by_name
-
-W_IN, Z_OUT = ("wx", "wu1", "wu2", "wu3", "n"), ("zp", "zu1", "zu2", "zu3")
 
 
 def _pure_h2_problem():
