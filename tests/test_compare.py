@@ -20,7 +20,7 @@ def test_conservatism_rows_are_consistent():
         by.setdefault((r["method"], r["order"]), {})[r["goal"]] = r
     cons = prob.goal_label(1)
     for (method, order), g in by.items():
-        if "lower" in method or cons not in g:
+        if "lower" in method or cons not in g or obj not in g:   # goal-alone rows: one goal
             continue
         feasible = g[cons]["value"] is not None and g[cons]["value"] <= 15.0 and g[obj]["stable"]
         if feasible:

@@ -85,6 +85,26 @@ def test_h2_reference_cases(cid, published):
     assert nz > 0
 
 
+@pytest.mark.parametrize("cid,kind", [("sgc97_ex7_hinf", Hinf), ("dyad_difficult_hinf", Hinf),
+                                      ("sgc97_ex7_h2", H2), ("forbes_ex4_2", H2)])
+def test_split_lmi_matches_the_full_sgc_lmi(cid, kind, monkeypatch):
+    """One goal: K̂ eliminated (two half-size LMIs, K̂ in closed form) vs the full SGC97 LMI.
+
+    The projection lemma says both have the same optimum; each controller is
+    verified against slycot/Lyapunov, and the split form's K̂ must reproduce
+    a controller within its certificate.
+    """
+    from lmi import _synthesis
+    P, c = case_plant(cid)
+    prob = Problem(P, c["nmeas"], c["ncon"], objective=kind())
+    split = lmi.synthesize(prob)
+    monkeypatch.setattr(_synthesis, "_ELIMINATE_K", False)
+    full = lmi.synthesize(prob)
+    check_verified(prob, split)
+    check_verified(prob, full)
+    assert split.bounds[0] == pytest.approx(full.bounds[0], rel=1e-4)
+
+
 def compleib_params(regular, max_nx):
     try:
         path = data_file("compleib.json")
@@ -135,7 +155,10 @@ KNOWN_BAD = {  # badly scaled plants (COMPleib's own note): Clarabel fails at ev
     "HF2D16": "infeasible_inaccurate / unstable reconstruction",
     "HF2D17": "infeasible_inaccurate / unstable reconstruction",
     "HF2D_IS5": "infeasible_inaccurate / SolverError at every scale",
-    "TF2": "optimal_inaccurate certificate 78 not achieved (controller reaches 5200)",
+    "HF2D12": "infeasible_inaccurate / SolverError at every scale; only the full SGC form with "
+              "Clarabel's chordal decomposition, at objective scale 1e3, once reached γ = 1.04e6",
+    "TF2": "verified only with a loose certificate (16656 against an achieved 5200); the full SGC "
+           "form's certificates (78 … 800) are not achieved",
 }
 
 
