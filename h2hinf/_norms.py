@@ -208,11 +208,22 @@ class _Prepared:
         return float(np.linalg.svd(G, compute_uv=False)[0])
 
     def hamiltonian_eigs(self, gamma):
-        """Eigenvalues of the Hamiltonian of G/γ (ZDG Lemma 4.7)."""
+        """Eigenvalues of the Hamiltonian of G/γ (ZDG Lemma 4.7).
+
+        Where ``R = I - DᵀD/γ²`` is ill-conditioned (``γ`` within 1e-3 of
+        ``σ_max(D)``, where a level set starts when the bound comes from
+        ``D``), the Hamiltonian carries ``R⁻¹`` and its imaginary eigenvalues
+        are lost in rounding (COMPleib AC4 with a static gain: none found at
+        ``γ = (1 + 2e-10) σ_max(D)`` although ``σ_max(G(0.41j)) = 1.022 γ``,
+        so the norm came out 2.2 % low).  There the finite eigenvalues of the
+        extended pencil, which needs no ``R⁻¹``, are returned instead.
+        """
         s = np.sqrt(gamma)
         B, C, D = self.B / s, self.C / s, self.D / gamma
         if np.any(D):
             R = np.eye(self.m) - D.T @ D
+            if np.linalg.eigvalsh(R)[0] < 1e-3:
+                return self.pencil_eigs(gamma)
             RiDt = np.linalg.solve(R, D.T)
             Ah = self.A + B @ (RiDt @ C)
             G12 = B @ np.linalg.solve(R, B.T)
@@ -221,6 +232,28 @@ class _Prepared:
             Ah, G12, G21 = self.A, B @ B.T, -C.T @ C
         H = np.block([[Ah, G12], [G21, -Ah.T]])
         return sla.eigvals(H, overwrite_a=True, check_finite=False)
+
+
+    def pencil_eigs(self, gamma):
+        r"""Finite eigenvalues of the extended pencil ``M - λN`` of ``G`` at level ``γ``.
+
+        With ``λx = Ax + Bu``, ``λp = -Aᵀp + Cᵀv``, ``0 = Cx + Du - γv``,
+        ``0 = -Bᵀp + Dᵀv - γu``: at ``λ = jω``, ``G(jω)ᴴG(jω)u = γ²u``, so
+        the imaginary eigenvalues are the frequencies where a singular value
+        of ``G(jω)`` equals ``γ`` — as for the Hamiltonian, without ``R⁻¹``
+        (QZ of order ``2n + m + p``).
+        """
+        n, m, p = self.n, self.m, self.p
+        A, B, C, D = self.A, self.B, self.C, self.D
+        Z = np.zeros
+        M = np.block([[A, Z((n, n)), B, Z((n, p))],
+                      [Z((n, n)), -A.T, Z((n, m)), C.T],
+                      [C, Z((p, n)), D, -gamma * np.eye(p)],
+                      [Z((m, n)), -B.T, -gamma * np.eye(m), D.T]])
+        N = np.zeros_like(M)
+        N[:2 * n, :2 * n] = np.eye(2 * n)
+        ev = sla.eigvals(M, N, overwrite_a=True, check_finite=False)
+        return ev[np.isfinite(ev)]
 
 
 def _imag_axis_freqs(eigs, tol=1e-5):

@@ -199,3 +199,27 @@ def test_peaks_two_equal_peaks():
         G_w = ct.evalfr(G, 1j * pk.omega)
         # singular vectors reproduce G(jω) v = σ u
         assert np.allclose(G_w @ pk.V[:, 0], pk.sigma[0] * pk.U[:, 0], rtol=1e-8, atol=1e-8 * pk.sigma[0])
+
+
+def test_peak_hidden_behind_the_feedthrough_bound():
+    """A loop whose best initial candidate is σ_max(D) while an interior peak is higher.
+
+    COMPleib AC4 with a static gain (a point the tuner visited): the level set
+    starts at γ = (1 + 2 tol)·σ_max(D), where the Hamiltonian holds
+    (I - DᵀD/γ²)⁻¹ ≈ 1e9 and its imaginary eigenvalues were lost: the norm
+    came out as σ_max(D) = 0.92596, 2.2 % below the peak 0.94653 at 0.41 rad/s.
+    """
+    from conftest import data_file
+    from h2hinf import Hinf, Problem
+    from h2hinf.models import load_compleib
+    P, info = load_compleib("AC4", path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    K = ct.ss([], [], [], [[-0.2971914392124486, -0.07287628560387002]])
+    ch = prob.goal_channels(K)[0]
+    A, B, C, D = (np.asarray(M) for M in (ch.A, ch.B, ch.C, ch.D))
+    ref, wref = ab13dd(A, B, C, D, tol=1e-10)
+    assert ref > 1.02 * np.linalg.norm(D, 2)        # the case: the peak is not at ω = ∞
+    g, w = hinfnorm((A, B, C, D), tol=1e-10)
+    assert g == pytest.approx(ref, rel=1e-8)
+    assert grid_max(A, B, C, D, extra=[w]) <= g * (1 + 1e-9)
+    assert prob.evaluate(K)["values"][0] == pytest.approx(ref, rel=1e-8)
