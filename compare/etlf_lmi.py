@@ -4,7 +4,9 @@
 (:func:`lmi.synthesize`) on the loop-only ET-LF plant (Ka nominal; the
 open-loop DAC channel and its states are uncontrollable from u and left out)
 along each route below and writes one row per route (status, bound, achieved
-value, the full-order Riccati reference, cond(I − XY), time) to
+value, the full-order Riccati reference, cond(I − XY), time; for a verified
+controller also x_rms with ``x_m``, γ_dac, γ_rob, the modulus margin, u_rms and
+which requirements it meets, on the whole plant at nominal Ka) to
 ``etlf_lmi.json``/``.csv``, with a markdown table on stdout:
 
 * ``pure-h2``: H2 of ``[w_x, w_u, n] → [z_p, z_u]`` alone (the Riccati
@@ -70,9 +72,29 @@ def _route(name, prob, reference, progress, **kw):
            "message": r.message[:160]}
     if row["bound"] is not None and reference:
         row["bound_over_reference"] = row["bound"] / reference
+    if r.success and r.K is not None:
+        row.update(_physical(r.K))
     progress(f"{name}: {r.status}, bound {row['bound']}, value {row['value']} "
              f"({row['seconds']:.1f} s)")
     return row
+
+
+def _physical(K):
+    """The LMI controller on the whole ET-LF plant at nominal Ka, verified as the pipeline's design.
+
+    The loop-only plant has the same ``y`` and ``u`` as the full one (the open-loop DAC
+    channel is uncontrollable from ``u``), so ``K`` closes the full loop as it is;
+    :func:`paper_figures.pipeline.verify` recomputes x_rms with ``x_m``, the margins and
+    every requirement.
+    """
+    from h2hinf.models import etlf_problem
+    from paper_figures.pipeline import verify
+    E = etlf_problem()
+    v = verify({"E": E, "K": K, "Ka": np.asarray(E.Ka.initial, float)})
+    return {"x_rms_m": v["x_rms_m"], "gamma_dac": v["gamma_dac"], "gamma_rob": v["gamma_rob"],
+            "modulus_margin": v["modulus_margin"], "u_rms": v["u_rms"],
+            "requirements_met": all(v["requirements"].values()),
+            "requirements_failed": [k for k, ok in v["requirements"].items() if not ok]}
 
 
 def run(solver=None, solver_options=None, margin=1e-6, mixed=False, progress=print):
@@ -98,12 +120,16 @@ def run(solver=None, solver_options=None, margin=1e-6, mixed=False, progress=pri
 
 
 def markdown(rows):
-    out = ["| route | status | bound | achieved | Riccati optimum | cond(I−XY) | s |",
-           "|---|---|---|---|---|---|---|"]
+    out = ["| route | status | bound | achieved | Riccati optimum | cond(I−XY) | x_rms [m] "
+           "| requirements | s |",
+           "|---|---|---|---|---|---|---|---|---|"]
     f = (lambda v: "–" if v is None else f"{v:.4g}")
     for r in rows:
+        req = ("–" if "requirements_met" not in r else
+               "all met" if r["requirements_met"] else "fail: " + ", ".join(r["requirements_failed"]))
         out.append(f"| {r['route']} | {r['status']} | {f(r['bound'])} | {f(r['value'])} | "
-                   f"{f(r['riccati_reference'])} | {f(r['cond_I_minus_XY'])} | {r['seconds']:.1f} |")
+                   f"{f(r['riccati_reference'])} | {f(r['cond_I_minus_XY'])} | "
+                   f"{f(r.get('x_rms_m'))} | {req} | {r['seconds']:.1f} |")
     return "\n".join(out)
 
 
