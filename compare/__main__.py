@@ -35,6 +35,8 @@ def build_parser():
     c2.add_argument("--seed", type=int, default=0)
     c2.add_argument("--jobs", type=int, default=1, help="processes for the starts of each tune (n_jobs)")
     c2.add_argument("--no-lmi", action="store_true", help="skip the LMI columns (timing of tune alone)")
+    c2.add_argument("--ftol", type=float, default=0.0,
+                    help="nonsmooth.tune's relative-progress stopping test (0: off)")
     cv = sub.add_parser("conservatism", help="LMI bound vs achieved vs fixed order vs lower bounds")
     cv.add_argument("--problem", default="scherer-ex7", help="scherer-ex7, etlf or compleib:NAME")
     cv.add_argument("--out", default="results/conservatism")

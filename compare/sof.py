@@ -33,7 +33,7 @@ METHODS = ("nonsmooth, random starts", "nonsmooth, LMI warm start", "LMI truncat
 
 
 def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=print, jobs=1,
-        lmi_columns=True):
+        lmi_columns=True, ftol=0.0):
     rows = []
     names = names or compleib_names(path=path, max_nx=max_nx)
     bar = Progress(len(names), "compleib")
@@ -54,7 +54,7 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
             row.update(full_order_lmi=float(full.values[0]) if full.success else None,
                        full_order_lmi_status=full.status, lmi_seconds=time.perf_counter() - t0)
         t0 = time.perf_counter()
-        r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed, n_jobs=jobs)
+        r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed, n_jobs=jobs, ftol=ftol)
         row.update(value=float(r.values[0]), status=r.status, success=bool(r.success),
                    seconds=time.perf_counter() - t0, nit=int(r.nit))
         if full is not None and full.success and full.K is not None:
@@ -65,7 +65,7 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
                 row["lmi_truncated"] = None
             t0 = time.perf_counter()
             try:
-                w = nonsmooth.tune(prob, order=order, start=full, seed=seed, n_jobs=jobs)
+                w = nonsmooth.tune(prob, order=order, start=full, seed=seed, n_jobs=jobs, ftol=ftol)
                 row.update(value_warm=float(w.values[0]) if w.success else None,
                            status_warm=w.status, seconds_warm=time.perf_counter() - t0)
             except H2HinfError as exc:     # e.g. more unstable controller poles than `order`
@@ -111,7 +111,7 @@ def plot(rows, stem, order):
 
 def main(args):
     rows = run(order=args.order, max_nx=args.max_nx, names=args.plants, starts=args.starts,
-               seed=args.seed, jobs=args.jobs, lmi_columns=not args.no_lmi)
+               seed=args.seed, jobs=args.jobs, lmi_columns=not args.no_lmi, ftol=args.ftol)
     ok = [r for r in rows if r.get("success")]
     secs = [r["seconds"] for r in ok if r["nx"] <= 20]
     summary = {"summary": True, "plants": len(rows), "solved": len(ok),

@@ -120,7 +120,7 @@ def _F(Ey, Ex, f_ref, mu):
 
 
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
-                     f_ref=None, stop=None, max_backtracks=30):
+                     f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10):
     """Run the progress-function descent from an admissible ``x0``.
 
     Parameters
@@ -135,6 +135,11 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         Start and box bounds (``x0`` is projected into the box).
     stop : callable, optional
         ``stop(E)`` True ends the run early (e.g. stabilisation reached).
+    ftol, window : float, int
+        Relative-progress test: at a feasible iterate, stop ("converged") when
+        ``f`` decreased by at most ``ftol·|f|`` over the last ``window``
+        accepted steps.  ``ftol = 0`` (default) disables it: only the
+        stationarity test ``θ > -tol`` ends the run.
 
     Returns
     -------
@@ -224,4 +229,9 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         prev = (y - x, g_agg)
         x, E = y, Ey
         history.append((E.f, E.cmax))
+        if (ftol > 0 and len(history) > window and E.cmax <= 0 and history[-1 - window][1] <= 0
+                and history[-1 - window][0] - E.f <= ftol * abs(E.f)):
+            status, message = "converged", (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} "
+                                            f"≤ ftol {ftol:.0e} over the last {window} steps")
+            break
     return dict(x=x, E=E, status=status, message=message, nit=it, nfev=nfev, history=history)

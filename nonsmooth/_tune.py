@@ -201,7 +201,7 @@ def _run_start(problem, structure, K0, blocks0, label, opts):
                     "message": "stabilisation reached the boundary only", "nit": 0,
                     "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
     out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=opts["maxiter"],
-                           tol=opts["tol"], eps=opts["eps"])
+                           tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0))
     E = out["E"]
     return {"start": label, "status": _STATUS[out["status"]], "message": out["message"],
             "x": out["x"], "f": E.f, "cmax": E.cmax, "nit": out["nit"], "nfev": out["nfev"],
@@ -233,7 +233,8 @@ def _run_start_packed(args):
 
 
 def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None,
-         max_abscissa=None, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None):
+         max_abscissa=None, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
+         ftol=0.0):
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
     Minimises the objective's norm subject to every constraint as a hard
@@ -262,6 +263,10 @@ def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None
         Constraint on the closed-loop spectral abscissa (``< 0``).
     maxiter, tol, eps : optional
         Iteration limit per start, stationarity tolerance, activity threshold.
+    ftol : float
+        Relative-progress stopping test: a start ends when its objective
+        fell by at most ``ftol`` (relative) over its last 10 feasible steps
+        (``0``, the default: off).
     n_jobs : int
         Starts run in that many processes (``1``: sequentially).
     block_start : list of array_like, optional
@@ -304,7 +309,7 @@ def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None
                            else rng, problem.plant, order)
         K0[3][~st.masks["D"]] = 0.0          # fixed feedthrough entries start (and stay) at 0
         jobs.append((problem, st, K0, block_start, f"random{i}"))
-    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": max_abscissa}
+    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": max_abscissa, "ftol": ftol}
     jobs = [j + (opts,) for j in jobs]
     if n_jobs and n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:

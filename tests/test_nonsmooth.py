@@ -105,3 +105,21 @@ def test_blocks_are_tuned_within_bounds_and_start_projected():
     assert ev["stable"] and ev["values"][0] == pytest.approx(r.values[0])
     # the optimum pushes Ka to its upper bound (more actuator authority, same noise)
     assert ka[0] == pytest.approx(2.0, rel=1e-6)
+
+
+def test_relative_progress_stop_truncates_the_same_run():
+    """ftol > 0 only cuts each start's iterate sequence short: the run without it is the oracle."""
+    P, info = load_compleib("AC4", path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    full = nonsmooth.tune(prob, order=0, starts=2, seed=0, maxiter=300)
+    cut = nonsmooth.tune(prob, order=0, starts=2, seed=0, maxiter=300, ftol=1e-3)
+    stopped = 0
+    for a, b in zip(full.starts, cut.starts):
+        assert b["nit"] <= a["nit"]
+        assert b["history"] == a["history"][:len(b["history"])]     # a prefix of the same run
+        if "relative decrease" in b["message"]:
+            stopped += 1
+            f_old = b["history"][-11][0]
+            assert f_old - b["history"][-1][0] <= 1e-3 * b["history"][-1][0]
+    assert stopped >= 1
+    assert cut.values[0] >= full.values[0] * (1 - 1e-12)          # truncation cannot do better
