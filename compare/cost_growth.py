@@ -5,7 +5,7 @@
 (:func:`compare._problems.random_plant`, H∞ of w → z), the median over plants
 and ``--repeats`` runs of
 
-* ``lmi.synthesize`` (full order; skipped above ``--lmi-max-n``: 679 s at n = 50
+* ``lmi.synthesize`` (full order; skipped above ``--lmi-max-n``: 60–270 s at n = 50
   on this 2-core machine),
 * ``nonsmooth.tune`` of a controller of order ``--tune-order`` from one seeded
   random start with ``--maxiter`` iterations at most — its total time and its
