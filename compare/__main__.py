@@ -52,7 +52,8 @@ def build_parser():
     sw.add_argument("--jobs", type=int, default=1, help="processes (joblib loky backend)")
     sw.add_argument("--scheduler", default=None, help="Dask scheduler address (joblib's dask backend)")
     sw.add_argument("--seed", type=int, default=0)
-    sw.add_argument("--maxiter", type=int, default=20)
+    sw.add_argument("--maxiter", type=int, default=40,
+                    help="nonsmooth.tune iterations per point (default: the pipeline's, 40)")
     cg = sub.add_parser("cost-growth", help="run time against plant order: lmi.synthesize, nonsmooth.tune")
     cg.add_argument("--out", default="results/cost-growth")
     cg.add_argument("--orders", type=int, nargs="+", default=[4, 8, 16, 30, 60])

@@ -60,7 +60,7 @@ def run_point(param, value, seed, maxiter, out):
     return rec | {"cached": False}
 
 
-def sweep(param, values, out, jobs=1, scheduler=None, seed=0, maxiter=20, progress=print):
+def sweep(param, values, out, jobs=1, scheduler=None, seed=0, maxiter=40, progress=print):
     from joblib import Parallel, delayed, parallel_config
     tasks = [delayed(run_point)(param, v, seed, maxiter, out) for v in values]
     if scheduler:
