@@ -112,6 +112,9 @@ def run(solver=None, solver_options=None, margin=1e-6, mixed=False, progress=pri
     if solver:
         kw = dict(solver=solver, solver_options=solver_options or {}, retry=False, margin=margin)
         rows.append(_route(f"pure-h2-{solver}", pure, ref, progress, **kw))
+        # the solver's own K̂ (full SGC form): with cond(I - XY) ~ 1e23 the closed-form K̂
+        # of the eliminated form, computed in double from the rounded X, Y, is not consistent
+        rows.append(_route(f"pure-h2-{solver}-full-form", pure, ref, progress, eliminate=False, **kw))
         if mixed:
             rows.append(_route(f"mixed-{solver}", P_mixed, None, progress, **kw))
     for r in rows:

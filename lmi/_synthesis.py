@@ -81,9 +81,6 @@ _STATUS = {
 }
 
 
-_ELIMINATE_K = True   # module switch, for tests comparing the two forms
-
-
 def _sym(M):
     return (M + M.T) / 2
 
@@ -165,14 +162,14 @@ def _undo_d22(Ak, Bk, Ck, Dk, D22):
 class _LMI:
     """CVXPY model of the SGC97 conditions for the scaled plant."""
 
-    def __init__(self, S, kinds, regions, margin, max_norm, active=None):
+    def __init__(self, S, kinds, regions, margin, max_norm, active=None, eliminate=True):
         margin, m_xx = _margins(margin)
         n, nu, ny = S.n, S.nu, S.ny
         active = range(len(kinds)) if active is None else active
         # K̂ occurs only in the (ξ2, ξ1) block of A(v) + A(v)ᵀ; when a single LMI
         # contains A(v) (one goal, no pole region) it is eliminated: that LMI splits
         # into its ξ1- and ξ2-halves and K̂ is recovered in closed form (_recover_Kh)
-        self.eliminate_K = _ELIMINATE_K and len(active) == 1 and not regions
+        self.eliminate_K = eliminate and len(active) == 1 and not regions
         self.X = cp.Variable((n, n), symmetric=True, name="X")
         self.Y = cp.Variable((n, n), symmetric=True, name="Y")
         self.Kh = None if self.eliminate_K else cp.Variable((n, n), name="K_hat")
@@ -402,7 +399,7 @@ def riccati_state_scaling(problem, iw, iz):
 
 def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False, scale=True,
                max_norm=None, obj_scale=None, retry=True, solver="CLARABEL",
-               solver_options=None, verbose=False):
+               solver_options=None, verbose=False, eliminate=True):
     r"""Full-order multi-objective controller by the SGC97 LMIs.
 
     Minimises the objective's norm subject to every constraint, all goals
@@ -459,6 +456,13 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
         A CVXPY SDP solver (default Clarabel).
     solver_options : dict, optional
         Passed to ``cvxpy.Problem.solve``.
+    eliminate : bool
+        With one goal and no pole region, solve the K̂-eliminated LMIs and
+        recover K̂ in closed form (see module notes; half the time at n ≥ 40).
+        ``False`` keeps K̂ as an SDP variable: where ``I - XY`` is extremely
+        ill-conditioned the solver's own K̂ is more consistent with its X, Y
+        than the recovered one (ET-LF with SDPA at margin 1e-9: the full form
+        gave a verified controller, the eliminated form an unstable one).
 
     Returns
     -------
@@ -502,7 +506,8 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
         options.setdefault("chordal_decomposition_enable", False)
     s0 = 1.0 if obj_scale is None else float(obj_scale)
     base = dict(regions=regions, margin=margin, slack=slack, condition=condition, scale=scale,
-                max_norm=max_norm, solver=solver, options=options, verbose=verbose)
+                max_norm=max_norm, solver=solver, options=options, verbose=verbose,
+                eliminate=eliminate)
     ladder = [dict(obj_scale=s0)]
     if retry:
         ladder += [dict(obj_scale=s0, margin=tuple(max(m, 1e-4) for m in _margins(margin))),
@@ -559,11 +564,11 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
 
 
 def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_norm, obj_scale,
-             solver, options, verbose):
+             solver, options, verbose, eliminate=True):
     """One scaled solve, reconstruction and verification."""
     S = _Scaled(problem, scale, obj_scale)
     t_setup = time.perf_counter()
-    lmi = _LMI(S, kinds, regions, margin, max_norm)
+    lmi = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate)
     cvx = cp.Problem(cp.Minimize(lmi.t), lmi.constraints)
     setup_time = time.perf_counter() - t_setup
     status, raw, solve_time = _solve(cvx, solver, options, verbose)
@@ -578,7 +583,7 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
     if condition and S.n:
         # conditioning solve: objective within slack, maximise β
         beta = cp.Variable(name="beta2")
-        lmi2 = _LMI(S, kinds, regions, margin, max_norm)
+        lmi2 = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate)
         cons2 = [c for c in lmi2.constraints[1:]] + [
             _sym(cp.bmat([[lmi2.Y, beta * np.eye(S.n)], [beta * np.eye(S.n), lmi2.X]]))
             >> _margins(margin)[1] * np.eye(2 * S.n),

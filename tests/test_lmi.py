@@ -87,19 +87,21 @@ def test_h2_reference_cases(cid, published):
 
 @pytest.mark.parametrize("cid,kind", [("sgc97_ex7_hinf", Hinf), ("dyad_difficult_hinf", Hinf),
                                       ("sgc97_ex7_h2", H2), ("forbes_ex4_2", H2)])
-def test_split_lmi_matches_the_full_sgc_lmi(cid, kind, monkeypatch):
+def test_split_lmi_matches_the_full_sgc_lmi(cid, kind):
     """One goal: K̂ eliminated (two half-size LMIs, K̂ in closed form) vs the full SGC97 LMI.
 
     The projection lemma says both have the same optimum; each controller is
     verified against slycot/Lyapunov, and the split form's K̂ must reproduce
     a controller within its certificate.
     """
-    from lmi import _synthesis
     P, c = case_plant(cid)
     prob = Problem(P, c["nmeas"], c["ncon"], objective=kind())
+    from lmi._synthesis import _LMI, _Scaled
+    S = _Scaled(prob, True)
+    assert _LMI(S, [kind.kind], (), 1e-6, None).Kh is None                 # the split form …
+    assert _LMI(S, [kind.kind], (), 1e-6, None, eliminate=False).Kh is not None   # … and not
     split = lmi.synthesize(prob)
-    monkeypatch.setattr(_synthesis, "_ELIMINATE_K", False)
-    full = lmi.synthesize(prob)
+    full = lmi.synthesize(prob, eliminate=False)
     check_verified(prob, split)
     check_verified(prob, full)
     assert split.bounds[0] == pytest.approx(full.bounds[0], rel=1e-4)
