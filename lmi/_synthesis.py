@@ -250,17 +250,19 @@ class _LMI:
         if kind == "Hinf":
             DD = Dj + Ej @ Nh @ Fj
             C1, C2 = Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C
-            Mrr = [[-np.eye(nwj), DD.T], [DD, -bound2 * np.eye(nzj)]]
-            halves = [cp.bmat([[M + M.T, Bh, Ch.T], [Bh.T, *Mrr[0]], [Ch, *Mrr[1]]])
-                      for M, Bh, Ch in ((M11, B1, C1), (M22, B2, C2))]
-            return [_sym(H) << -margin * np.eye(n + nwj + nzj) for H in halves]
-        # H2: the first LMI halves; the second does not contain K̂
-        Q = cp.Variable((nzj, nzj), symmetric=True, name="Q0")
-        CC = cp.hstack([Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C])
-        halves = [cp.bmat([[M + M.T, Bh], [Bh.T, -np.eye(nwj)]]) for M, Bh in ((M11, B1), (M22, B2))]
-        return [_sym(H) << -margin * np.eye(n + nwj) for H in halves] + [
-            _sym(cp.bmat([[self.XX, CC.T], [CC, Q]])) >> margin * np.eye(2 * n + nzj),
-            cp.trace(Q) <= bound2]
+            M1r, M2r = cp.hstack([B1, C1.T]), cp.hstack([B2, C2.T])
+            Mrr = cp.bmat([[-np.eye(nwj), DD.T], [DD, -bound2 * np.eye(nzj)]])
+            extra = []
+        else:   # H2: the first LMI halves; the second does not contain K̂
+            Q = cp.Variable((nzj, nzj), symmetric=True, name="Q0")
+            CC = cp.hstack([Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C])
+            M1r, M2r, Mrr = B1, B2, cp.Constant(-np.eye(nwj))
+            extra = [_sym(cp.bmat([[self.XX, CC.T], [CC, Q]])) >> margin * np.eye(2 * n + nzj),
+                     cp.trace(Q) <= bound2]
+        # kept for _recover_Kh: the blocks it needs, and A + B N̂ C of M21 = K̂ + (A + B N̂ C)ᵀ
+        self._blocks = (M1r, M2r, Mrr, A + B @ Nh @ C)
+        halves = [cp.bmat([[M + M.T, Mr], [Mr.T, Mrr]]) for M, Mr in ((M11, M1r), (M22, M2r))]
+        return [_sym(H) << -margin * np.eye(H.shape[0]) for H in halves] + extra
 
     def values(self):
         v = {k: getattr(self, k).value for k in ("X", "Y", "Lh", "Mh")}
@@ -275,22 +277,8 @@ class _LMI:
         complement with respect to ``Mrr ≺ 0``, which leaves the two halves'
         Schur complements on the diagonal — both negative definite.
         """
-        j = self.active[0]
-        ch, S = self.S.channels[j], self.S
-        X, Y, Lh, Mh, Nh = (v[k] for k in ("X", "Y", "Lh", "Mh", "Nh"))
-        Bj, Cj, Dj, Ej, Fj = ch["Bj"], ch["Cj"], ch["Dj"], ch["Ej"], ch["Fj"]
-        A, B, C = S.A, S.B2, S.C2
-        M1r, M2r = Bj + B @ Nh @ Fj, X @ Bj + Lh @ Fj
-        if self.kinds[j] == "Hinf":
-            DD = Dj + Ej @ Nh @ Fj
-            t = float(self.t.value) if j == 0 else 1.0
-            M1r = np.hstack([M1r, (Cj @ Y + Ej @ Mh).T])
-            M2r = np.hstack([M2r, (Cj + Ej @ Nh @ C).T])
-            nwj, nzj = Bj.shape[1], Cj.shape[0]
-            Mrr = np.block([[-np.eye(nwj), DD.T], [DD, -t * np.eye(nzj)]])
-        else:
-            Mrr = -np.eye(Bj.shape[1])
-        return M2r @ np.linalg.solve(Mrr, M1r.T) - (A + B @ Nh @ C).T
+        M1r, M2r, Mrr, ANC = (np.atleast_2d(np.asarray(e.value, float)) for e in self._blocks)
+        return M2r @ np.linalg.solve(Mrr, M1r.T) - ANC.T
 
 
 def _feedthrough_subspace(S, kinds, active=None):
