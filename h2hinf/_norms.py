@@ -233,7 +233,6 @@ class _Prepared:
         H = np.block([[Ah, G12], [G21, -Ah.T]])
         return sla.eigvals(H, overwrite_a=True, check_finite=False)
 
-
     def pencil_eigs(self, gamma):
         r"""Finite eigenvalues of the extended pencil ``M - λN`` of ``G`` at level ``γ``.
 

@@ -203,26 +203,31 @@ class _LMI:
         for j in active:
             ch, kind = S.channels[j], kinds[j]
             Bj, Cj, Dj, Ej, Fj = ch["Bj"], ch["Cj"], ch["Dj"], ch["Ej"], ch["Fj"]
-            BB = cp.vstack([Bj + B @ Nh @ Fj, X @ Bj + Lh @ Fj])
-            CC = cp.hstack([Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C])
-            DD = Dj + Ej @ Nh @ Fj
             nwj, nzj = Bj.shape[1], Cj.shape[0]
             bound2 = self.t if j == 0 else 1.0
-            cj = []
-            if self.eliminate_K:
-                cj += self._split_goal(kind, Bj, Cj, Dj, Ej, Fj, bound2, margin)
-            elif kind == "Hinf":
-                M = cp.bmat([[AA + AA.T, BB, CC.T],
-                             [BB.T, -np.eye(nwj), DD.T],
-                             [CC, DD, -bound2 * np.eye(nzj)]])
-                cj.append(_sym(M) << -margin * np.eye(2 * n + nwj + nzj))
+            # ξ1 and ξ2 parts of B_j(v) (rows) and C_j(v) (columns)
+            B1h, B2h = Bj + B @ Nh @ Fj, X @ Bj + Lh @ Fj
+            C1h, C2h = Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C
+            # the goal LMI is [[A(v) + A(v)ᵀ, [M1r; M2r]], [·, Mrr]] ≺ 0 with r = (w, z) for
+            # H∞ and r = w for H2; the H2 goal adds [[X(v), C_j(v)ᵀ], [C_j(v), Q]] ≻ 0, tr Q < ν²
+            if kind == "Hinf":
+                DD = Dj + Ej @ Nh @ Fj
+                M1r, M2r = cp.hstack([B1h, C1h.T]), cp.hstack([B2h, C2h.T])
+                Mrr = cp.bmat([[-np.eye(nwj), DD.T], [DD, -bound2 * np.eye(nzj)]])
+                h2_extra = []
             else:
+                M1r, M2r, Mrr = B1h, B2h, cp.Constant(-np.eye(nwj))
                 Q = cp.Variable((nzj, nzj), symmetric=True, name=f"Q{j}")
-                M1 = cp.bmat([[AA + AA.T, BB], [BB.T, -np.eye(nwj)]])
-                M2 = cp.bmat([[XX, CC.T], [CC, Q]])
-                cj += [_sym(M1) << -margin * np.eye(2 * n + nwj),
-                       _sym(M2) >> margin * np.eye(2 * n + nzj),
-                       cp.trace(Q) <= bound2]
+                CC = cp.hstack([C1h, C2h])
+                h2_extra = [_sym(cp.bmat([[XX, CC.T], [CC, Q]])) >> margin * np.eye(2 * n + nzj),
+                            cp.trace(Q) <= bound2]
+            if self.eliminate_K:
+                cj = self._split_goal(M1r, M2r, Mrr, margin)
+            else:
+                Mr = cp.vstack([M1r, M2r])
+                M = cp.bmat([[AA + AA.T, Mr], [Mr.T, Mrr]])
+                cj = [_sym(M) << -margin * np.eye(M.shape[0])]
+            cj += h2_extra
             self.goal_cons.append(cj)
             cons += cj
         for reg in regions:
@@ -230,7 +235,7 @@ class _LMI:
             cons.append(_sym(R) << -margin * np.eye(R.shape[0]))
         self.constraints = cons
 
-    def _split_goal(self, kind, Bj, Cj, Dj, Ej, Fj, bound2, margin):
+    def _split_goal(self, M1r, M2r, Mrr, margin):
         """The goal's LMI without K̂: its ξ1-half and its ξ2-half (projection lemma).
 
         In coordinates ``(ξ1, ξ2, r)``, ``r`` = ``(w, z)`` (H∞) or ``w`` (H2), the
@@ -243,26 +248,11 @@ class _LMI:
         """
         X, Y, Lh, Mh, Nh = self.X, self.Y, self.Lh, self.Mh, self.Nh
         A, B, C = self.S.A, self.S.B2, self.S.C2
-        nwj, nzj = Bj.shape[1], Cj.shape[0]
-        n = A.shape[0]
         M11, M22 = A @ Y + B @ Mh, X @ A + Lh @ C
-        B1, B2 = Bj + B @ Nh @ Fj, X @ Bj + Lh @ Fj
-        if kind == "Hinf":
-            DD = Dj + Ej @ Nh @ Fj
-            C1, C2 = Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C
-            M1r, M2r = cp.hstack([B1, C1.T]), cp.hstack([B2, C2.T])
-            Mrr = cp.bmat([[-np.eye(nwj), DD.T], [DD, -bound2 * np.eye(nzj)]])
-            extra = []
-        else:   # H2: the first LMI halves; the second does not contain K̂
-            Q = cp.Variable((nzj, nzj), symmetric=True, name="Q0")
-            CC = cp.hstack([Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C])
-            M1r, M2r, Mrr = B1, B2, cp.Constant(-np.eye(nwj))
-            extra = [_sym(cp.bmat([[self.XX, CC.T], [CC, Q]])) >> margin * np.eye(2 * n + nzj),
-                     cp.trace(Q) <= bound2]
         # kept for _recover_Kh: the blocks it needs, and A + B N̂ C of M21 = K̂ + (A + B N̂ C)ᵀ
         self._blocks = (M1r, M2r, Mrr, A + B @ Nh @ C)
         halves = [cp.bmat([[M + M.T, Mr], [Mr.T, Mrr]]) for M, Mr in ((M11, M1r), (M22, M2r))]
-        return [_sym(H) << -margin * np.eye(H.shape[0]) for H in halves] + extra
+        return [_sym(H) << -margin * np.eye(H.shape[0]) for H in halves]
 
     def values(self):
         v = {k: getattr(self, k).value for k in ("X", "Y", "Lh", "Mh")}
