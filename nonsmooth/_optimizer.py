@@ -19,7 +19,8 @@ program is the quadratic model over the ε-enriched set of pieces
 .. math:: \min_d\; \max_i\, (v_i + g_i^T d) + \tfrac12 d^T B d
           \;=\; \max_{\lambda \in \Delta}\; \lambda^T v - \tfrac12 (G\lambda)^T B^{-1} (G\lambda),
 
-solved in its dual over the simplex; :math:`d = -B^{-1} G \lambda`.
+solved in its dual over the simplex (an exact active-set method);
+:math:`d = -B^{-1} G \lambda`.
 :math:`B^{-1}` is a BFGS approximation updated with the aggregate
 subgradients (as in Lewis & Overton's non-smooth BFGS); the step is accepted
 by an Armijo test on :math:`F` along :math:`d` with backtracking.  Deviation
@@ -57,37 +58,58 @@ class Evaluation:
         return max(self.c) if self.c else -np.inf
 
 
-def _project_simplex(y):
-    """Euclidean projection onto {λ ≥ 0, Σλ = 1} (Held, Wolfe & Crowder 1974)."""
-    u = np.sort(y)[::-1]
-    css = np.cumsum(u) - 1.0
-    k = np.nonzero(u - css / np.arange(1, y.size + 1) > 0)[0][-1]
-    return np.maximum(y - css[k] / (k + 1), 0.0)
+def _simplex_qp(M, v, tol=1e-12):
+    """max_λ∈Δ λᵀv - ½ λᵀMλ  (M ⪰ 0), by a primal active-set method.
 
-
-def _simplex_qp(M, v, iters=400, tol=1e-10):
-    """max_λ∈Δ λᵀv - ½ λᵀMλ  (M ⪰ 0), by accelerated projected gradient (FISTA).
-
-    Small and dense; exact projection onto the simplex.  (SLSQP returned
-    non-optimal vertices on badly scaled piece sets — gradients of 1e10.)
+    Exact in finitely many steps (the piece sets are small: 2 to a few
+    dozen): on the current support S the equality-constrained problem is
+    solved from its KKT system ``[M_SS 1; 1ᵀ 0][λ_S; τ] = [v_S; 1]``; a
+    candidate leaving the simplex is cut back by a ratio test and the blocking
+    index dropped; otherwise the index with the most negative multiplier
+    ``g_j - λᵀg`` (``g = Mλ - v``) enters.  ``λ`` is optimal iff
+    ``min_j g_j ≥ λᵀg``.  ``M`` is scaled to unit diagonal and regularised by
+    ``1e-12 I`` so that every KKT matrix is nonsingular (M is often rank
+    deficient: more pieces than parameters).  (Accelerated projected gradient,
+    used before, stopped at 400 iterations short of the optimum on 30–80 % of
+    the 3- and 4-piece problems of COMPleib runs; SLSQP returned non-optimal
+    vertices on badly scaled piece sets.)
     """
     m = v.size
     if m == 1:
         return np.ones(1)
     sc = max(np.max(np.abs(np.diag(M))), np.max(np.abs(v)), 1e-300)
-    M, v = M / sc, v / sc
-    L = max(np.linalg.eigvalsh((M + M.T) / 2)[-1], 1e-12)
+    M = (M + M.T) / (2 * sc) + 1e-12 * np.eye(m)
+    v = v / sc
+    k = int(np.argmin(0.5 * np.diag(M) - v))        # the best vertex starts
     lam = np.zeros(m)
-    lam[int(np.argmax(v))] = 1.0
-    y, t = lam.copy(), 1.0
-    for _ in range(iters):
-        new = _project_simplex(y - (M @ y - v) / L)
-        t2 = 0.5 * (1 + np.sqrt(1 + 4 * t * t))
-        y = new + ((t - 1) / t2) * (new - lam)
-        if np.max(np.abs(new - lam)) < tol:
-            lam = new
+    lam[k] = 1.0
+    S = [k]
+    for _ in range(20 * m):
+        Sa = np.array(S)
+        K = np.ones((Sa.size + 1, Sa.size + 1))
+        K[-1, -1] = 0.0
+        K[:-1, :-1] = M[np.ix_(Sa, Sa)]
+        sol = np.linalg.solve(K, np.r_[v[Sa], 1.0])[:-1]
+        if np.any(sol < 0):
+            p = -lam[Sa]
+            p += sol                                 # step towards the candidate, cut at λ_i = 0
+            neg = np.nonzero(p < 0)[0]
+            r = lam[Sa[neg]] / -p[neg]
+            i = int(np.argmin(r))
+            lam[Sa] = np.maximum(lam[Sa] + r[i] * p, 0.0)
+            lam[Sa[neg[i]]] = 0.0
+            lam /= lam.sum()
+            S.remove(int(Sa[neg[i]]))
+            continue
+        lam = np.zeros(m)
+        lam[Sa] = sol
+        g = M @ lam - v
+        gl = g @ lam
+        g[Sa] = np.inf
+        j = int(np.argmin(g))
+        if not g[j] < gl - tol * (1 + abs(gl)):
             break
-        lam, t = new, t2
+        S.append(j)
     return lam
 
 

@@ -201,3 +201,34 @@ def test_line_search_shortcuts_change_no_decision(seed):
         gam = hinf_peaks(cmap.channel(0, cmap.closed_loop(y)[0]), tol=1e-10).gamma
         assert full.f == pytest.approx(gam, rel=1e-7)
     assert rejected > 0                             # the shortcut was exercised
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_tangent_qp_matches_an_interior_point_solver(seed):
+    """The dual tangent program max_λ∈Δ λᵀv - ½λᵀMλ against Clarabel (via CVXPY).
+
+    Piece sets like the optimiser's: more pieces than parameters (M singular),
+    duplicated pieces, gradients over twelve decades, a zero linear term."""
+    import cvxpy as cp
+
+    from nonsmooth._optimizer import _simplex_qp
+    rng = np.random.default_rng(seed)
+    for trial in range(40):
+        m, n = int(rng.integers(2, 30)), int(rng.integers(1, 10))
+        G = rng.standard_normal((n, m)) * 10.0 ** rng.uniform(-6, 6)
+        if trial % 4 == 0:
+            G[:, : m // 2] = G[:, :1]
+        Q = np.linalg.qr(rng.standard_normal((n, n)))[0]
+        H = Q @ np.diag(10.0 ** rng.uniform(-8, 2, n)) @ Q.T
+        M, v = G.T @ H @ G, rng.standard_normal(m) * 10.0 ** rng.uniform(-6, 3)
+        if trial % 5 == 0:
+            v[:] = 0.0
+        lam = _simplex_qp(M, v)
+        assert np.all(lam >= 0) and lam.sum() == pytest.approx(1.0, abs=1e-12)
+        sc = max(np.max(np.abs(np.diag(M))), np.max(np.abs(v)))
+        x = cp.Variable(m)
+        ref = cp.Problem(cp.Minimize(0.5 * cp.quad_form(x, cp.psd_wrap(M / sc)) - v / sc @ x),
+                         [x >= 0, cp.sum(x) == 1])
+        ref.solve(solver="CLARABEL")
+        ours = 0.5 * lam @ (M / sc) @ lam - v / sc @ lam
+        assert ours <= ref.value + 1e-7
