@@ -45,6 +45,7 @@ __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfI
 
 #: Up to this order a dense LU of (jωI - H) beats the banded solver's call overhead.
 _DENSE_N = 24
+_zgesv, _zgesdd = lapack.zgesv, lapack.zgesdd
 
 #: Relative margin under which a pole counts as on the imaginary axis.
 _STAB_RTOL = 1e-13
@@ -147,6 +148,8 @@ class _Prepared:
             H = np.triu(H, -1)
             self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
             self._H = H
+            self._mH = -H.astype(complex)
+            self._diag = np.diag_indices(n)
             # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1):
             # ab[u + i - j, j] = -H[i, j]
             u = n - 1
@@ -199,7 +202,30 @@ class _Prepared:
         X = sla.solve_banded(self._lu, ab, self.Bh, overwrite_ab=True, check_finite=False)
         return self.Ch @ X + self.D
 
+    def smax_many(self, ws):
+        """σ_max(G(jω)) at each of ``ws`` (one stacked solve and SVD for small ``n``)."""
+        ws = np.asarray(ws, float).ravel()
+        if ws.size == 0:
+            return np.zeros(0)
+        if self.m == 0 or self.p == 0:
+            return np.zeros(ws.size)
+        fin = np.isfinite(ws)
+        if self.n == 0 or self.n > _DENSE_N or not np.all(fin):
+            return np.array([self.smax(w) for w in ws])
+        M = (1j * ws)[:, None, None] * np.eye(self.n) - self._H
+        G = self.Ch @ np.linalg.solve(M, self.Bh) + self.D
+        if 1 in G.shape[1:]:
+            return np.sqrt(np.sum(G.real ** 2 + G.imag ** 2, axis=(1, 2)))
+        return np.linalg.svd(G, compute_uv=False)[:, 0]
+
     def smax(self, w):
+        if self.m and self.p and 0 < self.n <= _DENSE_N and np.isfinite(w):
+            # the hot path of the peak search: LAPACK directly (gesv, gesdd — what
+            # numpy.linalg calls, without its per-call checks)
+            M = self._mH.copy()
+            M[self._diag] += 1j * w
+            G = self.Ch @ _zgesv(M, self.Bh, overwrite_a=1)[2] + self.D
+            return float(_zgesdd(G, compute_uv=0)[1][0])
         G = self.G(w)
         if G.size == 0:
             return 0.0
@@ -312,7 +338,7 @@ def _level_set(prep, tol, maxiter=50):
         top = np.argsort(approx)[-4:]
         cand += list(allw[top])
         czeta += list(np.r_[zeta, zeta][top])
-    vals = [prep.smax(w) for w in cand]
+    vals = prep.smax_many(cand)
     k = int(np.argmax(vals))
     lb, wpk = vals[k], cand[k]
     if lb < sD:
@@ -336,7 +362,7 @@ def _level_set(prep, tol, maxiter=50):
         else:
             lo, hi = np.array([0.0]), w
         mids = 0.5 * (lo + hi)
-        vals = [prep.smax(x) for x in mids]
+        vals = prep.smax_many(mids)
         k = int(np.argmax(vals))
         if vals[k] <= lb:
             break  # crossings are numerical artefacts at this level: converged
@@ -415,8 +441,9 @@ def _hinf_info(prep, tol, active_rtol, known=None):
         w = _imag_axis_freqs(prep.hamiltonian_eigs(lev))
         it += 1
         found = []
-        for lo, hi in zip(w[:-1], w[1:]):
-            if prep.smax(0.5 * (lo + hi)) > lev:
+        mid_vals = prep.smax_many(0.5 * (w[:-1] + w[1:]))
+        for lo, hi, fm in zip(w[:-1], w[1:], mid_vals):
+            if fm > lev:
                 wk, fk = _peak_in(prep, lo, hi)
                 found.append((fk, wk))
         if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):

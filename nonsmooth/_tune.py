@@ -56,14 +56,17 @@ class _Objective:
                 continue
             limit = f_max if j == 0 else g.bound * (1 - _CMARGIN) * (1.0 + c_max)
             A, B, C, D = self.m.channel(j, cl)
+            if D.size == 0:
+                continue
             n = A.shape[0]
-            for w in om:
-                if np.isfinite(w) and n:
-                    G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D
-                else:
-                    G = D.astype(complex)
-                if G.size and np.linalg.norm(G, 2) > (1 + 1e-7) * limit:
-                    return True
+            w = np.asarray(om, float)
+            fin = np.isfinite(w) & (n > 0)
+            G = np.broadcast_to(D.astype(complex), (w.size,) + D.shape).copy()
+            if np.any(fin):
+                M = (1j * w[fin])[:, None, None] * np.eye(n) - A
+                G[fin] += C @ np.linalg.solve(M, B)
+            if np.linalg.svd(G, compute_uv=False)[:, 0].max() > (1 + 1e-7) * limit:
+                return True
         return False
 
     def __call__(self, x, pieces, eps=None, reject=None):
