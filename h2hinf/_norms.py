@@ -135,6 +135,9 @@ class _Prepared:
     an LMI closed loop of COMPleib AC12, cond(A) ≈ 3e11.)
     """
 
+    #: built on first use (the line search's level decision needs only the balanced A, B, C, D)
+    _LAZY = frozenset({"_H", "_mH", "_diag", "Bh", "Ch", "_ab", "_lu", "poles", "_modal"})
+
     def __init__(self, A, B, C, D):
         n = A.shape[0]
         self.n, self.m, self.p = n, B.shape[1], C.shape[0]
@@ -143,13 +146,27 @@ class _Prepared:
         self.B = B / d[:, None]
         self.C = C * d[None, :]
         self.D = D
-        if n:
-            H, Q = sla.hessenberg(self.A, calc_q=True, check_finite=False)
-            H = np.triu(H, -1)
-            self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
-            self._H = H
-            self._mH = -H.astype(complex)
-            self._diag = np.diag_indices(n)
+
+    def __getattr__(self, name):
+        if name not in _Prepared._LAZY:
+            raise AttributeError(name)
+        self._build()
+        return self.__dict__[name]
+
+    def _build(self):
+        """Hessenberg form, its banded storage (large n), poles and modal form."""
+        n = self.n
+        self._modal = None
+        if not n:
+            self.poles = np.zeros(0, complex)
+            return
+        H, Q = sla.hessenberg(self.A, calc_q=True, check_finite=False)
+        H = np.triu(H, -1)
+        self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
+        self._H = H
+        self._mH = -H.astype(complex)
+        self._diag = np.diag_indices(n)
+        if n > _DENSE_N:
             # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1):
             # ab[u + i - j, j] = -H[i, j]
             u = n - 1
@@ -158,11 +175,7 @@ class _Prepared:
             ab[u + i - j, j] = -H[i, j]
             self._ab = ab
             self._lu = (1, u)
-        else:
-            self.poles = np.zeros(0, complex)
-        self._modal = None
-        if n:
-            self._eig()
+        self._eig()
 
     def _eig(self):
         """Poles, and a modal form for cheap screening when it is well conditioned."""
@@ -310,6 +323,39 @@ def _peak_in(prep, lo, hi, xtol=1e-7):
     return float(res.x), float(-res.fun)
 
 
+def _local_peaks(prep, lo, hi, k=16):
+    """Local maxima ``[(σ, ω), ...]`` of σ_max(G(jω)) on a super-level interval [lo, hi].
+
+    One interval can hold several peaks (a dip between them that stays above
+    the level), and ω = 0 is a peak when σ falls from it (σ is even in ω, so
+    0 is stationary).  A sampled grid (geometric when the interval spans a
+    decade or starts at 0) locates them; each interior maximum of the samples
+    is polished by Brent's method between its neighbours.  A subgradient
+    built from fewer peaks than the active ones misleads the descent (COMPleib
+    AC12: σ(0) and a peak at 3.77 rad/s equal to 2e-8, only one of them in
+    the piece set, and every start stalled at 1.93–2.16 instead of 0.32).
+    """
+    if lo > 0 and hi / lo < 10:
+        g = np.linspace(lo, hi, k)
+    else:
+        g = np.r_[lo, np.geomspace(max(lo, hi * 1e-6), hi, k - 1)]
+    sv = prep.smax_many(g)
+    out = []
+    if lo == 0.0 and sv[0] >= sv[1]:
+        out.append((float(sv[0]), 0.0))
+    for i in range(1, g.size - 1):
+        # a maximum of the samples must stand out of rounding (a flat top — beside a DC
+        # peak, say — has sample "maxima" that differ in the 16th digit)
+        if (sv[i] >= sv[i - 1] and sv[i] >= sv[i + 1]
+                and sv[i] - min(sv[i - 1], sv[i + 1]) > 1e-12 * sv[i]):
+            wk, fk = _peak_in(prep, g[i - 1], g[i + 1])
+            out.append((fk, wk) if fk >= sv[i] else (float(sv[i]), float(g[i])))
+    if not out:
+        wk, fk = _peak_in(prep, lo, hi)
+        out.append((fk, wk))
+    return out
+
+
 def _level_set(prep, tol, maxiter=50):
     """Bruinsma–Steinbuch iteration with local polishing; returns (γ_lb, ω, its).
 
@@ -415,6 +461,40 @@ def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
     return _hinf_info(prep, tol, active_rtol)
 
 
+def _level_decision(prep, level, margin=1e-7):
+    """Decide ``‖G‖∞`` against ``level`` with one Hamiltonian eigenproblem.
+
+    Returns ``-1`` when ``‖G‖∞ < level`` is proved (``σ_max(D) < level`` and no
+    imaginary eigenvalue of the Hamiltonian of ``G/level``, ZDG Lemma 4.7),
+    ``+1`` when ``σ_max(G(jω)) > (1 + margin)·level`` at an evaluated ω (at 0,
+    ∞, or between consecutive crossings, where Bruinsma & Steinbuch's
+    iteration would look next; or the system is unstable), and ``0`` when
+    neither is shown (e.g. a near-tangent crossing): then compute the norm.
+    A line search that only needs ``f(y) ≤ f_max`` thus pays one eigenproblem
+    per rejected point instead of a level-set iteration.
+    """
+    if prep.m == 0 or prep.p == 0:
+        return -1 if level > 0 else 0
+    if not prep.stable():
+        return 1
+    if not level > 0:
+        return 0
+    sD = np.linalg.norm(prep.D, 2) if prep.D.size else 0.0
+    if sD > (1 + margin) * level:
+        return 1
+    if sD >= level:
+        return 0
+    if prep.n == 0:
+        return -1
+    w = _imag_axis_freqs(prep.hamiltonian_eigs(level))
+    if w.size == 0:
+        return -1
+    cand = np.r_[0.0, 0.5 * (w[:-1] + w[1:])]
+    if np.max(prep.smax_many(cand)) > (1 + margin) * level:
+        return 1
+    return 0
+
+
 def _hinf_trivial(prep):
     """The result for an empty channel or an unstable system, else None."""
     if prep.m == 0 or prep.p == 0:
@@ -441,11 +521,13 @@ def _hinf_info(prep, tol, active_rtol, known=None):
         w = _imag_axis_freqs(prep.hamiltonian_eigs(lev))
         it += 1
         found = []
+        # σ_max is even in ω: when σ(0) is above the level, [0, w_1] is an interval too
+        if w.size and prep.smax(0.0) > lev:
+            w = np.r_[0.0, w]
         mid_vals = prep.smax_many(0.5 * (w[:-1] + w[1:]))
         for lo, hi, fm in zip(w[:-1], w[1:], mid_vals):
             if fm > lev:
-                wk, fk = _peak_in(prep, lo, hi)
-                found.append((fk, wk))
+                found.extend(_local_peaks(prep, lo, hi))
         if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):
             found.append((gamma, omega))
         if sD >= (1.0 - active_rtol) * gamma:

@@ -52,6 +52,8 @@ class Evaluation:
     c_pieces: list = field(default_factory=list)
     #: the evaluator proved ``f > f_max`` or some ``c_j > c_max`` without computing all goals
     rejected: bool = False
+    #: the evaluator proved ``f ≤ f_max`` and every ``c_j ≤ c_max`` (values not computed)
+    accepted: bool = False
 
     @property
     def cmax(self):
@@ -152,7 +154,10 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         widens the activity threshold of the pieces when the line search fails;
         ``reject=(f_max, c_max)`` lets the evaluator stop early with
         ``rejected=True`` once it has proved ``f(x) > f_max`` or a
-        ``c_j(x) > c_max`` (the Armijo test then fails, as it would have).
+        ``c_j(x) > c_max`` (the Armijo test then fails, as it would have), or
+        return ``accepted=True`` once it has proved ``f ≤ f_max`` and every
+        ``c_j ≤ c_max`` (the test passes; the values are computed afterwards,
+        with the pieces).
     x0, lower, upper : ndarray
         Start and box bounds (``x0`` is projected into the box).
     stop : callable, optional
@@ -229,7 +234,7 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             thr = 1e-4 * t * theta               # Armijo: F(y, x) <= thr, F as in _F
             Ey = evaluate(y, False, reject=(E.f + f_ref * (thr + mu * cp_x), cp_x + thr))
             nfev += 1
-            if _F(Ey, E, f_ref, mu) <= thr:
+            if Ey.accepted or _F(Ey, E, f_ref, mu) <= thr:
                 accepted = True
                 break
             t *= 0.5

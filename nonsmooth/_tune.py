@@ -9,7 +9,7 @@ import numpy as np
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, DimensionError, MAXITER, STALLED, UNSTABLE,
                     Problem, SynthesisResult, balred)
 from h2hinf._exceptions import H2HinfError, UnsupportedSystemError
-from h2hinf._norms import stable_eigs
+from h2hinf._norms import _level_decision, _Prepared, stable_eigs
 from h2hinf._problem import controller_matrices
 
 from ._closedloop import ClosedLoopMap, Structure
@@ -69,6 +69,41 @@ class _Objective:
                 return True
         return False
 
+    def _decide(self, cl, a, reject):
+        """The Armijo test without the values: True when every goal is proved within
+        ``reject = (f_max, c_max)`` (f ≤ f_max, c_j ≤ c_max), False when one is proved
+        above, None when an H∞ goal is undecided (then the values are computed).
+
+        An H∞ goal costs one Hamiltonian eigenproblem at its limit
+        (:func:`h2hinf._norms._level_decision`): below the limit ⇔ no imaginary
+        eigenvalue, above it proved by σ_max > (1 + 1e-7)·limit at a sampled
+        frequency — where the level-set value ``γ ≥ ‖G‖∞ / (1 + 2 tol)`` is above
+        the limit too, so the decision is the one the values would give.  H2 goals
+        and the abscissa bound are computed and compared as in the full path."""
+        f_max, c_max = reject
+        m = self.m
+        for j, g in enumerate(self.goals):
+            if g.kind != "Hinf":
+                continue
+            limit = f_max if j == 0 else g.bound * (1 - _CMARGIN) * (1.0 + c_max)
+            d = _level_decision(_Prepared(*m.channel(j, cl)), limit)
+            if d > 0:
+                return False
+            if d == 0:
+                return None
+        for j, g in enumerate(self.goals):
+            if g.kind == "Hinf":
+                continue
+            v = m.goal_value(j, cl)
+            if not np.isfinite(v):
+                return False
+            if (v > f_max) if j == 0 else (v / (g.bound * (1 - _CMARGIN)) - 1.0 > c_max):
+                return False
+        if self.max_abscissa is not None:
+            if (a - self.max_abscissa) / abs(self.max_abscissa) > c_max:
+                return False
+        return True
+
     def __call__(self, x, pieces, eps=None, reject=None):
         m = self.m
         eps_rel = self.eps_rel if eps is None else eps
@@ -85,6 +120,10 @@ class _Objective:
         a, ok = self.stable_abscissa(cl)
         if not ok:
             return Evaluation(False)
+        if reject is not None and not pieces:
+            verdict = self._decide(cl, a, reject)
+            if verdict is not None:
+                return Evaluation(True, rejected=not verdict, accepted=verdict)
         c, cp = [], []
         # the line search evaluates a point without pieces and, if it accepts it, again with
         # pieces: the second call reuses the first's level-set results (same matrices)

@@ -167,9 +167,10 @@ def test_spectral_abscissa_gradient():
 
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_line_search_shortcuts_change_no_decision(seed):
-    """The two savings of the evaluator are exact: reusing the level set of a value-only
-    call gives the same pieces as a fresh call, and the early rejection from σ_max at the
-    last peaks only rejects points whose full evaluation is above the threshold."""
+    """The savings of the evaluator are exact: reusing the level set of a value-only
+    call gives the same pieces as a fresh call, and the line search's early verdicts
+    (σ_max at the last peaks, the Hamiltonian at the threshold) reject only points whose
+    full evaluation is above the threshold and accept only points at or below it."""
     from h2hinf import hinf_peaks
     from nonsmooth._tune import _Objective
     prob, K, rng = stabilised_problem(seed, 2, "Hinf")
@@ -178,7 +179,7 @@ def test_line_search_shortcuts_change_no_decision(seed):
     obj = _Objective(cmap, 0.1, None)
     obj(x0, True)                                   # records the peaks of the current point
     fresh = _Objective(cmap, 0.1, None)
-    rejected = 0
+    rejected = accepted = 0
     for k in range(30):
         y = x0 + 10.0 ** rng.uniform(-4, -0.5) * rng.standard_normal(x0.size)
         full = obj(y, False)
@@ -191,16 +192,22 @@ def test_line_search_shortcuts_change_no_decision(seed):
         for (_, ga), (_, gb) in zip(a.f_pieces, b.f_pieces):
             np.testing.assert_array_equal(ga, gb)
         obj(x0, True)
-        # early rejection: only where the full value is above the threshold
-        for f_max in (full.f * (1 - 1e-3), full.f * (1 + 1e-6), full.f * 2):
+        # early verdicts: rejection only where the full value is above the threshold,
+        # acceptance (one Hamiltonian eigenproblem at f_max) only where it is at or below
+        for f_max in (full.f * (1 - 1e-3), full.f * (1 - 1e-6), full.f * (1 + 1e-6),
+                      full.f * (1 + 1e-3), full.f * 2):
             E = obj(y, False, reject=(f_max, np.inf))
+            assert not (E.rejected and E.accepted)
             if E.rejected:
                 rejected += 1
                 assert full.f > f_max
+            if E.accepted:
+                accepted += 1
+                assert full.f <= f_max
         # and the value-only path is the norm (tighter tolerance, fresh computation)
         gam = hinf_peaks(cmap.channel(0, cmap.closed_loop(y)[0]), tol=1e-10).gamma
         assert full.f == pytest.approx(gam, rel=1e-7)
-    assert rejected > 0                             # the shortcut was exercised
+    assert rejected > 0 and accepted > 0            # the shortcuts were exercised
 
 
 @pytest.mark.parametrize("seed", range(4))

@@ -150,6 +150,33 @@ def test_hinf_matches_ab13dd(params):
         assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=max(1e-9, acc))
 
 
+@settings(max_examples=40, deadline=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
+@given(system_params)
+def test_level_decision_agrees_with_ab13dd(params):
+    """The line search's one-eigenproblem test ‖G‖∞ < level: a verdict is never wrong.
+
+    Levels from 1e-3 below to 1e-3 above the AB13DD norm (its accuracy band
+    left out): -1 must mean below, +1 above.  Undecided (0, the caller then
+    computes the norm) is allowed near the norm and near lightly damped poles
+    (spurious near-imaginary Hamiltonian eigenvalues), not 1e-3 away from a
+    norm on a plant with ζ ≥ 1e-2 (at 1.001·‖G‖ a ζ = 1e-4 peak leaves Hamiltonian
+    eigenvalues 5e-6 off the axis, inside the crossing tolerance)."""
+    from h2hinf._norms import _level_decision, _Prepared
+    seed, n, m, p, zmin, mag, ft = params
+    A, B, C, D = random_stable(np.random.default_rng(seed), n, m, p, zmin, mag, ft)
+    ref, wref = ab13dd(A, B, C, D, tol=1e-10)
+    kappa = np.linalg.cond(1j * wref * np.eye(n) - A) if np.isfinite(wref) else 1.0
+    band = max(1e-9, 10 * np.finfo(float).eps * kappa)
+    for r in (-1e-3, -1e-5, -1e-7, 1e-7, 1e-5, 1e-3):
+        if abs(r) <= band:
+            continue
+        d = _level_decision(_Prepared(A, B, C, D), ref * (1 + r))
+        assert d != (-1 if r < 0 else 1), (r, d)               # never the wrong verdict
+        if abs(r) >= 1e-3 and zmin >= 1e-2:
+            assert d == (1 if r < 0 else -1), (r, d)
+
+
 @settings(max_examples=40, deadline=None, derandomize=True)
 @given(system_params)
 def test_h2_matches_lyapunov_and_ab13bd(params):
@@ -171,6 +198,42 @@ def test_hinf_against_dense_grid():
         gm = grid_max(A, B, C, D, extra=[w])
         assert gm <= g * (1 + 1e-9)        # nothing on the grid above the norm
         assert gm >= g * (1 - 1e-3)        # and the grid sees the peak
+
+
+@pytest.mark.parametrize("case", range(6))
+def test_active_peaks_are_the_grid_local_maxima(case):
+    """hinf_peaks(active_rtol) returns every local maximum of σ_max within active_rtol of
+    the norm, as found on a dense grid (ω = 0 counts when σ falls from it).
+
+    Cases 0-2: a/(s+1) + ωn²/(s² + 0.2 ωn s + ωn²), a DC peak and a resonance of nearly
+    equal height with a dip between them above the level, so that both sit in one
+    super-level interval starting at ω = 0 (as in COMPleib AC12 under static
+    feedback, where the piece set held one of the two and the tuner stalled);
+    cases 3-5 random."""
+    from compare._problems import sigma_max_direct
+    if case < 3:
+        a, wn = (4.0, 4.2, 3.8)[case], 10.0
+        A = np.array([[-1.0, 0, 0], [0, 0, 1], [0, -wn ** 2, -0.2 * wn]])
+        B = np.array([[1.0], [0], [wn ** 2]])
+        C = np.array([[a, 1.0, 0]])
+        D = np.zeros((1, 1))
+        rtol = 0.8
+    else:
+        A, B, C, D = random_stable(np.random.default_rng(case), 6, 2, 2, 0.05, 1.0, False)
+        rtol = 0.5
+    info = hinf_peaks((A, B, C, D), active_rtol=rtol)
+    w = np.r_[0.0, np.geomspace(1e-4, 1e4, 40000)]
+    s = np.array([sigma_max_direct(A, B, C, D, x) for x in w])
+    loc = [i for i in range(1, w.size - 1) if s[i] >= s[i - 1] and s[i] > s[i + 1]]
+    if s[0] >= s[1]:
+        loc.insert(0, 0)
+    if case < 3:
+        assert len(loc) == 2 and min(s[loc]) >= (1 - rtol) * info.gamma     # the case
+    got = [pk.omega for pk in info.peaks]
+    for i in loc:
+        if s[i] < (1 - rtol) * info.gamma * (1 + 1e-3):
+            continue
+        assert any(abs(wk - w[i]) <= max(2e-3 * w[i], 1e-6) for wk in got), (w[i], s[i], got)
 
 
 def test_gramians_solve_their_equations():
