@@ -2,8 +2,12 @@
 
 ``python -m compare compleib --order 0 --max-nx 30 --out DIR``: per plant
 the non-smooth result (value recomputed with our norms, status, time, starts),
-the full-order LMI value (a lower bound the fixed-order value can never beat:
-checked), and the published HIFOO / hinfstruct values where known.  Three
+the full-order LMI controller's value (``above_full_order``: the fixed-order
+value is not below it — a valid check only where the LMI reaches the optimum;
+with D12 or D21 rank deficient its margins keep it above), the lower bound
+max(γ_FI, γ_FC) of the full-order optimum (:mod:`compare._bounds`;
+``above_lower_bound``: a check that holds whatever the LMI's accuracy), and the
+published HIFOO / hinfstruct values where known.  Three
 fixed-order methods — non-smooth from random starts, non-smooth warm-started
 from the LMI controller, and the LMI controller's balanced truncation — are
 compared by Dolan–Moré performance profiles of value and run time
@@ -21,6 +25,7 @@ from h2hinf import AssumptionError, Hinf, Problem, balred
 from h2hinf._exceptions import H2HinfError
 from h2hinf.models import compleib_names, load_compleib
 
+from ._bounds import hinf_lower_bound
 from ._io import Progress, write_rows as _write
 
 #: Published static-output-feedback H∞ values (HIFOO / hinfstruct), DESIGN.md.
@@ -53,6 +58,8 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
         if full is not None:
             row.update(full_order_lmi=float(full.values[0]) if full.success else None,
                        full_order_lmi_status=full.status, lmi_seconds=time.perf_counter() - t0)
+            lb = hinf_lower_bound(prob.plant)
+            row["full_order_lower"] = float(lb["bound"]) if np.isfinite(lb["bound"]) else None
         t0 = time.perf_counter()
         r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed, n_jobs=jobs, ftol=ftol)
         row.update(value=float(r.values[0]), status=r.status, success=bool(r.success),
@@ -75,6 +82,8 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
         best = min(found) if found else None
         if full is not None and full.success and best is not None:
             row["above_full_order"] = bool(best >= full.values[0] * (1 - 1e-4))
+        if row.get("full_order_lower") is not None and best is not None:
+            row["above_lower_bound"] = bool(best >= row["full_order_lower"] * (1 - 1e-6))
         if name in PUBLISHED and best is not None:
             row["hifoo"], row["hinfstruct"] = PUBLISHED[name]
             row["rel_to_hifoo"] = float(best / PUBLISHED[name][0] - 1)
@@ -116,7 +125,10 @@ def main(args):
     secs = [r["seconds"] for r in ok if r["nx"] <= 20]
     summary = {"summary": True, "plants": len(rows), "solved": len(ok),
                "median_seconds_nx_le_20": float(np.median(secs)) if secs else None,
-               "never_below_full_order": all(r.get("above_full_order", True) for r in rows)}
+               "never_below_full_order": all(r.get("above_full_order", True) for r in rows),
+               "below_full_order_lmi": [r["plant"] for r in rows
+                                        if r.get("above_full_order") is False],
+               "never_below_lower_bound": all(r.get("above_lower_bound", True) for r in rows)}
     print(summary)
     stem = f"compleib_order{args.order}"
     Path(args.out).mkdir(parents=True, exist_ok=True)

@@ -45,7 +45,7 @@ __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfI
 
 #: Up to this order a dense LU of (jωI - H) beats the banded solver's call overhead.
 _DENSE_N = 24
-_zgesv, _zgesdd = lapack.zgesv, lapack.zgesdd
+_zgesv, _zgesdd, _dgeev, _dggev = lapack.zgesv, lapack.zgesdd, lapack.dgeev, lapack.dggev
 
 #: Relative margin under which a pole counts as on the imaginary axis.
 _STAB_RTOL = 1e-13
@@ -269,8 +269,13 @@ class _Prepared:
             G21 = -C.T @ (np.eye(self.p) + D @ RiDt) @ C
         else:
             Ah, G12, G21 = self.A, B @ B.T, -C.T @ C
-        H = np.block([[Ah, G12], [G21, -Ah.T]])
-        return sla.eigvals(H, overwrite_a=True, check_finite=False)
+        n = self.n
+        H = np.empty((2 * n, 2 * n))
+        H[:n, :n], H[:n, n:], H[n:, :n], H[n:, n:] = Ah, G12, G21, -Ah.T
+        wr, wi, *_, info = _dgeev(H, compute_vl=0, compute_vr=0, overwrite_a=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"LAPACK dgeev failed (info={info})")
+        return wr + 1j * wi
 
     def pencil_eigs(self, gamma):
         r"""Finite eigenvalues of the extended pencil ``M - λN`` of ``G`` at level ``γ``.
@@ -283,14 +288,23 @@ class _Prepared:
         """
         n, m, p = self.n, self.m, self.p
         A, B, C, D = self.A, self.B, self.C, self.D
-        Z = np.zeros
-        M = np.block([[A, Z((n, n)), B, Z((n, p))],
-                      [Z((n, n)), -A.T, Z((n, m)), C.T],
-                      [C, Z((p, n)), D, -gamma * np.eye(p)],
-                      [Z((m, n)), -B.T, -gamma * np.eye(m), D.T]])
-        N = np.zeros_like(M)
+        # columns [x, p, u, v] (n, n, m, p); rows: the x and p equations, then p + m algebraic
+        k = 2 * n + m + p
+        M = np.zeros((k, k))
+        x, q, u, v = slice(0, n), slice(n, 2 * n), slice(2 * n, 2 * n + m), slice(2 * n + m, k)
+        M[x, x], M[x, u] = A, B
+        M[q, q], M[q, v] = -A.T, C.T
+        r1, r2 = slice(2 * n, 2 * n + p), slice(2 * n + p, k)
+        M[r1, x], M[r1, u], M[r1, v] = C, D, -gamma * np.eye(p)
+        M[r2, q], M[r2, u], M[r2, v] = -B.T, -gamma * np.eye(m), D.T
+        N = np.zeros((k, k))
         N[:2 * n, :2 * n] = np.eye(2 * n)
-        ev = sla.eigvals(M, N, overwrite_a=True, check_finite=False)
+        ar, ai, beta, *_, info = _dggev(M, N, compute_vl=0, compute_vr=0, overwrite_a=1,
+                                        overwrite_b=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"LAPACK dggev failed (info={info})")
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ev = (ar + 1j * ai) / beta
         return ev[np.isfinite(ev)]
 
 
@@ -461,7 +475,7 @@ def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
     return _hinf_info(prep, tol, active_rtol)
 
 
-def _level_decision(prep, level, margin=1e-7):
+def _level_decision(prep, level, margin=1e-7, known_stable=False):
     """Decide ``‖G‖∞`` against ``level`` with one Hamiltonian eigenproblem.
 
     Returns ``-1`` when ``‖G‖∞ < level`` is proved (``σ_max(D) < level`` and no
@@ -470,12 +484,13 @@ def _level_decision(prep, level, margin=1e-7):
     ∞, or between consecutive crossings, where Bruinsma & Steinbuch's
     iteration would look next; or the system is unstable), and ``0`` when
     neither is shown (e.g. a near-tangent crossing): then compute the norm.
+    ``known_stable``: the caller has checked the poles (saves an eigenproblem).
     A line search that only needs ``f(y) ≤ f_max`` thus pays one eigenproblem
     per rejected point instead of a level-set iteration.
     """
     if prep.m == 0 or prep.p == 0:
         return -1 if level > 0 else 0
-    if not prep.stable():
+    if not known_stable and not prep.stable():
         return 1
     if not level > 0:
         return 0

@@ -114,8 +114,9 @@ def balance_states(A, B, C, iters=40):
     cc = np.abs(C).sum(axis=0)
     for _ in range(iters):
         # entries of the scaled matrices: A'_ij = A_ij d_j / d_i
-        col = (absA * d[None, :] / d[:, None]).sum(axis=0) + cc * d
-        row = (absA * d[None, :] / d[:, None]).sum(axis=1) + rb / d
+        As = absA * d[None, :] / d[:, None]
+        col = As.sum(axis=0) + cc * d
+        row = As.sum(axis=1) + rb / d
         ok = (col > 0) & (row > 0)
         f = np.ones(n)
         f[ok] = np.sqrt(row[ok] / col[ok])

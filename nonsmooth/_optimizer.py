@@ -64,55 +64,79 @@ def _simplex_qp(M, v, tol=1e-12):
     """max_λ∈Δ λᵀv - ½ λᵀMλ  (M ⪰ 0), by a primal active-set method.
 
     Exact in finitely many steps (the piece sets are small: 2 to a few
-    dozen): on the current support S the equality-constrained problem is
-    solved from its KKT system ``[M_SS 1; 1ᵀ 0][λ_S; τ] = [v_S; 1]``; a
-    candidate leaving the simplex is cut back by a ratio test and the blocking
+    dozen).  Solved in the variables ``μ = s∘λ``, ``s_i = √M_ii``, in which the
+    Hessian ``C = S⁻¹MS⁻¹`` has a unit diagonal: piece gradients differ by up
+    to eight decades (COMPleib ROC9: diag M from 1.8e-2 to 5.2e15), and in
+    ``λ`` a KKT solve and a regularisation scaled to the largest piece lose the
+    small ones (the returned λ predicted an increase along d; in ``μ``,
+    primal and dual values agree).  On the support S,
+    ``[C_SS a_S; a_Sᵀ 0][μ_S; τ] = [u_S; 1]`` with ``a = 1/s``, ``u = v/s``; a
+    candidate leaving the orthant is cut back by a ratio test and the blocking
     index dropped; otherwise the index with the most negative multiplier
-    ``g_j - λᵀg`` (``g = Mλ - v``) enters.  ``λ`` is optimal iff
-    ``min_j g_j ≥ λᵀg``.  ``M`` is scaled to unit diagonal and regularised by
-    ``1e-12 I`` so that every KKT matrix is nonsingular (M is often rank
-    deficient: more pieces than parameters).  (Accelerated projected gradient,
-    used before, stopped at 400 iterations short of the optimum on 30–80 % of
-    the 3- and 4-piece problems of COMPleib runs; SLSQP returned non-optimal
-    vertices on badly scaled piece sets.)
+    ``ν_j = (Cμ - u + τa)_j`` enters.  ``C`` is projected onto the PSD cone
+    (rounding) and regularised by ``1e-12 I``.  (Accelerated projected
+    gradient, used before, stopped at 400 iterations short of the optimum on
+    30–80 % of the 3- and 4-piece problems of COMPleib runs; SLSQP returned
+    non-optimal vertices on badly scaled piece sets.)
     """
     m = v.size
     if m == 1:
         return np.ones(1)
-    sc = max(np.max(np.abs(np.diag(M))), np.max(np.abs(v)), 1e-300)
-    M = (M + M.T) / (2 * sc) + 1e-12 * np.eye(m)
-    v = v / sc
+    M = 0.5 * (M + M.T)
+    s = np.sqrt(np.maximum(np.diag(M), 0.0))
+    s = np.where(s > 0, s, max(s.max(), 1.0))
+    C = M / s[:, None] / s[None, :]
+    ev, V = np.linalg.eigh(C)
+    if ev[0] < 0:
+        C = (V * np.maximum(ev, 0.0)) @ V.T
+    C = C + 1e-12 * np.eye(m)
+    a, u = 1.0 / s, v / s
     k = int(np.argmin(0.5 * np.diag(M) - v))        # the best vertex starts
-    lam = np.zeros(m)
-    lam[k] = 1.0
+    mu = np.zeros(m)
+    mu[k] = s[k]
     S = [k]
     for _ in range(20 * m):
         Sa = np.array(S)
-        K = np.ones((Sa.size + 1, Sa.size + 1))
-        K[-1, -1] = 0.0
-        K[:-1, :-1] = M[np.ix_(Sa, Sa)]
-        sol = np.linalg.solve(K, np.r_[v[Sa], 1.0])[:-1]
-        if np.any(sol < 0):
-            p = -lam[Sa]
-            p += sol                                 # step towards the candidate, cut at λ_i = 0
+        K = np.zeros((Sa.size + 1, Sa.size + 1))
+        K[:-1, :-1] = C[np.ix_(Sa, Sa)]
+        K[:-1, -1] = K[-1, :-1] = a[Sa]
+        sol = np.linalg.solve(K, np.r_[u[Sa], 1.0])
+        cand, tau = sol[:-1], sol[-1]
+        if np.any(cand < 0):
+            p = cand - mu[Sa]                        # step towards the candidate, cut at μ_i = 0
             neg = np.nonzero(p < 0)[0]
-            r = lam[Sa[neg]] / -p[neg]
+            r = mu[Sa[neg]] / -p[neg]
             i = int(np.argmin(r))
-            lam[Sa] = np.maximum(lam[Sa] + r[i] * p, 0.0)
-            lam[Sa[neg[i]]] = 0.0
-            lam /= lam.sum()
+            mu[Sa] = np.maximum(mu[Sa] + r[i] * p, 0.0)
+            mu[Sa[neg[i]]] = 0.0
             S.remove(int(Sa[neg[i]]))
             continue
-        lam = np.zeros(m)
-        lam[Sa] = sol
-        g = M @ lam - v
-        gl = g @ lam
-        g[Sa] = np.inf
-        j = int(np.argmin(g))
-        if not g[j] < gl - tol * (1 + abs(gl)):
+        mu = np.zeros(m)
+        mu[Sa] = cand
+        nu = C @ mu - u + tau * a
+        nu[Sa] = np.inf
+        j = int(np.argmin(nu))
+        if not nu[j] < -tol * (np.max(np.abs(u)) + np.max(np.abs(tau * a)) + 1e-300):
             break
         S.append(j)
-    return lam
+    lam = mu * a
+    return lam / lam.sum()
+
+
+def _tangent_qp(Hinv, G, v):
+    """λ of the tangent program with ``M = Gᵀ B⁻¹ G`` formed as ``ZᵀZ``, ``Z = B^{-1/2} G``.
+
+    The product ``Gᵀ B⁻¹ G`` of gradients many decades apart, through an
+    ill-conditioned BFGS matrix, comes out indefinite in floating point (an
+    eigenvalue -8e-8 of the unit-scaled M on COMPleib ROC9): the QP is then not
+    convex, its KKT point not its minimum, and the tangent program predicted an
+    *increase* along d (a run "converged" at 19.69 where 3.65 was reachable).
+    The Gram form is PSD to rounding.  Negative eigenvalues of ``B⁻¹`` itself
+    (rounding of the updates) are clipped.
+    """
+    w, U = np.linalg.eigh(Hinv)
+    Z = (np.sqrt(np.maximum(w, 0.0))[:, None] * U.T) @ G
+    return _simplex_qp(Z.T @ Z, v)
 
 
 def _pieces_of_F(E, f_ref, mu, eps):
@@ -200,7 +224,7 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             lam = _simplex_qp(G.T @ G, v)
             gn = np.linalg.norm(G @ lam)
             Hinv = np.eye(n) * (0.1 / gn if gn > 0 else 1.0)
-        lam = _simplex_qp(G.T @ Hinv @ G, v)
+        lam = _tangent_qp(Hinv, G, v)
         g_agg = G @ lam
         if prev is not None:                     # BFGS update of the inverse Hessian
             s, g_old = prev
@@ -210,7 +234,8 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
                 rho = 1.0 / sy
                 V = np.eye(n) - rho * np.outer(s, yk)
                 Hinv = V @ Hinv @ V.T + rho * np.outer(s, s)
-                lam = _simplex_qp(G.T @ Hinv @ G, v)
+                Hinv = 0.5 * (Hinv + Hinv.T)
+                lam = _tangent_qp(Hinv, G, v)
                 g_agg = G @ lam
         d = -Hinv @ g_agg
         # keep the box: no motion out of an active bound

@@ -86,7 +86,7 @@ class _Objective:
             if g.kind != "Hinf":
                 continue
             limit = f_max if j == 0 else g.bound * (1 - _CMARGIN) * (1.0 + c_max)
-            d = _level_decision(_Prepared(*m.channel(j, cl)), limit)
+            d = _level_decision(_Prepared(*m.channel(j, cl)), limit, known_stable=True)
             if d > 0:
                 return False
             if d == 0:

@@ -1,0 +1,104 @@
+r"""A lower bound of the full-order H∞ optimum that needs no regularity.
+
+The full-order output-feedback H∞ problem with level γ is solvable iff there
+are :math:`R, S \succ 0` with (Gahinet & Apkarian, Int. J. Robust Nonlinear
+Control 4, 1994, Thm. 4.3; Iwasaki & Skelton, Automatica 30, 1994)
+
+.. math::
+    \begin{bmatrix} N_{12} & 0 \\ 0 & I \end{bmatrix}^T
+    \begin{bmatrix} A R + R A^T & R C_1^T & B_1 \\ C_1 R & -\gamma I & D_{11} \\
+                    B_1^T & D_{11}^T & -\gamma I \end{bmatrix}
+    \begin{bmatrix} N_{12} & 0 \\ 0 & I \end{bmatrix} \prec 0, \qquad
+    \begin{bmatrix} N_{21} & 0 \\ 0 & I \end{bmatrix}^T
+    \begin{bmatrix} A^T S + S A & S B_1 & C_1^T \\ B_1^T S & -\gamma I & D_{11}^T \\
+                    C_1 & D_{11} & -\gamma I \end{bmatrix}
+    \begin{bmatrix} N_{21} & 0 \\ 0 & I \end{bmatrix} \prec 0,
+
+    \begin{bmatrix} R & I \\ I & S \end{bmatrix} \succeq 0,
+
+with :math:`N_{12}` a basis of :math:`\ker [B_2^T\ D_{12}^T]` and
+:math:`N_{21}` of :math:`\ker [C_2\ D_{21}]`.  Dropping the coupling leaves
+two independent conditions — the full-information and the full-control
+problems, each a relaxation of output feedback — so the larger of their
+optimal levels, :math:`\gamma_{FI}` and :math:`\gamma_{FC}`, is a lower bound
+of the full-order optimum, and so of every fixed-order value.  Neither needs
+:math:`D_{12}` or :math:`D_{21}` of full rank, so it applies where the
+output-feedback LMI's margins keep its certificate far above the infimum
+(COMPleib AC18, CSE1, CM1_IS: :math:`D_{21}` rank deficient).
+
+Each bound is one small SDP (order :math:`n + n_w + n_z`, one Lyapunov
+matrix), solved without margins: its value is the infimum to the solver's
+accuracy (Clarabel's default relative gap 1e-8), which is how the comparison
+uses it (with a relative tolerance far above that).
+"""
+
+import warnings
+
+import cvxpy as cp
+import numpy as np
+import scipy.linalg as sla
+
+from h2hinf._statespace import balance_states
+
+
+def _kernel(M, rtol=1e-10):
+    """Orthonormal basis of ker M (columns); M with zero rows gives the identity."""
+    if M.shape[0] == 0:
+        return np.eye(M.shape[1])
+    U, s, Vh = np.linalg.svd(M)
+    r = int(np.sum(s > rtol * max(s[0] if s.size else 0.0, 1e-300)))
+    return Vh[r:].T
+
+
+def _side(A, B1, C1, D11, N, solver):
+    """inf γ: N-projected bounded-real LMI in one Lyapunov matrix L ⪰ 0 (A L + L Aᵀ form)."""
+    n, nw, nz = A.shape[0], B1.shape[1], C1.shape[0]
+    if N.shape[1] == 0:
+        return 0.0, "optimal"          # nothing to constrain: the relaxation allows γ → 0
+    L = cp.Variable((n, n), symmetric=True)
+    g = cp.Variable()
+    M = cp.bmat([[A @ L + L @ A.T, L @ C1.T, B1],
+                 [C1 @ L, -g * np.eye(nz), D11],
+                 [B1.T, D11.T, -g * np.eye(nw)]])
+    T = sla.block_diag(N, np.eye(nw))
+    lmi = T.T @ M @ T
+    prob = cp.Problem(cp.Minimize(g), [(lmi + lmi.T) / 2 << 0, L >> 0])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)
+        try:
+            prob.solve(solver=solver)
+        except cp.error.SolverError as exc:
+            return np.nan, f"SolverError: {exc}"
+    if prob.status not in ("optimal", "optimal_inaccurate") or g.value is None:
+        return np.nan, prob.status
+    return float(g.value), prob.status
+
+
+def hinf_lower_bound(plant, solver="CLARABEL"):
+    """``max(γ_FI, γ_FC)``: a lower bound of the full-order H∞ optimum of w → z.
+
+    Parameters
+    ----------
+    plant : h2hinf.Plant (or a Problem's ``.plant``)
+    solver : str
+        CVXPY solver.
+
+    Returns
+    -------
+    dict with ``bound`` (``nan`` when a side failed), ``fi``, ``fc`` (the two
+    levels) and ``status`` (the two solver statuses).
+    """
+    P = plant
+    d = balance_states(P.A, P.B, P.C)               # exact (powers of two) state scaling
+    A = P.A * d[None, :] / d[:, None]
+    B1, B2 = P.B1 / d[:, None], P.B2 / d[:, None]
+    C1, C2 = P.C1 * d[None, :], P.C2 * d[None, :]
+    D11, D12, D21 = P.D11, P.D12, P.D21
+    # full information: kernel of [B2ᵀ D12ᵀ] in the (x, z) space, L = R
+    N12 = _kernel(np.hstack([B2.T, D12.T]))
+    fi, s1 = _side(A, B1, C1, D11, N12, solver)
+    # full control: the dual system (Aᵀ, C1ᵀ, B1ᵀ, D11ᵀ), kernel of [C2 D21] in (x, w), L = S
+    N21 = _kernel(np.hstack([C2, D21]))
+    fc, s2 = _side(A.T, C1.T, B1.T, D11.T, N21, solver)
+    bound = max(fi, fc) if np.isfinite(fi) and np.isfinite(fc) else np.nan
+    return {"bound": bound, "fi": fi, "fc": fc, "status": (s1, s2)}
