@@ -100,7 +100,10 @@ def _simplex_qp(M, v, tol=1e-12):
         K = np.zeros((Sa.size + 1, Sa.size + 1))
         K[:-1, :-1] = C[np.ix_(Sa, Sa)]
         K[:-1, -1] = K[-1, :-1] = a[Sa]
-        sol = np.linalg.solve(K, np.r_[u[Sa], 1.0])
+        try:
+            sol = np.linalg.solve(K, np.r_[u[Sa], 1.0])
+        except np.linalg.LinAlgError:                # (not seen with finite pieces)
+            sol = np.linalg.lstsq(K, np.r_[u[Sa], 1.0], rcond=None)[0]
         cand, tau = sol[:-1], sol[-1]
         if np.any(cand < 0):
             p = cand - mu[Sa]                        # step towards the candidate, cut at μ_i = 0
@@ -124,19 +127,30 @@ def _simplex_qp(M, v, tol=1e-12):
 
 
 def _tangent_qp(Hinv, G, v):
-    """λ of the tangent program with ``M = Gᵀ B⁻¹ G`` formed as ``ZᵀZ``, ``Z = B^{-1/2} G``.
+    """λ of the tangent program with ``M = Gᵀ B⁻¹ G`` formed as ``ZᵀZ``, ``Z = B^{-1/2} G``
+    (``Hinv = None``: ``B = I``).
 
     The product ``Gᵀ B⁻¹ G`` of gradients many decades apart, through an
     ill-conditioned BFGS matrix, comes out indefinite in floating point (an
     eigenvalue -8e-8 of the unit-scaled M on COMPleib ROC9): the QP is then not
     convex, its KKT point not its minimum, and the tangent program predicted an
-    *increase* along d (a run "converged" at 19.69 where 3.65 was reachable).
-    The Gram form is PSD to rounding.  Negative eigenvalues of ``B⁻¹`` itself
-    (rounding of the updates) are clipped.
+    *increase* along d (the run then stopped as "converged").  The Gram form is
+    PSD to rounding.  Negative eigenvalues of ``B⁻¹`` itself (rounding of the
+    updates) are clipped.  Where piece gradients differ by more than about
+    eight decades (ROC9: 2e8 against 0.1) even this leaves θ > 0 at a
+    non-stationary point now and then; the run then ends as "converged" too.
     """
-    w, U = np.linalg.eigh(Hinv)
-    Z = (np.sqrt(np.maximum(w, 0.0))[:, None] * U.T) @ G
-    return _simplex_qp(Z.T @ Z, v)
+    # (the program is invariant under (M, v) → (M, v)/c: scale G to unit size first,
+    # so that ZᵀZ cannot overflow — abscissa gradients at near-defective eigenvalues
+    # reach 1e160)
+    c = np.max(np.abs(G)) if G.size else 1.0
+    c = c if np.isfinite(c) and c > 0 else 1.0
+    if Hinv is None:
+        Z = G / c
+    else:
+        w, U = np.linalg.eigh(Hinv)
+        Z = (np.sqrt(np.maximum(w, 0.0))[:, None] * U.T) @ (G / c)
+    return _simplex_qp(Z.T @ Z, v / c / c)
 
 
 def _pieces_of_F(E, f_ref, mu, eps):
@@ -153,9 +167,15 @@ def _pieces_of_F(E, f_ref, mu, eps):
     vals = np.array(vals)
     if vals.size == 0:
         return vals, np.zeros((0, 0))
-    top = np.max(vals)
-    keep = vals >= top - eps
-    return vals[keep], np.array(grads)[keep].T
+    grads = np.array(grads)
+    # a piece whose gradient overflowed (the spectral abscissa at a defective
+    # eigenvalue: w*v → 0) carries no direction
+    finite = np.isfinite(vals) & np.all(np.isfinite(grads), axis=1)
+    if not np.any(finite):
+        return vals[:0], np.zeros((grads.shape[1], 0))
+    top = np.max(vals[finite])
+    keep = finite & (vals >= top - eps)
+    return vals[keep], grads[keep].T
 
 
 def _F(Ey, Ex, f_ref, mu):
@@ -217,12 +237,17 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             break
         v, G = _pieces_of_F(E, f_ref, mu, eps_k)
         if v.size == 0:
-            status, message = "converged", "no active pieces"
+            if E.f_pieces or any(E.c_pieces):
+                status, message = "stalled", "no active piece has a finite gradient"
+            else:
+                status, message = "converged", "no active pieces"
             break
         if prev is None:
             # (re)start: scale the identity so that the first step moves x by ~0.1
-            lam = _simplex_qp(G.T @ G, v)
-            gn = np.linalg.norm(G @ lam)
+            lam = _tangent_qp(None, G, v)
+            ga = G @ lam
+            ga_max = np.max(np.abs(ga)) if ga.size else 0.0
+            gn = ga_max * np.linalg.norm(ga / ga_max) if ga_max > 0 else 0.0   # no overflow
             Hinv = np.eye(n) * (0.1 / gn if gn > 0 else 1.0)
         lam = _tangent_qp(Hinv, G, v)
         g_agg = G @ lam

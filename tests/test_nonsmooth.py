@@ -75,6 +75,18 @@ def test_no_stabilising_static_gain_is_reported():
     assert "stabilis" in r.message
 
 
+def test_warm_start_at_a_defective_eigenvalue_is_reported_not_raised():
+    """COMPleib ROC7 from the truncated LMI controller: the stabilisation phase meets
+    spectral-abscissa gradients near 1e170 (a nearly defective eigenvalue); GᵀG overflowed
+    and the tangent QP raised LinAlgError from numpy.  Now the failure is a result."""
+    P, info = load_compleib("ROC7", path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    full = lmi.synthesize(prob)
+    with np.errstate(over="raise", invalid="raise"):
+        r = nonsmooth.tune(prob, order=0, start=full, seed=0)
+    assert r.success or (r.status == UNSTABLE and "stabilis" in r.message)
+
+
 def test_bad_order_and_structure():
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))

@@ -239,3 +239,20 @@ def test_tangent_qp_matches_an_interior_point_solver(seed):
         ref.solve(solver="CLARABEL")
         ours = 0.5 * lam @ (M / sc) @ lam - v / sc @ lam
         assert ours <= ref.value + 1e-7
+
+
+def test_tangent_qp_is_scale_invariant_and_does_not_overflow():
+    """Gradients near 1e170 (the spectral abscissa beside a defective eigenvalue, COMPleib
+    ROC7's warm start): GᵀG would overflow; the program is invariant under (M, v) → (M, v)/c,
+    so the multipliers are those of the same problem scaled to unit size."""
+    from nonsmooth._optimizer import _simplex_qp, _tangent_qp
+    rng = np.random.default_rng(5)
+    G = rng.standard_normal((4, 3))
+    v = np.array([0.0, -0.3, -0.1])
+    H = np.diag([1.0, 2.0, 0.5, 1e-3])
+    ref = _simplex_qp(G.T @ H @ G, v)
+    with np.errstate(all="raise"):
+        big = _tangent_qp(H, 1e170 * G, v * 1e300)     # v would scale as G², 1e340: overflow
+    # v·1e300 against G·1e170 is the same program as v·1e-40 against G: ~ the v = 0 one
+    np.testing.assert_allclose(big, _simplex_qp(G.T @ H @ G, 1e-40 * v), atol=1e-9)
+    np.testing.assert_allclose(_tangent_qp(H, G, v), ref, atol=1e-9)
