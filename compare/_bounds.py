@@ -86,7 +86,10 @@ def hinf_lower_bound(plant, solver="CLARABEL"):
     Returns
     -------
     dict with ``bound`` (``nan`` when a side failed), ``fi``, ``fc`` (the two
-    levels) and ``status`` (the two solver statuses).
+    levels), ``status`` (the two solver statuses) and ``reliable`` (both
+    ``optimal``: an ``optimal_inaccurate`` primal value can lie far above the
+    infimum — COMPleib ROC4, D12 = D21 = 0: γ_FC 20.48 against a full-order
+    controller achieving 17.92 — and is then no lower bound at all).
     """
     P = plant
     d = balance_states(P.A, P.B, P.C)               # exact (powers of two) state scaling
@@ -101,4 +104,5 @@ def hinf_lower_bound(plant, solver="CLARABEL"):
     N21 = _kernel(np.hstack([C2, D21]))
     fc, s2 = _side(A.T, C1.T, B1.T, D11.T, N21, solver)
     bound = max(fi, fc) if np.isfinite(fi) and np.isfinite(fc) else np.nan
-    return {"bound": bound, "fi": fi, "fc": fc, "status": (s1, s2)}
+    return {"bound": bound, "fi": fi, "fc": fc, "status": (s1, s2),
+            "reliable": bool(np.isfinite(bound) and s1 == s2 == "optimal")}

@@ -6,7 +6,9 @@ the full-order LMI controller's value (``above_full_order``: the fixed-order
 value is not below it — a valid check only where the LMI reaches the optimum;
 with D12 or D21 rank deficient its margins keep it above), the lower bound
 max(γ_FI, γ_FC) of the full-order optimum (:mod:`compare._bounds`;
-``above_lower_bound``: a check that holds whatever the LMI's accuracy), and the
+``above_lower_bound``: a check that holds whatever the LMI's accuracy; bounds
+from an inaccurate SDP, or above the LMI controller's value — the bound SDP's
+own inaccuracy, where the optimum is 0 — are dropped, with a note), and the
 published HIFOO / hinfstruct values where known.  Three
 fixed-order methods — non-smooth from random starts, non-smooth warm-started
 from the LMI controller, and the LMI controller's balanced truncation — are
@@ -59,7 +61,15 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
             row.update(full_order_lmi=float(full.values[0]) if full.success else None,
                        full_order_lmi_status=full.status, lmi_seconds=time.perf_counter() - t0)
             lb = hinf_lower_bound(prob.plant)
-            row["full_order_lower"] = float(lb["bound"]) if np.isfinite(lb["bound"]) else None
+            row["full_order_lower"] = float(lb["bound"]) if lb["reliable"] else None
+            if not lb["reliable"]:
+                row["full_order_lower_note"] = f"bound SDPs: {lb['status']}"
+            # a lower bound above a verified full-order controller's value is the SDP's
+            # inaccuracy (plants whose optimum is 0: AC1, UWV, IH give 1e-8…4e-6): no check
+            elif full.success and row["full_order_lower"] > full.values[0] * (1 + 1e-6):
+                row["full_order_lower_note"] = (f"bound {row['full_order_lower']:.4g} above the "
+                                                "LMI controller's value: SDP inaccurate")
+                row["full_order_lower"] = None
         t0 = time.perf_counter()
         r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed, n_jobs=jobs, ftol=ftol)
         row.update(value=float(r.values[0]), status=r.status, success=bool(r.success),
@@ -128,7 +138,8 @@ def main(args):
                "never_below_full_order": all(r.get("above_full_order", True) for r in rows),
                "below_full_order_lmi": [r["plant"] for r in rows
                                         if r.get("above_full_order") is False],
-               "never_below_lower_bound": all(r.get("above_lower_bound", True) for r in rows)}
+               "never_below_lower_bound": all(r.get("above_lower_bound", True) for r in rows),
+               "lower_bound_unusable": [r["plant"] for r in rows if "full_order_lower_note" in r]}
     print(summary)
     stem = f"compleib_order{args.order}"
     Path(args.out).mkdir(parents=True, exist_ok=True)

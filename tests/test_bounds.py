@@ -59,13 +59,20 @@ def test_below_the_riccati_optimum_and_tight_under_full_information(seed):
     assert lbfi["bound"] >= ach * (1 - 1e-3)
 
 
-@pytest.mark.parametrize("name", ["AC18", "CSE1", "CM1_IS"])
-def test_singular_compleib_bound_below_the_lmi_value(name):
-    """D21 rank deficient: the bound exists and lies below the LMI controller's value."""
+@pytest.mark.parametrize("name", ["AC18", "CSE1", "CM1_IS", "ROC4"])
+def test_singular_compleib_bound_reliable_only_below_the_lmi_value(name):
+    """D21 (and D12) rank deficient.  A bound flagged reliable lies below the LMI
+    controller's value (an achieved full-order value, AB13DD-checked in test_lmi); on ROC4
+    (D12 = D21 = 0) the full-control SDP ends optimal_inaccurate at 20.48 while the LMI
+    controller achieves 17.92: that bound must be flagged unreliable."""
     P, info = load_compleib(name, path=data_file("compleib.json"))
     prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
     lb = hinf_lower_bound(prob.plant)
-    assert np.isfinite(lb["bound"]) and lb["bound"] > 0, lb
     r = lmi.synthesize(prob)
-    if r.success:
+    assert r.success, r.message
+    if lb["reliable"]:
         assert lb["bound"] <= r.values[0] * (1 + 1e-6)
+    if name == "ROC4":
+        assert lb["bound"] > r.values[0] and not lb["reliable"]
+    if name == "CSE1":                 # both sides optimal: the bound is usable here
+        assert lb["reliable"] and lb["bound"] > 0
