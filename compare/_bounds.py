@@ -45,7 +45,7 @@ def _kernel(M, rtol=1e-10):
     """Orthonormal basis of ker M (columns); M with zero rows gives the identity."""
     if M.shape[0] == 0:
         return np.eye(M.shape[1])
-    U, s, Vh = np.linalg.svd(M)
+    _, s, Vh = np.linalg.svd(M)
     r = int(np.sum(s > rtol * max(s[0] if s.size else 0.0, 1e-300)))
     return Vh[r:].T
 

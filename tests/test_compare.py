@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from compare.conservatism import conservatism, problem_by_name
+from conftest import data_file
 
 
 @pytest.mark.slow
@@ -114,8 +115,23 @@ def test_growth_exponent_recovers_a_power_law():
 
 def test_every_study_has_a_module_with_main():
     import importlib
+
     from compare.__main__ import MODULES, build_parser
     subs = build_parser()._subparsers._group_actions[0].choices
     assert sorted(subs) == sorted(MODULES)
     for study, mod in MODULES.items():
         assert callable(importlib.import_module(f"compare.{mod}").main), study
+
+
+def test_compleib_study_rows_check_the_lower_bound():
+    """compare compleib: a usable bound is checked against the fixed-order value; an
+    unreliable one (ROC4: the full-control SDP ends optimal_inaccurate above the LMI
+    controller's value) is dropped with a note, not used."""
+    from compare.sof import run
+    rows = run(order=0, names=["AC2", "ROC4"], starts=1, seed=0,
+               path=data_file("compleib.json"), progress=lambda *a: None)
+    ac2, roc4 = rows
+    assert ac2["full_order_lower"] is not None and ac2["above_lower_bound"] is True
+    assert ac2["full_order_lower"] <= ac2["full_order_lmi"] * (1 + 1e-6)
+    assert roc4["full_order_lower"] is None and "optimal_inaccurate" in roc4["full_order_lower_note"]
+    assert "above_lower_bound" not in roc4
