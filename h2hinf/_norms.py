@@ -207,8 +207,8 @@ class _Prepared:
         if not np.isfinite(w) or self.n == 0:
             return self.D.astype(complex)
         if self.n <= _DENSE_N:
-            M = -self._H.astype(complex)
-            M[np.diag_indices(self.n)] += 1j * w
+            M = self._mH.copy()
+            M[self._diag] += 1j * w
             return self.Ch @ np.linalg.solve(M, self.Bh) + self.D
         ab = self._ab.copy()
         ab[self._lu[1]] += 1j * w
