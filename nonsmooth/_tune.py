@@ -27,6 +27,13 @@ _STATUS = {"converged": CONVERGED, "maxiter": MAXITER, "stalled": STALLED,
 _CMARGIN = 1e-6
 
 
+def _value_limit(j, goal, f_max, c_max):
+    """The largest value of goal ``j`` that passes the Armijo test ``reject = (f_max, c_max)``:
+    ``f_max`` for the objective (j = 0), ``(1 + c_max)·(1 - _CMARGIN)·bound`` for a
+    constraint, whose normalised value is ``c_j = value / ((1 - _CMARGIN)·bound) - 1``."""
+    return f_max if j == 0 else goal.bound * (1 - _CMARGIN) * (1.0 + c_max)
+
+
 class _Objective:
     """Evaluation of the problem's goals as the optimiser's f and c_j."""
 
@@ -54,7 +61,7 @@ class _Objective:
             om = self.omegas.get(j)
             if g.kind != "Hinf" or not om:
                 continue
-            limit = f_max if j == 0 else g.bound * (1 - _CMARGIN) * (1.0 + c_max)
+            limit = _value_limit(j, g, f_max, c_max)
             A, B, C, D = self.m.channel(j, cl)
             if D.size == 0:
                 continue
@@ -85,7 +92,7 @@ class _Objective:
         for j, g in enumerate(self.goals):
             if g.kind != "Hinf":
                 continue
-            limit = f_max if j == 0 else g.bound * (1 - _CMARGIN) * (1.0 + c_max)
+            limit = _value_limit(j, g, f_max, c_max)
             d = _level_decision(_Prepared(*m.channel(j, cl)), limit, known_stable=True)
             if d > 0:
                 return False
