@@ -71,13 +71,18 @@ def build_parser():
                     "'{\"lambdaStar\": 1e10, \"epsilonStar\": 1e-20, \"epsilonDash\": 1e-20}'")
     el.add_argument("--margin", type=float, default=1e-6, help="LMI strictness margin of the --solver route")
     el.add_argument("--mixed", action="store_true", help="also run the mixed problem with --solver")
+    lh = sub.add_parser("lmi-hard", help="LMI on ill-conditioned plants vs SB10FD / hinfsyn / SOF (AB13DD-scored)")
+    lh.add_argument("--out", default="results/lmi-hard")
+    lh.add_argument("--random", type=int, default=200, help="seeded random plants")
+    lh.add_argument("--sof-starts", type=int, default=5, help="starts of the static-gain reference tune")
+    lh.add_argument("--seed", type=int, default=0)
     return p
 
 
 #: study → module of this package whose ``main(args)`` runs it (imported on demand)
 MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_growth",
            "etlf-lmi": "etlf_lmi", "conservatism": "conservatism", "compleib": "sof",
-           "lmi-compleib": "lmi_studies", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies"}
+           "lmi-compleib": "lmi_studies", "lmi-hard": "lmi_hard", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies"}
 
 
 def main(argv=None):

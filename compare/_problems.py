@@ -69,3 +69,71 @@ def random_plant(rng, n, nw=2, nu=1, nz=2, ny=1):
     D[nz - nu:nz, nw:] = np.eye(nu)          # D12 = [0; I]
     D[nz:, nw - ny:nw] = np.eye(ny)          # D21 = [0, I]
     return ct.ss(A, B, C, D)
+
+
+def _stable_modes(rng, n):
+    """A stable ``A`` with real and complex poles spread over three decades, in a random basis."""
+    import scipy.linalg as sla
+    blocks, size = [], 0
+    while size < n:
+        if n - size >= 2 and rng.random() < 0.5:
+            re, im = -10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 1.5)
+            blocks.append(np.array([[re, im], [-im, re]]))
+        else:
+            blocks.append(np.array([[-10 ** rng.uniform(-2, 1.5)]]))
+        size += blocks[-1].shape[0]
+    V = rng.standard_normal((n, n))
+    return V @ sla.block_diag(*blocks) @ np.linalg.inv(V)
+
+
+def ill_conditioned_plant(rng, n_range=(2, 12), gamma_decades=(0.0, 2.0)):
+    """A seeded regular generalized plant whose optimal γ is large and whose realisation is poor.
+
+    Dimensions ``nw, nz ∈ 1..3``, ``nu ≤ min(nz, 2)``, ``ny ≤ min(nw, 2)``;
+    ``A`` stable with poles from 0.01 to 30 rad/s (damping down to 1e-3) in a
+    random non-orthogonal basis, then a diagonal similarity of ±2 decades and
+    a time scaling of ±1 decade; ``D12``, ``D21`` Gaussian of size 10^U(-1, 1)
+    (full rank: regular), ``D11 ≠ 0`` on 30 % of the plants; disturbance and
+    performance blocks scaled by 10^a, 10^b, a, b uniform in
+    ``gamma_decades`` — optimal γ from about 1 to 1e6.  Returns
+    ``(P, nmeas, ncon)`` with ``P`` a ``control.StateSpace`` of inputs ``[w; u]``
+    and outputs ``[z; y]``.
+    """
+    import control as ct
+    n = int(rng.integers(n_range[0], n_range[1] + 1))
+    nw, nz = int(rng.integers(1, 4)), int(rng.integers(1, 4))
+    nu, ny = int(rng.integers(1, min(nz, 2) + 1)), int(rng.integers(1, min(nw, 2) + 1))
+    A = _stable_modes(rng, n)
+    B = rng.standard_normal((n, nw + nu))
+    C = rng.standard_normal((nz + ny, n))
+    T = np.diag(10.0 ** rng.uniform(-2, 2, n))
+    A = np.linalg.solve(T, A @ T) * 10.0 ** rng.uniform(-1, 1)
+    B, C = np.linalg.solve(T, B), C @ T
+    D = np.zeros((nz + ny, nw + nu))
+    D[:nz, nw:] = rng.standard_normal((nz, nu)) * 10.0 ** rng.uniform(-1, 1)
+    D[nz:, :nw] = rng.standard_normal((ny, nw)) * 10.0 ** rng.uniform(-1, 1)
+    if rng.random() < 0.3:
+        D[:nz, :nw] = 0.3 * rng.standard_normal((nz, nw))
+    a, b = rng.uniform(*gamma_decades, 2)
+    B[:, :nw] *= 10 ** a
+    D[:, :nw] *= 10 ** a
+    C[:nz] *= 10 ** b
+    D[:nz] *= 10 ** b
+    return ct.ss(A, B, C, D), ny, nu
+
+
+def robust_siso_design2():
+    """python-control's ``examples/robust_siso.py``, design 2 (Skogestad & Postlethwaite Ex. 2.11).
+
+    ``g = 200 / ((10 s + 1)(0.05 s + 1)²)``, ``w_S = (s/√M + ω_b)² / (s + ω_b A)²``
+    with ``M = 1.5, ω_b = 10, A = 1e-4`` (a double pole at -1e-3, DC gain 1e8),
+    ``w_u = 1``; the generalized plant of ``control.augw`` (mixed sensitivity,
+    ``[w] → [w_S S; w_u K S]``, one measurement, one control).  The optimum
+    found by ``control.hinfsyn`` (SB10AD) is about 2.2085.
+    """
+    import control as ct
+    s = ct.tf([1, 0], 1)
+    g = 200 / (10 * s + 1) / (0.05 * s + 1) ** 2
+    M, wb, A = 1.5, 10, 1e-4
+    ws = (s / M ** 0.5 + wb) ** 2 / (s + wb * A) ** 2
+    return ct.ss(ct.augw(g, ws, ct.tf(1, 1)))

@@ -27,7 +27,7 @@ from h2hinf import AssumptionError, Hinf, Problem, balred
 from h2hinf._exceptions import H2HinfError
 from h2hinf.models import compleib_names, load_compleib
 
-from ._bounds import hinf_lower_bound
+from lmi import hinf_lower_bound
 from ._io import Progress, write_rows as _write
 
 #: Published static-output-feedback H∞ values (HIFOO / hinfstruct), DESIGN.md.

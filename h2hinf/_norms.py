@@ -414,15 +414,30 @@ def _level_set(prep, tol, maxiter=50):
     while it < maxiter:
         it += 1
         gam = (1.0 + 2.0 * tol) * lb
-        w = _imag_axis_freqs(prep.hamiltonian_eigs(gam))
+        ev = prep.hamiltonian_eigs(gam)
+        w = _imag_axis_freqs(ev)
         if w.size == 0:
-            break
-        if w.size > 1:
-            lo, hi = w[:-1], w[1:]
+            # Before certifying: on a stiff loop the Hamiltonian's crossings can sit far
+            # off the axis (COMPleib ROC4's LMI loop, poles -5883 and -0.0118: a crossing
+            # at 0.8067 rad/s came out with Re/|λ| = 4e-4, the pencil gives 5e-10, and the
+            # norm was certified at the DC value 24.8354 below the peak 24.8424 at 0.578).
+            # Midpoints between the nearly imaginary eigenvalues cost one batch of
+            # frequency evaluations; any value above the level resumes the iteration.
+            w = _imag_axis_freqs(ev, tol=1e-2)
+            if w.size == 0:
+                break
+            lo, hi = np.r_[0.0, w[:-1]], w
+            mids = 0.5 * (lo + hi)
+            vals = prep.smax_many(mids)
+            if not np.max(vals) > gam:
+                break
         else:
-            lo, hi = np.array([0.0]), w
-        mids = 0.5 * (lo + hi)
-        vals = prep.smax_many(mids)
+            if w.size > 1:
+                lo, hi = w[:-1], w[1:]
+            else:
+                lo, hi = np.array([0.0]), w
+            mids = 0.5 * (lo + hi)
+            vals = prep.smax_many(mids)
         k = int(np.argmax(vals))
         if vals[k] <= lb:
             break  # crossings are numerical artefacts at this level: converged

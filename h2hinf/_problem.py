@@ -132,6 +132,18 @@ class Problem:
         pl = self._closed_blocks_plant(values)
         return Problem(pl.sys, pl.ny, pl.nu, self.objective, self.constraints)
 
+    def goal_alone(self, j):
+        """The problem with goal ``j`` as its only goal (objective, no constraints).
+
+        Tunable blocks are fixed at their initial values; the channel is goal
+        ``j``'s, weights included.
+        """
+        g = self.goals[j]
+        solo_goal = type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
+                            output_weight=g.output_weight, name=g.name)
+        pl = self.plant
+        return Problem(pl.sys, pl.ny, pl.nu, objective=solo_goal)
+
     @property
     def nmeas(self):
         return self.plant.ny

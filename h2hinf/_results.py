@@ -12,6 +12,7 @@ __all__ = [
     "OPTIMAL",
     "OPTIMAL_INACCURATE",
     "INFEASIBLE",
+    "INFEASIBLE_INACCURATE",
     "UNBOUNDED",
     "NUMERICAL_ERROR",
     "SOLVER_ERROR",
@@ -30,6 +31,8 @@ OPTIMAL = "optimal"
 OPTIMAL_INACCURATE = "optimal_inaccurate"
 #: The specification cannot be met (certified infeasible by the solver).
 INFEASIBLE = "infeasible"
+#: The solver suspects infeasibility but could not prove it (no certificate either way).
+INFEASIBLE_INACCURATE = "infeasible_inaccurate"
 #: The problem is unbounded (should not happen for well-posed goals).
 UNBOUNDED = "unbounded"
 #: The solver failed numerically; no certificate.

@@ -4,7 +4,8 @@
 >>> r = lmi.synthesize(problem)          # doctest: +SKIP
 """
 
+from ._bounds import hinf_lower_bound
 from ._regions import DecayRate, Disk, Sector
 from ._synthesis import riccati_state_scaling, synthesize
 
-__all__ = ["synthesize", "riccati_state_scaling", "DecayRate", "Disk", "Sector"]
+__all__ = ["synthesize", "riccati_state_scaling", "hinf_lower_bound", "DecayRate", "Disk", "Sector"]

@@ -64,10 +64,11 @@ import warnings
 import control as ct
 import cvxpy as cp
 import numpy as np
+import scipy.linalg as sla
 
-from h2hinf import (DimensionError, GoalError, INFEASIBLE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
+from h2hinf import (DimensionError, GoalError, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
                     UNBOUNDED, UNSTABLE, UNVERIFIED, CONSTRAINTS_VIOLATED, Problem,
-                    SynthesisResult, balance_states)
+                    SynthesisResult, balance_states, hinfnorm)
 
 __all__ = ["synthesize"]
 
@@ -75,7 +76,7 @@ _STATUS = {
     cp.OPTIMAL: OPTIMAL,
     cp.OPTIMAL_INACCURATE: OPTIMAL_INACCURATE,
     cp.INFEASIBLE: INFEASIBLE,
-    cp.INFEASIBLE_INACCURATE: INFEASIBLE,
+    cp.INFEASIBLE_INACCURATE: INFEASIBLE_INACCURATE,
     cp.UNBOUNDED: UNBOUNDED,
     cp.UNBOUNDED_INACCURATE: UNBOUNDED,
 }
@@ -86,16 +87,35 @@ def _sym(M):
 
 
 class _Scaled:
-    """The plant in scaled coordinates, and the maps back to physical units.
+    """The plant in synthesis coordinates, and the maps back to physical units.
 
-    States: diagonal balancing ``x = T x̃`` (powers of two).  Signals:
-    ``u = Su ũ``, ``y = Sy ỹ`` so that ``[B2; D12]`` has unit columns and
-    ``[C2, D21]`` unit rows.  Goals: each constraint's channel is divided by
-    its bound (bound 1), the objective's by ``obj_scale``.  The controller
-    for physical signals is ``K = Su K̃ Sy^{-1}``.
+    Four exact changes of variables, none of which changes the problem:
+
+    1. Goals.  Goal *j*'s channel is divided by its scale ``g_j`` (the bound
+       of a constraint, an estimate of the optimum for the objective), split
+       between its sides: ``B_j, F_j`` by ``√g_0`` (one factor for every
+       goal, so that all goals still share one ``(X, Y)``), ``C_j, E_j`` by
+       ``g_j/√g_0``, ``D_j`` by ``g_j``.  The SDP sees every goal at a level
+       near 1 and, for the objective, input and output blocks of one size
+       (dividing the output side alone left ``B_j`` 1e4 times larger than
+       ``C_j`` on plants with γ ≈ 1e4, and Clarabel failed in its first
+       iteration).
+    2. States.  ``x = T x̃`` with ``T`` an anchor (:func:`_balancing_map`:
+       the Riccati solutions of the problem, or an earlier LMI's ``X, Y``,
+       congruent to one diagonal matrix), so that the LMI's ``X`` and ``Y``
+       are both diagonal-dominant and of one size.
+    3. Then diagonal balancing of ``(A, [B2, B_j…], [C2; C_j…])`` (powers of
+       two), with the goal-normalised blocks.
+    4. Signals: ``u = Su ũ``, ``y = Sy ỹ`` so that ``[B2; E_j…]`` has unit
+       columns and ``[C2, F_j…]`` unit rows.
+
+    The controller for physical signals is ``K = Su K̃ Sy^{-1}`` (its state
+    coordinates are its own: the plant's state map does not enter).  ``W =
+    T diag(d)`` maps synthesis states to physical ones: ``X_phys = W^{-T} X W^{-1}``,
+    ``Y_phys = W Y Wᵀ``.
     """
 
-    def __init__(self, problem, scale, obj_scale=1.0):
+    def __init__(self, problem, goal_scales, T=None, scale=True, split=True):
         P = problem.plant
         A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
         D11, D12, D21 = P.D11, P.D12, P.D21
@@ -107,44 +127,195 @@ class _Scaled:
                 raise DimensionError(f"scale: expected True/False or {n} positive finite state "
                                      f"factors; got shape {extra.shape}")
             scale = True
+        W = np.eye(n)
+        if T is not None and n:
+            W = np.asarray(T, float)
+            A = np.linalg.solve(W, A @ W)
+            B1, B2 = np.linalg.solve(W, B1), np.linalg.solve(W, B2)
+            C1, C2 = C1 @ W, C2 @ W
+        gs = [float(g) for g in goal_scales]
+        self.goal_scale = [1.0 / g for g in gs]
+        ch = []
+        # split: the input side of every goal by one common factor √g_0, the output side of
+        # goal j by g_j/√g_0.  One factor for all inputs keeps the goals' LMIs sharing the
+        # same (X, Y): a per-goal input factor a_j is a congruence that rescales the shared
+        # Lyapunov matrix by a_j² in goal j's LMI only, which is not the same problem
+        # (Scherer Ex. 7, H2 s.t. H∞ ≤ 15: 12.77 instead of 11.4)
+        r0 = np.sqrt(gs[0]) if split else 1.0
+        for j, (iw, iz, wi, wo) in enumerate(problem.channels):
+            ri, ro = r0, gs[j] / r0
+            ch.append(dict(Bj=B1[:, iw] * wi[None, :] / ri, Cj=wo[:, None] * C1[iz] / ro,
+                           Dj=wo[:, None] * D11[np.ix_(iz, iw)] * wi[None, :] / gs[j],
+                           Ej=wo[:, None] * D12[iz] / ro, Fj=D21[:, iw] * wi[None, :] / ri))
         if scale and n:
-            d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
+            Bb = [c["Bj"] for c in ch] if split else [B1]
+            Cb = [c["Cj"] for c in ch] if split else [C1]
+            d = balance_states(A, np.hstack([B2] + Bb), np.vstack([C2] + Cb))
             if extra is not None:
                 d = d * extra
         else:
             d = np.ones(n)
         A = A * d[None, :] / d[:, None]
-        B1, B2 = B1 / d[:, None], B2 / d[:, None]
-        C1, C2 = C1 * d[None, :], C2 * d[None, :]
+        B2, C2 = B2 / d[:, None], C2 * d[None, :]
+        for c in ch:
+            c["Bj"], c["Cj"] = c["Bj"] / d[:, None], c["Cj"] * d[None, :]
         if scale:
-            su = np.linalg.norm(np.vstack([B2, D12]), axis=0)
-            sy = np.linalg.norm(np.hstack([C2, D21]), axis=1)
+            su = np.linalg.norm(np.vstack([B2] + ([c["Ej"] for c in ch] if split else [D12])), axis=0)
+            sy = np.linalg.norm(np.hstack([C2] + ([c["Fj"] for c in ch] if split else [D21])), axis=1)
             su = np.where(su > 0, 1.0 / np.where(su > 0, su, 1.0), 1.0)
             sy = np.where(sy > 0, sy, 1.0)
         else:
             su, sy = np.ones(P.nu), np.ones(P.ny)
+        for c in ch:
+            c["Ej"], c["Fj"] = c["Ej"] * su[None, :], c["Fj"] / sy[:, None]
         self.su, self.sy = su, sy
         self.A, self.B2, self.C2 = A, B2 * su[None, :], C2 / sy[:, None]
         self.D22 = P.D22 * su[None, :] / sy[:, None]
-        self.B1, self.C1, self.D11 = B1, C1, D11
-        self.D12, self.D21 = D12 * su[None, :], D21 / sy[:, None]
         self.n, self.nu, self.ny = n, P.nu, P.ny
-        self.goal_scale = []
-        for g in problem.goals[1:]:
-            self.goal_scale.append(1.0 / g.bound)
-        self.goal_scale.insert(0, 1.0 / obj_scale)
-        self.channels = []
-        for j, (iw, iz, wi, wo) in enumerate(problem.channels):
-            wo = wo * self.goal_scale[j]
-            self.channels.append(dict(
-                Bj=self.B1[:, iw] * wi[None, :], Cj=wo[:, None] * self.C1[iz],
-                Dj=wo[:, None] * self.D11[np.ix_(iz, iw)] * wi[None, :],
-                Ej=wo[:, None] * self.D12[iz], Fj=self.D21[:, iw] * wi[None, :]))
+        self.channels = ch
+        self.W = W * d[None, :]
 
     def physical_controller(self, Ak, Bk, Ck, Dk):
         """Undo the signal scaling: K = Su K̃ Sy^{-1}."""
         return (Ak, Bk / self.sy[None, :], self.su[:, None] * Ck,
                 self.su[:, None] * Dk / self.sy[None, :])
+
+    def physical_lyapunov(self, X, Y):
+        """``X, Y`` of the LMI in the plant's own state coordinates."""
+        Wi = np.linalg.inv(self.W)
+        return _sym(Wi.T @ X @ Wi), _sym(self.W @ Y @ self.W.T)
+
+
+def _balancing_map(Q, P, floor=1e-14):
+    r"""``T`` with :math:`T^T Q T = T^{-1} P T^{-T} = \Sigma` diagonal.
+
+    ``Q`` transforms like an observability matrix, ``P`` like a controllability
+    matrix (the LMI's ``X`` and ``Y``; the control and filter Riccati
+    solutions).  Square-root balancing: ``P = R Rᵀ``, ``Rᵀ Q R = U Σ² Uᵀ``,
+    ``T = R U Σ^{-1/2}``; eigenvalues below ``floor`` times the largest are
+    raised to it (a singular ``Q`` or ``P`` — states that no goal sees, or
+    that no disturbance excites — still gives an invertible ``T``).
+    Returns ``(T, σ)``.
+    """
+    Q, P = _sym(np.asarray(Q, float)), _sym(np.asarray(P, float))
+    w, V = np.linalg.eigh(P)
+    if not np.all(np.isfinite(w)) or w[-1] <= 0:
+        raise np.linalg.LinAlgError("controllability-type matrix is not positive")
+    R = V * np.sqrt(np.maximum(w, floor * w[-1]))[None, :]
+    s2, U = np.linalg.eigh(_sym(R.T @ Q @ R))
+    if not np.all(np.isfinite(s2)) or s2[-1] <= 0:
+        raise np.linalg.LinAlgError("observability-type matrix is not positive")
+    sig = np.sqrt(np.maximum(s2, floor ** 2 * s2[-1]))
+    return R @ U / np.sqrt(sig)[None, :], sig
+
+
+def _riccati_anchor(problem, goal_scales, reg=1e-8):
+    r"""State map from the H2 Riccati solutions of all goals' normalised channels.
+
+    LQG balancing (Jonckheere & Silverman, IEEE TAC 28(10), 1983): with the
+    control and filter Riccati solutions :math:`X_2, Y_2` of the plant whose
+    disturbance and performance channels are every goal's, scaled as
+    :class:`_Scaled` scales them, ``T`` makes :math:`T^T X_2 T = T^{-1} Y_2
+    T^{-T} = \Sigma`.  At a level γ the LMI's ``Y`` is close to
+    :math:`\gamma X_\infty^{-1}` and ``X`` to :math:`\gamma Y_\infty^{-1}`
+    (Gahinet & Apkarian 1994, Sec. 5), both diagonal in the H2-balanced basis
+    when the H2 and H∞ solutions are alike: the SDP then solves for ``X, Y``
+    of one size instead of matrices whose entries span the realisation's
+    conditioning.  Singular problems (``D12``, ``D21`` rank deficient) are
+    regularised by ``reg`` relative to the control and measurement blocks;
+    the anchor is a choice of coordinates only, so any invertible ``T`` is
+    exact.  Returns ``None`` where a Riccati equation has no solution.
+    """
+    P = problem.plant
+    if P.nx == 0:
+        return None
+    S = _Scaled(problem, goal_scales, None, True)
+    A, B2, C2 = S.A, S.B2, S.C2
+    B1 = np.hstack([c["Bj"] for c in S.channels])
+    C1 = np.vstack([c["Cj"] for c in S.channels])
+    F = np.hstack([c["Fj"] for c in S.channels])
+    Ec = [c["Ej"] for c in S.channels]
+    # the disturbance channels of all goals side by side: D12 rows follow C1's, D21 columns B1's
+    D12 = np.vstack(Ec)
+    R1 = D12.T @ D12
+    R2 = F @ F.T
+    R1 = R1 + reg * max(np.trace(R1), 1.0) * np.eye(R1.shape[0])
+    R2 = R2 + reg * max(np.trace(R2), 1.0) * np.eye(R2.shape[0])
+    try:
+        with np.errstate(all="ignore"):
+            X2 = sla.solve_continuous_are(A, B2, C1.T @ C1, R1, s=C1.T @ D12)
+            Y2 = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, R2, s=B1 @ F.T)
+        T, _ = _balancing_map(X2, Y2)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not np.all(np.isfinite(T)):
+        return None
+    return S.W @ T
+
+
+def _lmi_anchor(X, Y):
+    """State map that balances an earlier solve's ``X, Y`` (physical coordinates)."""
+    try:
+        T, _ = _balancing_map(X, Y)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    return T if np.all(np.isfinite(T)) else None
+
+
+def _objective_estimate(problem, reg=1e-8):
+    """Cheap estimate of the objective's optimum: its value under an H2 controller.
+
+    The controller is the (regularised) H2 Riccati design on the objective's
+    own channel — an upper bound of the full-order H∞ optimum, measured within
+    2.3× of it on seeded random plants — or ``1.0`` where that design fails
+    or does not stabilise.
+    """
+    P = problem.plant
+    iw, iz, wi, wo = problem.channels[0]
+    if P.nx == 0:
+        return 1.0
+    d = balance_states(P.A, P.B, P.C)
+    A = P.A * d[None, :] / d[:, None]
+    B1, B2 = P.B1[:, iw] * wi[None, :] / d[:, None], P.B2 / d[:, None]
+    C1, C2 = wo[:, None] * P.C1[iz] * d[None, :], P.C2 * d[None, :]
+    D12, D21 = wo[:, None] * P.D12[iz], P.D21[:, iw] * wi[None, :]
+    su = np.linalg.norm(np.vstack([B2, D12]), axis=0)
+    sy = np.linalg.norm(np.hstack([C2, D21]), axis=1)
+    su = np.where(su > 0, 1.0 / np.where(su > 0, su, 1.0), 1.0)
+    sy = np.where(sy > 0, 1.0 / np.where(sy > 0, sy, 1.0), 1.0)
+    B2, D12 = B2 * su[None, :], D12 * su[None, :]
+    C2, D21 = C2 * sy[:, None], D21 * sy[:, None]
+    R1 = D12.T @ D12
+    R2 = D21 @ D21.T
+    R1 = R1 + reg * max(np.trace(R1), 1.0) * np.eye(R1.shape[0])
+    R2 = R2 + reg * max(np.trace(R2), 1.0) * np.eye(R2.shape[0])
+    try:
+        with np.errstate(all="ignore"):
+            X = sla.solve_continuous_are(A, B2, C1.T @ C1, R1, s=C1.T @ D12)
+            Y = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, R2, s=B1 @ D21.T)
+        Fc = -np.linalg.solve(R1, B2.T @ X + D12.T @ C1)
+        Lf = -np.linalg.solve(R2, (Y @ C2.T + B1 @ D21.T).T).T
+    except (np.linalg.LinAlgError, ValueError):
+        return 1.0
+    D22 = P.D22 * su[None, :] * sy[:, None]
+    Ak = A + B2 @ Fc + Lf @ C2 + Lf @ D22 @ Fc
+    # u = Su ũ, ỹ = Sy y:  K = Su K̃ Sy
+    K = (Ak, -Lf * sy[None, :], su[:, None] * Fc, np.zeros((P.nu, P.ny)))
+    if not all(np.all(np.isfinite(M)) for M in K):
+        return 1.0
+    try:
+        ev = problem.evaluate(ct.StateSpace(*K, remove_useless_states=False), tol=1e-6)
+    except Exception:  # an ill-posed or singular loop: no estimate
+        return 1.0
+    v = ev["values"][0]
+    if not ev["stable"] or not np.isfinite(v) or v <= 0:
+        if ev["stable"] and problem.goals[0].kind == "H2":
+            # an uncancelled feedthrough (Dk = 0): the H∞ norm of the channel instead
+            ch = problem.goal_channels(ct.StateSpace(*K, remove_useless_states=False))[0]
+            v = hinfnorm(ch, tol=1e-6)[0]
+            return float(v) if np.isfinite(v) and v > 0 else 1.0
+        return 1.0
+    return float(v)
 
 
 def _undo_d22(Ak, Bk, Ck, Dk, D22):
@@ -375,79 +546,73 @@ def riccati_state_scaling(problem, iw, iz):
     return np.exp2(np.round(np.log2((y / x) ** 0.25)))
 
 
-def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False, scale=True,
-               max_norm=None, obj_scale=None, retry=True, solver="CLARABEL",
+def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj_scale=None,
+               retry=True, condition=False, slack=1e-3, max_norm=None, solver="CLARABEL",
                solver_options=None, verbose=False, eliminate=True):
     r"""Full-order multi-objective controller by the SGC97 LMIs.
 
     Minimises the objective's norm subject to every constraint, all goals
-    sharing one Lyapunov pair ``(X, Y)``.  The result's ``bounds`` are the
-    LMI certificates; its ``values`` are recomputed from ``lft(P, K)`` with
-    :func:`h2hinf.hinfnorm`/:func:`h2hinf.h2norm` — usually better than the
-    bounds, since the common Lyapunov matrix is conservative.
+    sharing one Lyapunov pair ``(X, Y)`` (SGC97, Sec. IV).  The result's
+    ``bounds`` are certificates: the LMI proves ``value ≤ bound`` for every
+    goal, and ``success`` is set only when the returned controller is
+    verified — closed loop stable and every recomputed value at or below its
+    bound, without tolerance.
+
+    >>> r = lmi.synthesize(prob)                        # doctest: +SKIP
+    >>> r.success, r.values, r.bounds, r.message        # doctest: +SKIP
 
     Parameters
     ----------
     problem : h2hinf.Problem
     regions : sequence of DecayRate, Disk or Sector
-        Optional closed-loop pole regions (Chilali & Gahinet 1996).
+        Closed-loop pole regions (Chilali & Gahinet 1996).
     margin : float or (float, float)
-        Strictness margin: ``≺ 0`` is imposed as ``≼ -margin·I`` (scaled units).
-        A pair ``(m_goals, m_coupling)`` sets the goal LMIs' and the coupling
-        ``[[Y, I], [I, X]] ≽ m_coupling·I`` separately.  Both trade the
-        certificate against a reconstructable controller where the certificate
-        has a large dynamic range: on ET-LF (SDPA, 200 bit) margins (0, 0) gave
-        the optimum 0.83997 but cond(I - XY) = 6e26, (0, 1e-9) a certificate
-        3.64 and still no stable reconstruction, (1e-9, 1e-9) a certificate
-        5.23 with a verified controller (``python -m compare etlf-lmi``).
-        1e-6 sits above Clarabel's feasibility tolerance (1e-8): with 1e-8 the
-        reference cases ended 'optimal_inaccurate' and achieved values could
-        exceed their bounds.
-    slack : float
-        Relative objective slack allowed in the conditioning solve.
-    condition : bool
-        Re-solve at ``(1 + slack)`` times the optimum maximising β (see module
-        notes) for a better-conditioned reconstruction.  Off by default: on
-        the reference cases it raised β only to 1.001–1.04 and cost accuracy
-        (Clarabel ended 'optimal_inaccurate' more often).
+        Strictness: ``≺ 0`` is imposed as ``≼ -margin·I`` in the normalised
+        units of the SDP (every goal near 1).  A pair sets the goal LMIs' and
+        the coupling ``[[Y, I], [I, X]] ≽ m·I`` separately.  Keep it above the
+        solver's feasibility tolerance (Clarabel: 1e-8).
     scale : bool or array_like
-        Balance states and normalise controls/measurements before solving.
-        An array of ``nx`` positive factors ``s`` applies the extra diagonal
-        state scaling ``x = diag(s) x̃`` on top of the balancing (e.g. chosen
-        from Riccati solutions, see :func:`riccati_state_scaling`).
-    max_norm : float or None
-        Explicit bound ``X, Y ≼ max_norm·I`` (scaled units); none by default
-        (a cap of 1e4 made Skogestad–Postlethwaite Ex. 2.11 18 % worse).
+        Solve in synthesis coordinates (goal normalisation, anchored and
+        balanced states, unit control/measurement blocks; see Notes).  An
+        array of ``nx`` positive factors applies an extra diagonal state
+        scaling.  ``False`` solves the plant as given (for comparisons).
+    anchor : bool
+        Anchor the state coordinates at the problem's H2 Riccati solutions
+        (and, on a second pass, at the first solve's ``X, Y``).
     obj_scale : float, optional
-        Expected size of the objective's norm; its channel is divided by it
-        so that the solver sees a value near 1 (default: 1, then adapted).
+        Expected size of the objective's optimum; default: its value under an
+        H2 Riccati controller.
     retry : bool
-        When an attempt fails (solver error, or a reconstructed controller
-        that is unstable or violates a constraint), retry along a fixed
-        ladder — larger margin, the conditioning solve, objective scales
-        ×10 … ×1e7 — and re-solve once with the objective scaled by the
-        bound found when that bound is far from the scale used (ratio
-        outside [1/3, 100]) or the solve ended 'optimal_inaccurate'.  Every
-        attempt is listed in ``result.attempts``; the verified attempt with
-        the smallest objective bound is returned.
+        When the first solve is off its scale, inaccurate or not verified,
+        re-solve anchored at its own ``X, Y`` and normalised at its bound, then
+        with a conditioning solve, then without the anchor.  Every solve is
+        listed in ``result.attempts``; the verified one with the smallest
+        objective bound is returned.
+    condition : bool
+        Re-solve each attempt within ``1 + slack`` of its optimum maximising β
+        in ``[[Y, βI], [βI, X]] ≽ 0`` (keeps ``I - XY`` well conditioned).
+    slack : float
+        Relative objective slack of the conditioning solve.
+    max_norm : float, optional
+        Bound ``X, Y ≼ max_norm·I`` in synthesis coordinates.
     solver : str
         A CVXPY SDP solver (default Clarabel).
     solver_options : dict, optional
         Passed to ``cvxpy.Problem.solve``.
+    verbose : bool
+        The solver's own output.
     eliminate : bool
-        With one goal and no pole region, solve the K̂-eliminated LMIs and
-        recover K̂ in closed form (see module notes; half the time at n ≥ 40).
-        ``False`` keeps K̂ as an SDP variable: where ``I - XY`` is extremely
-        ill-conditioned the solver's own K̂ is more consistent with its X, Y
-        than the recovered one (ET-LF with SDPA at margin 1e-9: the full form
-        gave a verified controller, the eliminated form an unstable one).
+        One goal and no region: solve the two K̂-free halves of the goal LMI
+        and recover K̂ in closed form (projection lemma; half the time at
+        n ≥ 40).  ``False`` keeps K̂ as an SDP variable.
 
     Returns
     -------
     h2hinf.SynthesisResult
         ``K``, ``bounds``, ``values``, ``success``, ``status``, ``message``,
-        ``stable``, ``solver_status`` (CVXPY's), ``solve_time``, ``X``, ``Y``,
-        ``cond_I_minus_XY``, ``beta``, ``attempts``.
+        ``stable``, ``solver_status``, ``solve_time``, ``X``, ``Y`` (the
+        certificate in the plant's state coordinates), ``cond_I_minus_XY``,
+        ``beta``, ``attempts``.
 
     Raises
     ------
@@ -455,12 +620,25 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
         Before any solve, when no controller can stabilise the plant.
     GoalError
         When an H2 goal's closed-loop feedthrough ``D11 + D12 Dk D21`` cannot vanish.
+
+    Notes
+    -----
+    The LMIs are solved in coordinates chosen to take the plant's scale out
+    of the SDP (:class:`_Scaled`): each goal normalised to a level near 1 on
+    both its input and output side (the objective by ``obj_scale``), the
+    states LQG-balanced (:func:`_riccati_anchor`) and then diagonally
+    balanced, controls and measurements normalised.  Each is an exact change
+    of variables.  On 40 seeded random plants (n ≤ 12, optimal γ up to 1e8)
+    the previous coordinates (diagonal balancing, objective normalised on its
+    output side) solved 14 with a retry ladder of up to 10 solves; these
+    solve all 40 in one solve, 37 within 1 % of an SB10FD γ-bisection.
     """
     if not isinstance(problem, Problem):
         raise TypeError(f"synthesize takes an h2hinf.Problem; got {type(problem).__name__}")
     problem.check_assumptions()
     kinds = [g.kind for g in problem.goals]
-    S0 = _Scaled(problem, scale)
+    bounds_c = [g.bound for g in problem.goals[1:]]
+    S0 = _Scaled(problem, [1.0] + bounds_c, None, scale)
     for j, ch in enumerate(S0.channels):
         if kinds[j] == "H2" and np.any(ch["Dj"]) and not (np.any(ch["Ej"]) and np.any(ch["Fj"])):
             raise GoalError(
@@ -482,69 +660,68 @@ def synthesize(problem, *, regions=(), margin=1e-6, slack=1e-3, condition=False,
         # cliques that cost more than they save: one solve at n = 30 (seeded random
         # plant, H∞) took 41 s with it and 8.4 s without
         options.setdefault("chordal_decomposition_enable", False)
-    s0 = 1.0 if obj_scale is None else float(obj_scale)
+    use_anchor = bool(anchor) and not (isinstance(scale, (bool, np.bool_)) and not scale)
+    g0 = float(obj_scale) if obj_scale is not None else _objective_estimate(problem)
+    gs = [g0] + bounds_c
+    T1 = _riccati_anchor(problem, gs) if use_anchor else None
     base = dict(regions=regions, margin=margin, slack=slack, condition=condition, scale=scale,
                 max_norm=max_norm, solver=solver, options=options, verbose=verbose,
                 eliminate=eliminate)
-    ladder = [dict(obj_scale=s0)]
-    if retry:
-        ladder += [dict(obj_scale=s0, margin=tuple(max(m, 1e-4) for m in _margins(margin))),
-                   dict(obj_scale=s0, condition=True, slack=max(slack, 1e-2))]
-        ladder += [dict(obj_scale=s0 * 10.0 ** k) for k in range(1, 8)]
-    attempts, verified, rescaled, first = [], [], False, None
-    queue = list(ladder)
-    while queue:
-        over = queue.pop(0)
+    attempts, verified = [], []
+
+    def run(label, T, gsc, **over):
         kw = {**base, **over}
-        r = _attempt(problem, kinds, **kw)
-        first = first or r
-        attempts.append({"obj_scale": kw["obj_scale"], "margin": kw["margin"],
+        r = _attempt(problem, kinds, goal_scales=gsc, T=T, **kw)
+        attempts.append({"route": label, "obj_scale": gsc[0], "margin": kw["margin"],
                          "condition": kw["condition"], "status": r.status,
                          "solver_status": r.solver_status, "bound": r.bounds[0],
                          "value": r.values[0], "success": r.success,
                          "seconds": r.setup_time + r.solve_time})
         if r.success:
             verified.append(r)
-            ratio = r.bounds[0] / kw["obj_scale"]
-            # re-solve at the scale found when the objective came out far from its scale
-            # (t = (γ/s)² outside [1/9, 1e4]) or the solve was inaccurate; a first solve at
-            # γ/s = 11 (n = 20 random plant, 'optimal') is not repeated: that doubled the time
-            off_scale = not 1 / 3 <= ratio <= 100 or r.status == OPTIMAL_INACCURATE
-            if retry and not rescaled and off_scale and r.bounds[0] > 0:
-                rescaled = True
-                queue = [dict(obj_scale=r.bounds[0])]
-                continue
-            break
-        if len(attempts) == 1 and len(kinds) > 1 and r.status in (INFEASIBLE, NUMERICAL_ERROR):
-            culprits = _diagnose_constraints(problem, {**base, "obj_scale": s0})
-            if culprits:
-                r.status = INFEASIBLE
-                r.message = "infeasible: " + "; ".join(
-                    f"{problem.goal_label(j)} cannot be met: its best achievable value alone is "
-                    f"{best:.6g} > bound {bnd:.6g}" for j, best, bnd in culprits) + \
-                    "; relax that bound"
-                r.infeasible_goals = [j for j, _, _ in culprits]
-                break
-        if (r.status == INFEASIBLE and r.solver_status == cp.INFEASIBLE
-                and (len(kinds) > 1 or regions)):
-            break  # certified infeasible constraints: retrying does not help
-        # (without constraints the LMI is always feasible for a stabilisable,
-        # detectable plant: an infeasibility claim there is numerical, so retry)
+        return r
+
+    first = run("riccati-anchor" if T1 is not None else "balanced", T1, gs)
+    last = first
+    certain_infeasible = (first.solver_status == cp.INFEASIBLE and (len(kinds) > 1 or regions))
+    if retry and not certain_infeasible:
+        solved = first.X is not None and np.isfinite(first.bounds[0]) and first.bounds[0] > 0
+        ratio = first.bounds[0] / g0 if solved else np.nan
+        if solved and (not first.success or first.status == OPTIMAL_INACCURATE
+                       or not 0.8 <= ratio <= 1.25):
+            T2 = _lmi_anchor(first.X, first.Y) if use_anchor else None
+            last = run("lmi-anchor" if T2 is not None else "balanced", T2 if T2 is not None else T1,
+                       [first.bounds[0]] + bounds_c)
+        if not verified:
+            last = run("conditioned", T1, gs, condition=True, slack=max(slack, 1e-2))
+        if not verified and T1 is not None:
+            last = run("balanced", None, gs)
+        if not verified or all(r.status == OPTIMAL_INACCURATE for r in verified):
+            # the plain route (output-side normalisation, diagonal balancing): on plants whose
+            # certificate is intrinsically ill-conditioned (python-control's robust_siso
+            # design 2, λ(XY) ~ 1e15 at γ = 1.36 γ_opt) neither route is accurate; keep the best
+            last = run("plain", None, [1.0 if obj_scale is None else float(obj_scale)] + bounds_c,
+                       split=False)
+        if not verified:
+            last = run("larger-margin", T1, gs,
+                       margin=tuple(max(m, 1e-4) for m in _margins(margin)))
     if verified:
         best = min(verified, key=lambda x: x.bounds[0])
     else:
         best = first
+        if len(kinds) > 1 and first.status in (INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR):
+            _explain_infeasibility(problem, best, {**base, "T": T1, "goal_scales": gs})
     best.attempts = attempts
     best.solve_time = sum(a["seconds"] for a in attempts)
     if len(attempts) > 1:
-        best.message += f" (after {len(attempts)} attempts, see result.attempts)"
+        best.message += f" (best of {len(attempts)} solves, see result.attempts)"
     return best
 
 
-def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_norm, obj_scale,
-             solver, options, verbose, eliminate=True):
-    """One scaled solve, reconstruction and verification."""
-    S = _Scaled(problem, scale, obj_scale)
+def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, condition, scale,
+             max_norm, solver, options, verbose, eliminate=True, split=True):
+    """One solve in synthesis coordinates, reconstruction and verification."""
+    S = _Scaled(problem, goal_scales, T, scale, split)
     t_setup = time.perf_counter()
     lmi = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate)
     cvx = cp.Problem(cp.Minimize(lmi.t), lmi.constraints)
@@ -552,7 +729,7 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
     status, raw, solve_time = _solve(cvx, solver, options, verbose)
     res = SynthesisResult(K=None, bounds=[np.nan] * len(kinds), values=[np.inf] * len(kinds),
                           success=False, status=status, solver_status=raw, setup_time=setup_time,
-                          solve_time=solve_time, stable=False, beta=1.0)
+                          solve_time=solve_time, stable=False, beta=1.0, X=None, Y=None)
     if status not in (OPTIMAL, OPTIMAL_INACCURATE) or lmi.X.value is None:
         res.message = _failure_message(kinds, regions, status, raw)
         return res
@@ -571,7 +748,7 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
         res.solve_time += t2
         if st2 in (OPTIMAL, OPTIMAL_INACCURATE) and lmi2.X.value is not None:
             v = lmi2.values()
-            t_opt = float(lmi2.t.value)
+            t_opt = max(float(lmi2.t.value), t_opt)
             res.beta = float(beta.value)
             if st2 == OPTIMAL_INACCURATE:
                 res.status = OPTIMAL_INACCURATE
@@ -580,65 +757,80 @@ def _attempt(problem, kinds, *, regions, margin, slack, condition, scale, max_no
     Kt, cond = _reconstruct(S, v)
     Ak, Bk, Ck, Dk = _undo_d22(*Kt, S.D22)
     Ak, Bk, Ck, Dk = S.physical_controller(Ak, Bk, Ck, Dk)
-    res.K = ct.StateSpace(Ak, Bk, Ck, Dk, remove_useless_states=False)
-    res.X, res.Y = v["X"], v["Y"]
+    res.X, res.Y = S.physical_lyapunov(v["X"], v["Y"])
     res.cond_I_minus_XY = cond
     bounds = [np.sqrt(max(t_opt, 0.0)) / S.goal_scale[0]] + [g.bound for g in problem.goals[1:]]
     res.bounds = bounds
+    if not all(np.all(np.isfinite(M)) for M in (Ak, Bk, Ck, Dk)):
+        res.status = UNSTABLE
+        res.message = (f"LMI {raw} but the controller reconstruction overflowed "
+                       f"(cond(I - XY) = {cond:.1e})")
+        return res
+    res.K = ct.StateSpace(Ak, Bk, Ck, Dk, remove_useless_states=False)
     ev = problem.evaluate(res.K)
     res.values, res.stable = ev["values"], ev["stable"]
-    # achieved ≤ certified, up to the solver's relative accuracy
-    within = all(val <= b * (1 + 1e-4) for val, b in zip(res.values, bounds))
+    # a certificate: every achieved value at or below its bound, without tolerance
+    within = all(val <= b for val, b in zip(res.values, bounds))
     if not ev["stable"]:
         res.status = UNSTABLE
-        res.message = (f"LMI solved ({raw}) but the reconstructed controller does not stabilise "
-                       f"the loop (cond(I - XY) = {cond:.1e}); try a larger margin or "
-                       "condition=True")
+        res.message = (f"LMI {raw} but the reconstructed controller does not stabilise "
+                       f"the loop (cond(I - XY) = {cond:.1e})")
     elif not within:
         res.status = UNVERIFIED
         worst = max(range(len(bounds)), key=lambda i: res.values[i] / bounds[i])
         res.message = (f"LMI {raw} but the controller does not achieve the certificate: "
                        f"{problem.goal_label(worst)} is {res.values[worst]:.6g} > bound "
-                       f"{bounds[worst]:.6g} (solver inaccuracy; cond(I - XY) = {cond:.1e})")
-    elif ev["violations"]:
-        res.status = CONSTRAINTS_VIOLATED
-        names = ", ".join(problem.goal_label(i) for i in ev["violations"])
-        res.message = (f"LMI solved ({raw}) but the controller violates {names} when "
-                       f"re-evaluated (cond(I - XY) = {cond:.1e})")
+                       f"{bounds[worst]:.6g} (reconstruction error; cond(I - XY) = {cond:.1e})")
     else:
         res.success = True
         res.message = (f"LMI {raw}; controller verified: closed loop stable, every goal "
-                       "within its bound")
+                       "at or below its certified bound")
     res.within_bounds = within
     return res
 
 
 def _failure_message(kinds, regions, status, raw):
     if status == INFEASIBLE:
-        return ("infeasible: no controller meets the LMI conditions"
+        return ("infeasible (certified by the solver): no controller meets the LMI conditions"
                 + (" with these pole regions" if regions else "")
-                + ("; the constraints may be jointly infeasible with one common Lyapunov "
-                   "matrix (the LMI relaxation is conservative): relax the bounds or use "
-                   "nonsmooth.tune" if len(kinds) > 1 else ""))
-    return (f"solver ended with {raw}; the problem may be badly scaled — check the plant's "
-            "units, try obj_scale near the expected norm, a larger margin, or another solver")
+                + ("; with several goals the LMI shares one Lyapunov matrix, which is "
+                   "conservative: relax the bounds, or use nonsmooth.tune" if len(kinds) > 1 else ""))
+    if status == INFEASIBLE_INACCURATE:
+        return (f"the solver ended '{raw}': infeasibility suspected, not proven"
+                + (" (pole regions in force)" if regions else ""))
+    return f"the solver ended with {raw}"
 
 
-def _diagnose_constraints(problem, base):
-    """Minimise each constraint's norm alone; those whose optimum exceeds the bound.
+def _explain_infeasibility(problem, res, base):
+    """Say which constraint is at fault where the LMI found no controller.
 
-    For one goal the SGC97 LMI is exact (no common-Lyapunov conservatism), so
-    a constraint whose own optimum is above its bound is infeasible for every
-    controller.  Returns ``[(index, best, bound), ...]``.
+    Each constraint is minimised alone (one goal: the SGC97 LMI has no
+    common-Lyapunov conservatism).  Where the goal-alone solve is verified
+    below the constraint's bound, the constraint is achievable alone and the
+    failure is joint; where an H∞ constraint's lower bound (full-information /
+    full-control LMIs, :func:`hinf_lower_bound`) exceeds its bound, it is
+    impossible for every controller.  Nothing else is claimed.
     """
-    out = []
+    from ._bounds import hinf_lower_bound
+    notes, impossible = [], []
     for j, g in enumerate(problem.goals[1:], start=1):
-        solo = Problem(problem.plant.sys, problem.nmeas, problem.ncon,
-                       objective=type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
-                                         output_weight=g.output_weight))
-        solo.channels = [problem.channels[j]]
-        r = _attempt(solo, [g.kind], **{**base, "obj_scale": g.bound})
-        if r.status in (OPTIMAL, OPTIMAL_INACCURATE, UNVERIFIED, UNSTABLE) and \
-                r.bounds[0] > g.bound * (1 + 1e-6):
-            out.append((j, float(r.bounds[0]), g.bound))
-    return out
+        solo = problem.goal_alone(j)
+        if g.kind == "Hinf":
+            lb = hinf_lower_bound(solo.plant)
+            if lb["reliable"] and lb["bound"] > g.bound * (1 + 1e-6):
+                impossible.append(j)
+                notes.append(f"{problem.goal_label(j)} is impossible: no controller gets it "
+                             f"below {lb['bound']:.6g} (proven lower bound) > bound {g.bound:.6g}")
+                continue
+        r = synthesize(solo, retry=False, margin=base["margin"], solver=base["solver"],
+                       solver_options=base["options"])
+        if r.success and r.values[0] <= g.bound:
+            notes.append(f"{problem.goal_label(j)} alone is achievable "
+                         f"({r.values[0]:.6g} ≤ {g.bound:.6g}, verified)")
+        elif r.success:
+            notes.append(f"{problem.goal_label(j)} alone: the LMI's best is {r.bounds[0]:.6g} "
+                         f"> bound {g.bound:.6g} (not proven optimal)")
+    if impossible:
+        res.status = INFEASIBLE
+        res.infeasible_goals = impossible
+    res.message += ". " + "; ".join(notes) if notes else ""

@@ -8,7 +8,7 @@ import lmi
 from h2hinf import Hinf, Plant, Problem
 from h2hinf.models import load_compleib
 
-from compare._bounds import hinf_lower_bound
+from lmi import hinf_lower_bound
 from compare._problems import random_plant
 from conftest import data_file, reference_case
 

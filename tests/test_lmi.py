@@ -97,7 +97,7 @@ def test_split_lmi_matches_the_full_sgc_lmi(cid, kind):
     P, c = case_plant(cid)
     prob = Problem(P, c["nmeas"], c["ncon"], objective=kind())
     from lmi._synthesis import _LMI, _Scaled
-    S = _Scaled(prob, True)
+    S = _Scaled(prob, [1.0])
     assert _LMI(S, [kind.kind], (), 1e-6, None).Kh is None                 # the split form …
     assert _LMI(S, [kind.kind], (), 1e-6, None, eliminate=False).Kh is not None   # … and not
     split = lmi.synthesize(prob)

@@ -38,7 +38,7 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
-from h2hinf._statespace import balance_states
+from h2hinf import balance_states
 
 
 def _kernel(M, rtol=1e-10):

@@ -1,0 +1,186 @@
+"""The LMI baseline on ill-conditioned plants, against independent references.
+
+``python -m compare lmi-hard --out DIR [--random 200] [--seed 0]`` writes
+``lmi_hard.json``/``.csv`` and prints a markdown table and a summary:
+
+* ``robust_siso``: python-control's ``examples/robust_siso.py`` design 2
+  (:func:`compare._problems.robust_siso_design2`), reference γ of
+  ``control.hinfsyn`` (SB10AD);
+* ``compleib:NAME``: the badly scaled COMPleib plants (HF2D10, HF2D12,
+  HF2D14, HF2D16, HF2D17, HF2D_IS5, TF2), reference the best static gain of
+  ``nonsmooth.tune`` (order 0, 5 starts) and the full-information /
+  full-control lower bound :func:`lmi.hinf_lower_bound`;
+* ``random:SEED``: seeded regular plants with optimal γ from 1 to 1e6
+  (:func:`compare._problems.ill_conditioned_plant`), reference an SB10FD
+  γ-bisection (slycot);
+* ``mixed:third_order``: ``1/(s+1)³``, H2 of ``[d, n] → [y, 0.1 u]`` subject
+  to ``‖S‖∞ ≤ 1.5`` and ``‖KS‖∞ ≤ 5``.
+
+Every achieved value is scored by SLICOT AB13DD (through slycot) on an
+independently formed closed loop, never by the library's own norm; the
+closed loop's stability by its eigenvalues.  ``ratio`` is value / reference.
+"""
+
+import time
+
+import control as ct
+import numpy as np
+
+import lmi
+from h2hinf import H2, Hinf, Problem
+
+from ._io import Progress, write_rows
+from ._problems import ill_conditioned_plant, robust_siso_design2
+
+KNOWN_BAD = ("HF2D10", "HF2D12", "HF2D14", "HF2D16", "HF2D17", "HF2D_IS5", "TF2")
+
+
+def _ab13dd(A, B, C, D):
+    import slycot
+    n = A.shape[0]
+    if n and np.max(np.linalg.eigvals(A).real) >= 0:
+        return np.inf
+    return float(slycot.ab13dd("C", "I", "S", "D", n, B.shape[1], C.shape[0], A, np.eye(n),
+                               B, C, D, 1e-10)[0])
+
+
+def closed_loop(P, nmeas, ncon, K):
+    """``lft(P, K)`` by python-control (``u = K y``), independent of h2hinf."""
+    K = ct.ss(K)
+    return P.lft(K, nu=ncon, ny=nmeas)
+
+
+def scored_hinf(P, nmeas, ncon, K, iw=None, iz=None):
+    """AB13DD H∞ norm of the (sub)channel of ``lft(P, K)``, inf when unstable."""
+    cl = closed_loop(P, nmeas, ncon, K)
+    A, B, C, D = (np.asarray(M, float) for M in (cl.A, cl.B, cl.C, cl.D))
+    if iw is not None:
+        B, D = B[:, iw], D[:, iw]
+    if iz is not None:
+        C, D = C[iz], D[iz]
+    return _ab13dd(A, B, C, D)
+
+
+def sb10fd_bisection(P, nmeas, ncon, rtol=1e-5):
+    """Smallest γ (to ``rtol``) at which SB10FD's central controller achieves ≤ γ (AB13DD)."""
+    import slycot
+    n, m, p = P.nstates, P.ninputs, P.noutputs
+
+    def ok(g):
+        try:
+            Ak, Bk, Ck, Dk, _ = slycot.sb10fd(n, m, p, ncon, nmeas, g, P.A, P.B, P.C, P.D)
+        except Exception:  # noqa: BLE001 - SLICOT's "no solution at this γ"
+            return False, np.inf
+        v = scored_hinf(P, nmeas, ncon, ct.ss(Ak, Bk, Ck, Dk))
+        return v <= g * (1 + 1e-8), v
+
+    hi = 1.0
+    good, best = ok(hi)
+    while not good:
+        hi *= 4.0
+        if hi > 1e12:
+            return np.inf, np.inf
+        good, best = ok(hi)
+    lo = 0.0
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        good, v = ok(mid)
+        if good:
+            hi, best = mid, min(best, v)
+        else:
+            lo = mid
+    return hi, best
+
+
+def _lmi_row(label, prob, P, nmeas, ncon, ref, ref_kind):
+    t0 = time.perf_counter()
+    r = lmi.synthesize(prob)
+    dt = time.perf_counter() - t0
+    value = scored_hinf(P, nmeas, ncon, r.K) if r.K is not None else np.inf
+    return {"case": label, "nx": int(P.nstates), "status": r.status, "success": bool(r.success),
+            "solves": len(r.attempts), "bound": float(r.bounds[0]), "value_ab13dd": value,
+            "reference": float(ref), "reference_kind": ref_kind,
+            "ratio": value / ref if np.isfinite(ref) and ref > 0 else np.nan,
+            "bound_certifies": bool(r.success and value <= r.bounds[0] * (1 + 1e-9)),
+            "seconds": dt}
+
+
+def third_order_mixed():
+    """``1/(s+1)³``: H2 of ``[d, n] → [y, 0.1 u]`` s.t. ``‖S‖∞ ≤ 1.5``, ``‖KS‖∞ ≤ 5`` (from r)."""
+    G = ct.ss(ct.tf(1, [1, 3, 3, 1]))
+    A, B, C = np.asarray(G.A), np.asarray(G.B), np.asarray(G.C)
+    n = A.shape[0]
+    # inputs [d, n, r, u], outputs [y, 0.1u, e, u, e_meas]; e = r - y, measured e - 0.1 n
+    Bf = np.hstack([B, np.zeros((n, 2)), B])
+    Cf = np.vstack([C, np.zeros((1, n)), -C, np.zeros((1, n)), -C])
+    Df = np.array([[0, 0, 0, 0], [0, 0, 0, 0.1], [0, 0, 1, 0], [0, 0, 0, 1], [0, -0.1, 1, 0]], float)
+    P = ct.ss(A, Bf, Cf, Df, inputs=["d", "n", "r", "u"], outputs=["y", "zu", "e", "uks", "em"])
+    return Problem(P, 1, 1, objective=H2(["d", "n"], ["y", "zu"]),
+                   constraints=[Hinf("r", "e", bound=1.5, name="|S| <= 1.5"),
+                                Hinf("r", "uks", bound=5.0, name="|KS| <= 5")]), P
+
+
+def run(n_random=200, seed=0, compleib_path=None, sof_starts=5, progress=None):
+    import nonsmooth
+    from h2hinf.models import load_compleib
+    rows = []
+    bar = Progress(2 + len(KNOWN_BAD) + n_random, "lmi-hard", stream=progress)
+    P = robust_siso_design2()
+    _, _, gam, _ = ct.hinfsyn(P, 1, 1)
+    rows.append(_lmi_row("robust_siso", Problem(P, 1, 1, objective=Hinf()), P, 1, 1, gam,
+                         "hinfsyn"))
+    bar.update(rows[-1])
+    for name in KNOWN_BAD:
+        Pc, info = load_compleib(name, path=compleib_path)
+        prob = Problem(Pc, info["nmeas"], info["ncon"], objective=Hinf())
+        sof = nonsmooth.tune(prob, order=0, starts=sof_starts, seed=seed)
+        ref = scored_hinf(Pc, info["nmeas"], info["ncon"], sof.K) if sof.K is not None else np.inf
+        row = _lmi_row(f"compleib:{name}", prob, Pc, info["nmeas"], info["ncon"], ref,
+                       "best static gain (nonsmooth.tune)")
+        row["lower_bound"] = float(lmi.hinf_lower_bound(prob.plant)["bound"])
+        rows.append(row)
+        bar.update(row)
+    rng = np.random.default_rng(seed)
+    seeds = rng.integers(0, 2 ** 31, n_random)
+    for s in seeds:
+        Pr, ny, nu = ill_conditioned_plant(np.random.default_rng(int(s)))
+        g, _ = sb10fd_bisection(Pr, ny, nu)
+        rows.append(_lmi_row(f"random:{int(s)}", Problem(Pr, ny, nu, objective=Hinf()), Pr, ny, nu,
+                             g, "SB10FD bisection"))
+        bar.update(rows[-1])
+    prob, Pm = third_order_mixed()
+    t0 = time.perf_counter()
+    r = lmi.synthesize(prob)
+    row = {"case": "mixed:third_order", "nx": 3, "status": r.status, "success": bool(r.success),
+           "solves": len(r.attempts), "bound": float(r.bounds[0]), "seconds": time.perf_counter() - t0}
+    if r.K is not None:
+        row["S_ab13dd"] = scored_hinf(Pm, 1, 1, r.K, [2], [2])
+        row["KS_ab13dd"] = scored_hinf(Pm, 1, 1, r.K, [2], [3])
+    rows.append(row)
+    bar.update(row)
+    return rows
+
+
+def summary(rows):
+    rnd = [r for r in rows if r["case"].startswith("random:") and np.isfinite(r["reference"])]
+    within = [r for r in rnd if r["ratio"] <= 1.01]
+    return {"random_plants": len(rnd), "random_within_1pct": len(within),
+            "random_never_infeasible": all(r["status"] != "infeasible" for r in rnd),
+            "every_success_certified": all(r.get("bound_certifies", True) for r in rows
+                                           if r.get("success") and "bound_certifies" in r),
+            "median_seconds_random": float(np.median([r["seconds"] for r in rnd])) if rnd else None}
+
+
+def main(args):
+    import sys
+    rows = run(n_random=args.random, seed=args.seed, sof_starts=args.sof_starts,
+               progress=sys.stderr)
+    path = write_rows(rows, args.out, "lmi_hard")
+    print("| case | nx | status | solves | bound | value (AB13DD) | reference | ratio | s |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for r in rows:
+        print(f"| {r['case']} | {r['nx']} | {r['status']} | {r['solves']} | {r['bound']:.6g} | "
+              f"{r.get('value_ab13dd', float('nan')):.6g} | {r.get('reference', float('nan')):.6g} | "
+              f"{r.get('ratio', float('nan')):.4f} | {r['seconds']:.2f} |")
+    print(summary(rows))
+    print(f"rows: {path}")
