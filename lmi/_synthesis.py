@@ -697,11 +697,20 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         if not verified and T1 is not None:
             last = run("balanced", None, gs)
         if not verified or all(r.status == OPTIMAL_INACCURATE for r in verified):
-            # the plain route (output-side normalisation, diagonal balancing): on plants whose
-            # certificate is intrinsically ill-conditioned (python-control's robust_siso
-            # design 2, λ(XY) ~ 1e15 at γ = 1.36 γ_opt) neither route is accurate; keep the best
+            # every solve inaccurate: a singular problem (infimum approached with unbounded
+            # gains: COMPleib ROC4, D12 = D21 = 0) or an intrinsically ill-conditioned
+            # certificate (python-control's robust_siso design 2, λ(XY) ~ 1e15 at
+            # γ = 1.36 γ_opt).  The routes then give different, all inaccurate, answers (ROC4:
+            # 15.0 … 21.6): the output-side normalisation (split=False) at the default scale
+            # and at the best bound so far, with and without the anchor; keep the best
+            sc = min(r.bounds[0] for r in verified) if verified else g0
             last = run("plain", None, [1.0 if obj_scale is None else float(obj_scale)] + bounds_c,
                        split=False)
+            run("plain-rescaled", None, [sc] + bounds_c, split=False)
+            if use_anchor:
+                Ts = _riccati_anchor(problem, [sc] + bounds_c)
+                if Ts is not None:
+                    run("plain-riccati-anchor", Ts, [sc] + bounds_c, split=False)
         if not verified:
             last = run("larger-margin", T1, gs,
                        margin=tuple(max(m, 1e-4) for m in _margins(margin)))

@@ -40,7 +40,7 @@ def check_verified(prob, r):
         # agreement to what the data allow: eps·cond(A_cl) (3e11 on COMPleib AC12's loop)
         acc = max(1e-6, 10 * np.finfo(float).eps * np.linalg.cond(A))
         assert r.values[i] == pytest.approx(ref, rel=acc)
-        assert r.values[i] <= r.bounds[i] * (1 + 1e-4)
+        assert r.values[i] <= r.bounds[i]          # a certificate: no tolerance
 
 
 # -- regular problems: within 0.5 % of the Riccati / published optimum -----------------
@@ -151,26 +151,76 @@ def test_compleib_regular_matches_riccati(name):
     assert r.values[0] >= gam * (1 - 5e-3)  # no better than the Riccati optimum
 
 
-KNOWN_BAD = {  # badly scaled plants (COMPleib's own note): Clarabel fails at every scale tried
-    "HF2D10": "Clarabel SolverError at every objective scale 1..1e7",
-    "HF2D14": "infeasible_inaccurate / SolverError at every scale",
-    "HF2D16": "infeasible_inaccurate / unstable reconstruction",
-    "HF2D17": "infeasible_inaccurate / unstable reconstruction",
-    "HF2D_IS5": "infeasible_inaccurate / SolverError at every scale",
-    "HF2D12": "infeasible_inaccurate / SolverError at every scale; only the full SGC form with "
-              "Clarabel's chordal decomposition, at objective scale 1e3, once reached γ = 1.04e6",
-    "TF2": "verified only with a loose certificate (16656 against an achieved 5200); the full SGC "
-           "form's certificates (78 … 800) are not achieved",
-}
+#: badly scaled COMPleib plants (COMPleib's own note) that the previous coordinates lost:
+#: 'infeasible' from Clarabel's infeasible_inaccurate, SolverErrors, unstable reconstructions
+BADLY_SCALED = ["HF2D10", "HF2D12", "HF2D14", "HF2D16", "HF2D17", "HF2D_IS5", "TF2"]
 
 
-@pytest.mark.parametrize("name", [
-    pytest.param(n, marks=pytest.mark.xfail(reason=KNOWN_BAD[n], strict=False)) if n in KNOWN_BAD
-    else n for n in compleib_params(False, 12)])
+@pytest.mark.parametrize("name", [n for n in compleib_params(False, 12) if n not in BADLY_SCALED])
 def test_compleib_singular_verified(name):
     P, info, prob, r = synthesize_compleib(name)
     if r is not None:
         check_verified(prob, r)
+
+
+@pytest.mark.parametrize("name", BADLY_SCALED)
+def test_badly_scaled_compleib_verified_and_below_the_best_static_gain(name):
+    """Full order can do no worse than order 0: the LMI controller, verified against AB13DD,
+    is at or below the best static gain that nonsmooth.tune finds (3 starts)."""
+    import nonsmooth
+    P, info, prob, r = synthesize_compleib(name)
+    check_verified(prob, r)
+    sof = nonsmooth.tune(prob, order=0, starts=3, seed=0)
+    assert sof.success, sof.message
+    assert r.values[0] <= sof.values[0] * (1 + 1e-6)
+
+
+def _ill_conditioned_seeds(k=10):
+    return [int(s) for s in np.random.default_rng(2026).integers(0, 2 ** 31, k)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", _ill_conditioned_seeds())
+def test_ill_conditioned_random_plants_match_sb10fd_bisection(seed):
+    """Optimal γ from 1 to 1e6, stiff spectra, poor realisations: one verified controller within
+    1 % of an SB10FD γ-bisection (scored by AB13DD on python-control's own lft), never
+    'infeasible', and the bound a certificate of the AB13DD value."""
+    from compare._problems import ill_conditioned_plant
+    from compare.lmi_hard import sb10fd_bisection, scored_hinf
+    P, ny, nu = ill_conditioned_plant(np.random.default_rng(seed))
+    gam, _ = sb10fd_bisection(P, ny, nu)
+    assert np.isfinite(gam)
+    prob = Problem(P, ny, nu, objective=Hinf())
+    r = lmi.synthesize(prob)
+    assert r.success, r.message
+    value = scored_hinf(P, ny, nu, r.K)
+    assert value <= 1.01 * gam
+    assert value <= r.bounds[0] * (1 + 1e-9)
+    assert r.values[0] == pytest.approx(value, rel=1e-6)
+
+
+def test_mixed_third_order_problem_is_solved():
+    """1/(s+1)³, H2 objective, ‖S‖∞ ≤ 1.5 and ‖KS‖∞ ≤ 5: SolverError on every attempt of the
+    previous coordinates; now a verified controller meeting both constraints (AB13DD)."""
+    from compare.lmi_hard import scored_hinf, third_order_mixed
+    prob, P = third_order_mixed()
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+    assert scored_hinf(P, 1, 1, r.K, [2], [2]) <= 1.5
+    assert scored_hinf(P, 1, 1, r.K, [2], [3]) <= 5.0
+
+
+@pytest.mark.xfail(strict=True, reason=(
+    "issue 13, open: the optimal loop of python-control's robust_siso design 2 cancels the weight's "
+    "double pole at -1e-3 (DC gain 1e8); λ(XY) of its certificate spans ~1e15 at γ = 1.36 γ_opt, "
+    "Clarabel ends optimal_inaccurate on every route (best verified value 4.36, optimum 2.2083)"))
+def test_robust_siso_design2_within_one_percent():
+    from compare._problems import robust_siso_design2
+    P = robust_siso_design2()
+    prob = Problem(P, 1, 1, objective=Hinf())
+    r = lmi.synthesize(prob)
+    assert r.success
+    assert r.values[0] <= 1.01 * 2.2085
 
 
 # -- mixed H2/H∞: Scherer Ex. 7 trade-off ----------------------------------------------
