@@ -209,7 +209,7 @@ def _balancing_map(Q, P, floor=1e-14):
     return R @ U / np.sqrt(sig)[None, :], sig
 
 
-def _riccati_anchor(problem, goal_scales, reg=1e-8):
+def _riccati_anchor(problem, goal_scales, reg=1e-8, solutions=False):
     r"""State map from the H2 Riccati solutions of all goals' normalised channels.
 
     LQG balancing (Jonckheere & Silverman, IEEE TAC 28(10), 1983): with the
@@ -250,6 +250,11 @@ def _riccati_anchor(problem, goal_scales, reg=1e-8):
         return None
     if not np.all(np.isfinite(T)):
         return None
+    if solutions:
+        # the Riccati solutions in the plant's coordinates: X2 observability-, Y2
+        # controllability-type (x = W x_s: X = W^-T X_s W^-1, Y = W Y_s W^T)
+        Wi = np.linalg.inv(S.W)
+        return S.W @ T, (_sym(Wi.T @ X2 @ Wi), _sym(S.W @ Y2 @ S.W.T))
     return S.W @ T
 
 
@@ -260,6 +265,47 @@ def _lmi_anchor(X, Y):
     except (np.linalg.LinAlgError, ValueError):
         return None
     return T if np.all(np.isfinite(T)) else None
+
+
+def _closed_loop_anchor(problem, K, goal_scales):
+    r"""``(X0, Y0)`` from the closed loop of a verified controller ``K``.
+
+    The controllability Gramian ``P`` of ``lft(P, K)`` driven by every goal's
+    normalised inputs is the H2 certificate of that loop (SGC97, Sec. III):
+    :math:`Y_0 = P_{11}`, :math:`X_0 = (P^{-1})_{11} = (P_{11} - P_{12}P_{22}^{-1}P_{21})^{-1}`
+    (regularised at 1e-12 of its largest eigenvalue).  Where an inaccurate
+    solve's own ``(X, Y)`` is a poor anchor (ET-LF, pure H2: certificate 12.5,
+    its controller 0.946 against the optimum 0.840, and the refinement anchored
+    at that ``(X, Y)`` ended in a solver error), the certificate of the
+    controller it produced is consistent by construction.  Returns ``None``
+    when the loop is unstable or a Lyapunov solve fails.
+    """
+    from h2hinf import lft_matrices, controller_matrices
+    Acl, Bcl, _, _ = lft_matrices(problem.plant, *controller_matrices(K, problem.ncon,
+                                                                      problem.nmeas))
+    n = problem.plant.nx
+    if not n:
+        return None
+    r0 = np.sqrt(goal_scales[0])
+    Bw = np.hstack([Bcl[:, iw] * wi[None, :] / r0 for iw, _, wi, _ in problem.channels])
+    try:
+        with np.errstate(all="ignore"):
+            d = balance_states(Acl, Bw, np.eye(Acl.shape[0])[:1])
+            As, Bs = Acl * d[None, :] / d[:, None], Bw / d[:, None]
+            Ps = sla.solve_continuous_lyapunov(As, -Bs @ Bs.T)
+        Ps = _sym(Ps)
+        w, V = np.linalg.eigh(Ps)
+        if not np.all(np.isfinite(w)) or w[-1] <= 0:
+            return None
+        Ps = (V * np.maximum(w, 1e-12 * w[-1])[None, :]) @ V.T
+        P = d[:, None] * Ps * d[None, :]
+        Y0 = _sym(P[:n, :n])
+        X0 = _sym(np.linalg.inv(Y0 - P[:n, n:] @ np.linalg.solve(P[n:, n:], P[n:, :n])))
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not (np.all(np.isfinite(X0)) and np.all(np.isfinite(Y0))):
+        return None
+    return X0, Y0
 
 
 def _objective_estimate(problem, reg=1e-8):
@@ -331,11 +377,31 @@ def _undo_d22(Ak, Bk, Ck, Dk, D22):
 
 
 class _LMI:
-    """CVXPY model of the SGC97 conditions for the scaled plant."""
+    r"""CVXPY model of the SGC97 conditions for the scaled plant.
 
-    def __init__(self, S, kinds, regions, margin, max_norm, active=None, eliminate=True):
+    ``dx, dy`` (positive vectors, default ones) solve for the variables of the
+    congruence :math:`\mathrm{diag}(D_y^{-1}, D_x^{-1}, I)` of every LMI:
+    :math:`\tilde X = D_x^{-1} X D_x^{-1}`, :math:`\tilde Y = D_y^{-1} Y D_y^{-1}`,
+    :math:`\tilde L = D_x^{-1}\hat L`, :math:`\tilde M = \hat M D_y^{-1}`,
+    :math:`\tilde K = D_x^{-1}\hat K D_y^{-1}` — the ξ1 (``Y``) rows in the
+    coordinates ``x = D_y x̃`` and the ξ2 (``X``) rows in ``x = D_x^{-1} x̃``,
+    with :math:`J = D_y^{-1} D_x^{-1}` in place of ``I`` in
+    :math:`\mathbf{X}(v) = [[\tilde Y, J], [J, \tilde X]]`.  With ``dx, dy``
+    the square roots of an earlier solution's diagonals (``X ≈ D_x², Y ≈
+    D_y²``) the SDP solves for O(1) corrections ``X̃ ≈ Ỹ ≈ I`` of it, however
+    far apart the scales of ``X`` and ``Y`` are: ``λ(XY)`` is coordinate-free
+    (1e15 on python-control's robust_siso design 2), so no single state basis
+    makes both well scaled, but two congruences, one per side, do.
+    ``values`` returns the variables of the original LMI.
+    """
+
+    def __init__(self, S, kinds, regions, margin, max_norm, active=None, eliminate=True,
+                 dx=None, dy=None):
         margin, m_xx = _margins(margin)
         n, nu, ny = S.n, S.nu, S.ny
+        dx = np.ones(n) if dx is None else np.asarray(dx, float)
+        dy = np.ones(n) if dy is None else np.asarray(dy, float)
+        self.dx, self.dy = dx, dy
         active = range(len(kinds)) if active is None else active
         # K̂ occurs only in the (ξ2, ξ1) block of A(v) + A(v)ᵀ; when a single LMI
         # contains A(v) (one goal, no pole region) it is eliminated: that LMI splits
@@ -360,10 +426,17 @@ class _LMI:
             self.Nh = cp.Constant(N0)
         X, Y, Kh, Lh, Mh, Nh = self.X, self.Y, self.Kh, self.Lh, self.Mh, self.Nh
         A, B, C = S.A, S.B2, S.C2
+        # side data: A_y = D_y⁻¹ A D_y, B_y = D_y⁻¹ B (ξ1 rows); A_x = D_x A D_x⁻¹,
+        # C_x = C D_x⁻¹ (ξ2 rows); J = D_y⁻¹ D_x⁻¹ (plain SGC97: all ones, J = I)
+        Ay, By = A * dy[None, :] / dy[:, None], B / dy[:, None]
+        Ax, Cx = A * dx[:, None] / dx[None, :], C / dx[None, :]
+        J = np.diag(1.0 / (dx * dy))
+        self.J = J
+        self._side = (Ay, By, Ax, Cx, J)
         I = np.eye(n)
-        XX = cp.bmat([[Y, I], [I, X]])
-        AA = None if self.eliminate_K else cp.bmat([[A @ Y + B @ Mh, A + B @ Nh @ C],
-                                                    [Kh, X @ A + Lh @ C]])
+        XX = cp.bmat([[Y, J], [J, X]])
+        AA = None if self.eliminate_K else cp.bmat([[Ay @ Y + By @ Mh, J @ Ax + By @ Nh @ Cx],
+                                                    [Kh, X @ Ax + Lh @ Cx]])
         self.AA, self.XX = AA, XX
         self.t = cp.Variable(nonneg=True, name="t0")       # objective: γ0² or ν0²
         cons = [_sym(XX) >> m_xx * np.eye(2 * n)]        # first: replaced in the conditioning solve
@@ -376,9 +449,11 @@ class _LMI:
             Bj, Cj, Dj, Ej, Fj = ch["Bj"], ch["Cj"], ch["Dj"], ch["Ej"], ch["Fj"]
             nwj, nzj = Bj.shape[1], Cj.shape[0]
             bound2 = self.t if j == 0 else 1.0
-            # ξ1 and ξ2 parts of B_j(v) (rows) and C_j(v) (columns)
-            B1h, B2h = Bj + B @ Nh @ Fj, X @ Bj + Lh @ Fj
-            C1h, C2h = Cj @ Y + Ej @ Mh, Cj + Ej @ Nh @ C
+            # ξ1 and ξ2 parts of B_j(v) (rows) and C_j(v) (columns), each in its side's data
+            Bjy, Bjx = Bj / dy[:, None], Bj * dx[:, None]
+            Cjy, Cjx = Cj * dy[None, :], Cj / dx[None, :]
+            B1h, B2h = Bjy + By @ Nh @ Fj, X @ Bjx + Lh @ Fj
+            C1h, C2h = Cjy @ Y + Ej @ Mh, Cjx + Ej @ Nh @ Cx
             # the goal LMI is [[A(v) + A(v)ᵀ, [M1r; M2r]], [·, Mrr]] ≺ 0 with r = (w, z) for
             # H∞ and r = w for H2; the H2 goal adds [[X(v), C_j(v)ᵀ], [C_j(v), Q]] ≻ 0, tr Q < ν²
             if kind == "Hinf":
@@ -418,17 +493,24 @@ class _LMI:
         Clarabel solve took 14 s instead of 30 s at n = 40, 64 s instead of 112 s at n = 50.
         """
         X, Y, Lh, Mh, Nh = self.X, self.Y, self.Lh, self.Mh, self.Nh
-        A, B, C = self.S.A, self.S.B2, self.S.C2
-        M11, M22 = A @ Y + B @ Mh, X @ A + Lh @ C
+        Ay, By, Ax, Cx, J = self._side
+        M11, M22 = Ay @ Y + By @ Mh, X @ Ax + Lh @ Cx
         # kept for _recover_Kh: the blocks it needs, and A + B N̂ C of M21 = K̂ + (A + B N̂ C)ᵀ
-        self._blocks = (M1r, M2r, Mrr, A + B @ Nh @ C)
+        self._blocks = (M1r, M2r, Mrr, J @ Ax + By @ Nh @ Cx)
         halves = [cp.bmat([[M + M.T, Mr], [Mr.T, Mrr]]) for M, Mr in ((M11, M1r), (M22, M2r))]
         return [_sym(H) << -margin * np.eye(H.shape[0]) for H in halves]
 
     def values(self):
-        v = {k: getattr(self, k).value for k in ("X", "Y", "Lh", "Mh")}
+        """The variables of the unscaled SGC97 LMI (``X = D_x X̃ D_x``, …)."""
+        v = {k: np.asarray(getattr(self, k).value, float) for k in ("X", "Y", "Lh", "Mh")}
         v["Nh"] = np.asarray(self.Nh.value, float).reshape(self.N0.shape)
-        v["Kh"] = self._recover_Kh(v) if self.eliminate_K else self.Kh.value
+        Kt = self._recover_Kh(v) if self.eliminate_K else np.asarray(self.Kh.value, float)
+        dx, dy = self.dx, self.dy
+        v["X"] = dx[:, None] * v["X"] * dx[None, :]
+        v["Y"] = dy[:, None] * v["Y"] * dy[None, :]
+        v["Lh"] = dx[:, None] * v["Lh"]
+        v["Mh"] = v["Mh"] * dy[None, :]
+        v["Kh"] = dx[:, None] * Kt * dy[None, :]
         return v
 
     def _recover_Kh(self, v):
@@ -548,7 +630,7 @@ def riccati_state_scaling(problem, iw, iz):
 
 def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj_scale=None,
                retry=True, condition=False, slack=1e-3, max_norm=None, solver="CLARABEL",
-               solver_options=None, verbose=False, eliminate=True):
+               solver_options=None, verbose=False, eliminate=True, max_refine=8):
     r"""Full-order multi-objective controller by the SGC97 LMIs.
 
     Minimises the objective's norm subject to every constraint, all goals
@@ -584,8 +666,10 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         H2 Riccati controller.
     retry : bool
         When the first solve is off its scale, inaccurate or not verified,
-        re-solve anchored at its own ``X, Y`` and normalised at its bound, then
-        with a conditioning solve, then without the anchor.  Every solve is
+        refine: re-solve anchored at the last certificate ``(X, Y)`` (states
+        balancing it, variables O(1) corrections of it) and normalised at its
+        bound, while the bound falls (at most ``max_refine`` times); where no
+        solve is verified, a conditioning solve, then other coordinates.  Every solve is
         listed in ``result.attempts``; the verified one with the smallest
         objective bound is returned.
     condition : bool
@@ -601,6 +685,8 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         Passed to ``cvxpy.Problem.solve``.
     verbose : bool
         The solver's own output.
+    max_refine : int
+        Most refinement solves (see ``retry``).
     eliminate : bool
         One goal and no region: solve the two K̂-free halves of the goal LMI
         and recover K̂ in closed form (projection lemma; half the time at
@@ -669,9 +755,10 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
                 eliminate=eliminate)
     attempts, verified = [], []
 
-    def run(label, T, gsc, **over):
+    def run(label, T, gsc, lyap=None, **over):
         kw = {**base, **over}
-        r = _attempt(problem, kinds, goal_scales=gsc, T=T, **kw)
+        r = _attempt(problem, kinds, goal_scales=gsc, T=T, lyap=lyap, **kw)
+        r.route = label
         attempts.append({"route": label, "obj_scale": gsc[0], "margin": kw["margin"],
                          "condition": kw["condition"], "status": r.status,
                          "solver_status": r.solver_status, "bound": r.bounds[0],
@@ -681,21 +768,59 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             verified.append(r)
         return r
 
+    def refine(cur, scale_used, tag):
+        """Re-solve anchored at the last certificate while the bound falls."""
+        for k in range(max_refine):
+            solved = cur.X is not None and np.isfinite(cur.bounds[0]) and cur.bounds[0] > 0
+            if not solved or not use_anchor:
+                return
+            ratio = cur.bounds[0] / scale_used
+            if k == 0 and cur.success and cur.status == OPTIMAL and 0.8 <= ratio <= 1.25:
+                return
+            T2, gsc = _lmi_anchor(cur.X, cur.Y), [cur.bounds[0]] + bounds_c
+            # a verified certificate is trusted: solve for O(1) corrections of it; an
+            # unverified one (its controller unstable or above the bound) gives coordinates only
+            nxt = run(f"{tag}-{k + 1}", T2, gsc, lyap=(cur.X, cur.Y) if cur.success else None)
+            if nxt.X is None and cur.success:
+                # the solver failed at that anchor: the certificate of the controller it
+                # produced instead (consistent by construction), at that controller's value
+                cl = _closed_loop_anchor(problem, cur.K, [cur.values[0]] + bounds_c)
+                if cl is not None:
+                    nxt = run(f"{tag}-closed-loop-{k + 1}", _lmi_anchor(*cl),
+                              [cur.values[0]] + bounds_c, lyap=cl)
+                if nxt.X is None:
+                    nxt = run(f"{tag}-coordinates-{k + 1}", T2, gsc)
+            if nxt.X is None or not np.isfinite(nxt.bounds[0]):
+                return
+            if not nxt.success and nxt.K is not None:
+                # solved, but the controller misses its certificate (reconstruction at the
+                # boundary, I - XY nearly singular): the same solve within 1e-3 of its optimum,
+                # maximising β in [[Y, βJ], [βJ, X]] — an interior, reconstructable point
+                pol = run(f"{tag}-conditioned-{k + 1}", T2, gsc,
+                          lyap=(cur.X, cur.Y) if cur.success else None, condition=True,
+                          slack=max(slack, 1e-3))
+                if pol.success:
+                    nxt = pol
+            improved = nxt.bounds[0] < (1 - 1e-3) * cur.bounds[0]
+            scale_used, cur = cur.bounds[0], nxt
+            if not nxt.success and k > 0:
+                return
+            if not improved and (nxt.success or k > 0):
+                return
+
     first = run("riccati-anchor" if T1 is not None else "balanced", T1, gs)
-    last = first
+
     certain_infeasible = (first.solver_status == cp.INFEASIBLE and (len(kinds) > 1 or regions))
     if retry and not certain_infeasible:
-        solved = first.X is not None and np.isfinite(first.bounds[0]) and first.bounds[0] > 0
-        ratio = first.bounds[0] / g0 if solved else np.nan
-        if solved and (not first.success or first.status == OPTIMAL_INACCURATE
-                       or not 0.8 <= ratio <= 1.25):
-            T2 = _lmi_anchor(first.X, first.Y) if use_anchor else None
-            last = run("lmi-anchor" if T2 is not None else "balanced", T2 if T2 is not None else T1,
-                       [first.bounds[0]] + bounds_c)
+        # refinement: re-solve anchored at the last solve's own certificate — states that
+        # balance its (X, Y), variables that are O(1) corrections of it (lyap), the objective
+        # normalised at its bound — while the bound falls (robust_siso design 2: 421, 6.55,
+        # 2.20828 against the optimum 2.20827; one solve suffices on well-scaled plants)
+        refine(first, g0, "lmi-anchor")
         if not verified:
-            last = run("conditioned", T1, gs, condition=True, slack=max(slack, 1e-2))
+            run("conditioned", T1, gs, condition=True, slack=max(slack, 1e-2))
         if not verified and T1 is not None:
-            last = run("balanced", None, gs)
+            run("balanced", None, gs)
         if not verified or all(r.status == OPTIMAL_INACCURATE for r in verified):
             # every solve inaccurate: a singular problem (infimum approached with unbounded
             # gains: COMPleib ROC4, D12 = D21 = 0) or an intrinsically ill-conditioned
@@ -704,16 +829,20 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             # 15.0 … 21.6): the output-side normalisation (split=False) at the default scale
             # and at the best bound so far, with and without the anchor; keep the best
             sc = min(r.bounds[0] for r in verified) if verified else g0
-            last = run("plain", None, [1.0 if obj_scale is None else float(obj_scale)] + bounds_c,
-                       split=False)
+            run("plain", None, [1.0 if obj_scale is None else float(obj_scale)] + bounds_c,
+                split=False)
             run("plain-rescaled", None, [sc] + bounds_c, split=False)
             if use_anchor:
                 Ts = _riccati_anchor(problem, [sc] + bounds_c)
                 if Ts is not None:
                     run("plain-riccati-anchor", Ts, [sc] + bounds_c, split=False)
         if not verified:
-            last = run("larger-margin", T1, gs,
-                       margin=tuple(max(m, 1e-4) for m in _margins(margin)))
+            run("larger-margin", T1, gs, margin=tuple(max(m, 1e-4) for m in _margins(margin)))
+        if verified:
+            # a fallback route did best: refine from it too
+            top = min(verified, key=lambda x: x.bounds[0])
+            if top is not first and not top.route.startswith("lmi-anchor"):
+                refine(top, top.bounds[0] * 2.0, "refine")
     if verified:
         best = min(verified, key=lambda x: x.bounds[0])
     else:
@@ -728,11 +857,23 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
 
 
 def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, condition, scale,
-             max_norm, solver, options, verbose, eliminate=True, split=True):
-    """One solve in synthesis coordinates, reconstruction and verification."""
+             max_norm, solver, options, verbose, eliminate=True, split=True, lyap=None):
+    """One solve in synthesis coordinates, reconstruction and verification.
+
+    ``lyap = (X0, Y0)`` (physical coordinates, e.g. an earlier solve's
+    certificate) solves for corrections of it (``dx, dy`` of :class:`_LMI`).
+    """
     S = _Scaled(problem, goal_scales, T, scale, split)
     t_setup = time.perf_counter()
-    lmi = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate)
+    dx = dy = None
+    if lyap is not None and S.n:
+        Wi = np.linalg.inv(S.W)
+        xs = np.abs(np.einsum("ij,jk,ki->i", S.W.T, lyap[0], S.W))
+        ys = np.abs(np.einsum("ij,jk,ki->i", Wi, lyap[1], Wi.T))
+        if np.all(np.isfinite(xs)) and np.all(np.isfinite(ys)) and xs.max() > 0 and ys.max() > 0:
+            dx = np.sqrt(np.maximum(xs, 1e-12 * xs.max()))
+            dy = np.sqrt(np.maximum(ys, 1e-12 * ys.max()))
+    lmi = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
     cvx = cp.Problem(cp.Minimize(lmi.t), lmi.constraints)
     setup_time = time.perf_counter() - t_setup
     status, raw, solve_time = _solve(cvx, solver, options, verbose)
@@ -747,9 +888,9 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
     if condition and S.n:
         # conditioning solve: objective within slack, maximise β
         beta = cp.Variable(name="beta2")
-        lmi2 = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate)
+        lmi2 = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
         cons2 = [c for c in lmi2.constraints[1:]] + [
-            _sym(cp.bmat([[lmi2.Y, beta * np.eye(S.n)], [beta * np.eye(S.n), lmi2.X]]))
+            _sym(cp.bmat([[lmi2.Y, beta * lmi2.J], [beta * lmi2.J, lmi2.X]]))
             >> _margins(margin)[1] * np.eye(2 * S.n),
             lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0], beta >= 1, beta <= 1e3]
         cvx2 = cp.Problem(cp.Maximize(beta), cons2)
@@ -784,6 +925,12 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
         res.status = UNSTABLE
         res.message = (f"LMI {raw} but the reconstructed controller does not stabilise "
                        f"the loop (cond(I - XY) = {cond:.1e})")
+    elif ev["violations"]:
+        res.status = CONSTRAINTS_VIOLATED
+        names = ", ".join(f"{problem.goal_label(i)} ({res.values[i]:.6g} > {bounds[i]:.6g})"
+                          for i in ev["violations"])
+        res.message = (f"LMI {raw} but the reconstructed controller violates {names} "
+                       f"(reconstruction error; cond(I - XY) = {cond:.1e})")
     elif not within:
         res.status = UNVERIFIED
         worst = max(range(len(bounds)), key=lambda i: res.values[i] / bounds[i])

@@ -210,17 +210,21 @@ def test_mixed_third_order_problem_is_solved():
     assert scored_hinf(P, 1, 1, r.K, [2], [3]) <= 5.0
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "issue 13, open: the optimal loop of python-control's robust_siso design 2 cancels the weight's "
-    "double pole at -1e-3 (DC gain 1e8); λ(XY) of its certificate spans ~1e15 at γ = 1.36 γ_opt, "
-    "Clarabel ends optimal_inaccurate on every route (best verified value 4.36, optimum 2.2083)"))
 def test_robust_siso_design2_within_one_percent():
+    """python-control's robust_siso design 2: the weight's double pole at -1e-3 (DC gain 1e8)
+    makes λ(XY) of every certificate span ~1e15, so no state basis scales X and Y at once; the
+    refinement (corrections of the last certificate, one congruence per side) reaches the
+    optimum, control.hinfsyn's γ (SB10AD), within 1 %; scored by AB13DD and a dense LFT grid."""
     from compare._problems import robust_siso_design2
+    from compare.lmi_hard import grid_hinf, scored_hinf
     P = robust_siso_design2()
+    _, _, gam, _ = ct.hinfsyn(P, 1, 1)
     prob = Problem(P, 1, 1, objective=Hinf())
     r = lmi.synthesize(prob)
-    assert r.success
-    assert r.values[0] <= 1.01 * 2.2085
+    check_verified(prob, r)
+    value = scored_hinf(P, 1, 1, r.K)
+    assert value <= 1.01 * gam
+    assert gam * (1 - 1e-4) <= grid_hinf(P, 1, 1, r.K) <= r.bounds[0]
 
 
 # -- mixed H2/H∞: Scherer Ex. 7 trade-off ----------------------------------------------
