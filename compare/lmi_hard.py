@@ -70,8 +70,10 @@ def grid_hinf(P, nmeas, ncon, K, omega=None, extra=()):
     stiff realisation spoils (AB13DD overstated a stiff loop's norm by 4e-4,
     a pole at -2e6 beside one at -0.014: grid and level set agree to 1e-14).
     """
-    omega = np.logspace(-6, 7, 20001) if omega is None else np.asarray(omega, float)
-    omega = np.r_[omega, [w for w in extra if np.isfinite(w)]]
+    omega = np.logspace(-9, 7, 20001) if omega is None else np.asarray(omega, float)
+    # DC always (python-control's hinfsyn controller for robust_siso design 2 reports γ 2.2083
+    # and reaches 75.9 at ω = 0: its slow poles miss the weight's by 6e-6 rad/s)
+    omega = np.r_[0.0, omega, [w for w in extra if np.isfinite(w)]]
     K = ct.ss(K)
     Pa, Pb, Pc, Pd = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
     Ka, Kb, Kc, Kd = (np.asarray(M, float) for M in (K.A, K.B, K.C, K.D))
@@ -130,7 +132,7 @@ def _lmi_row(label, prob, P, nmeas, ncon, ref, ref_kind):
     # frequency-domain LFT grid, refined at the frequency where our level set puts the peak
     grid = np.nan
     if r.K is not None and np.isfinite(value):
-        grid = grid_hinf(P, nmeas, ncon, r.K, np.logspace(-6, 7, 4001),
+        grid = grid_hinf(P, nmeas, ncon, r.K, np.logspace(-9, 7, 4001),
                          extra=[_peak_frequency(prob, r.K)])
     return {"case": label, "nx": int(P.nstates), "status": r.status, "success": bool(r.success),
             "solves": len(r.attempts), "bound": float(r.bounds[0]), "value_ab13dd": value,

@@ -3,15 +3,22 @@
 ``python -m compare sweep --param modulus-margin --values 0.2 0.25 0.4 --out DIR --jobs 2``
 
 Each point runs the paper pipeline (:func:`paper_figures.pipeline.design` and
-``verify``) with one parameter changed and writes ``DIR/points/<param>=<value>.json``;
-a point whose file exists is not recomputed, so an interrupted sweep resumes.
+``verify``) with one parameter changed and writes
+``DIR/points/<param>=<value>__<options hash>.json`` atomically; the key covers
+every option that changes a result (``--seed``, ``--maxiter``, the library
+version, stored in the record too), a valid file for the same key is not
+recomputed (an interrupted sweep resumes with the same results), a corrupt or
+truncated one is, and a point whose design fails is recorded with its reason.
 Points are independent and run with joblib (process based, ``--jobs N``) or,
 with ``--scheduler ADDRESS``, on a Dask distributed cluster through joblib's
 Dask backend (needs ``dask[distributed]``).
 """
 
+import hashlib
 import json
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -27,41 +34,104 @@ PARAMS = {"modulus-margin": ("Wrob", float), "dac-noise": ("Vu", float),
           "order": (None, int)}
 
 
-def _point_file(out, param, value):
-    return Path(out) / "points" / f"{param}={value}.json"
+#: keys every point record has (a file without them is corrupt and recomputed)
+_RECORD_KEYS = ("param", "value", "options", "feasible", "x_rms_m", "J", "J_lower_riccati")
+
+
+def canonical_value(param, value):
+    """The point's value in its parameter's type (``"0.250"`` and ``"0.25"`` are one point)."""
+    typ = PARAMS[param][1]
+    try:
+        v = typ(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"--values for {param} must be {typ.__name__}s; got {value!r}") from exc
+    if typ is float and not np.isfinite(v):
+        raise ValueError(f"--values for {param} must be finite; got {value!r}")
+    return v
+
+
+def point_options(seed, maxiter):
+    """Every option that changes a point's result; part of its cache key and of its record."""
+    from h2hinf import __version__
+    return {"seed": int(seed), "maxiter": int(maxiter), "h2hinf": __version__}
+
+
+def _point_file(out, param, value, options):
+    key = hashlib.sha256(json.dumps(options, sort_keys=True).encode()).hexdigest()[:12]
+    return Path(out) / "points" / f"{param}={value!r}__{key}.json"
+
+
+def _write_atomic(path, text):
+    """Write ``text`` to ``path`` so that a reader never sees a partial file."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def _read_point(path, options):
+    """A cached record, or ``None`` when the file is missing, corrupt or from other options."""
+    if not path.exists():
+        return None
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(rec, dict) or any(k not in rec for k in _RECORD_KEYS):
+        return None
+    return rec if rec["options"] == options else None
 
 
 def run_point(param, value, seed, maxiter, out):
-    """Compute one sweep point (or read it from the cache) and return its record."""
-    path = _point_file(out, param, value)
-    if path.exists():
-        return json.loads(path.read_text()) | {"cached": True}
+    """Compute one sweep point (or read it from the cache) and return its record.
+
+    A point whose design fails (e.g. a modulus margin no controller of this
+    order reaches) is recorded as such (``feasible`` false, ``error``), not
+    raised, so that one point does not abort the sweep.
+    """
+    value = canonical_value(param, value)
+    options = point_options(seed, maxiter)
+    path = _point_file(out, param, value, options)
+    cached = _read_point(path, options)
+    if cached is not None:
+        return cached | {"cached": True}
     from h2hinf.models import ETLFParams
-    from paper_figures.pipeline import design, verify
+    from paper_figures.pipeline import design, riccati_bound, verify
     field, typ = PARAMS[param]
-    kw = {} if field is None else {field: typ(value)}
+    kw = {} if field is None else {field: value}
     t0 = time.perf_counter()
-    d = design(ETLFParams(**kw), order=typ(value) if field is None else None, seed=seed,
-               maxiter=maxiter, progress=lambda *a: None)
-    v = verify(d)
-    from paper_figures.pipeline import riccati_bound
-    J, J_opt = riccati_bound(d["E"], d["K"], d["Ka"])
-    rec = {"param": param, "value": value, "x_rms_m": v["x_rms_m"], "x_rms_model": v["x_rms_model"],
-           "gamma_dac": v["gamma_dac"], "modulus_margin": v["modulus_margin"], "u_rms": v["u_rms"],
-           "feasible": all(v["requirements"].values()), "order": d["order"],
-           "J": J, "J_lower_riccati": J_opt, "controller_source": d["controller_source"],
-           "stable": v["stable"],
-           "seconds": time.perf_counter() - t0}
-    if not rec["stable"]:            # no design at this point: nothing to plot as if it were one
-        rec["x_rms_m"] = rec["x_rms_model"] = None
+    rec = {"param": param, "value": value, "options": options}
+    try:
+        d = design(ETLFParams(**kw), order=value if field is None else None, seed=seed,
+                   maxiter=maxiter, progress=lambda *a: None)
+        v = verify(d)
+        J, J_opt = riccati_bound(d["E"], d["K"], d["Ka"])
+        rec.update({"x_rms_m": v["x_rms_m"], "x_rms_model": v["x_rms_model"],
+                    "gamma_dac": v["gamma_dac"], "modulus_margin": v["modulus_margin"],
+                    "u_rms": v["u_rms"], "feasible": all(v["requirements"].values()),
+                    "order": d["order"], "J": J, "J_lower_riccati": J_opt,
+                    "controller_source": d["controller_source"], "stable": v["stable"]})
+        if not rec["stable"]:        # no design at this point: nothing to plot as if it were one
+            rec["x_rms_m"] = rec["x_rms_model"] = None
+    except Exception as exc:  # noqa: BLE001 - recorded with its reason; the sweep goes on
+        rec.update({"x_rms_m": None, "x_rms_model": None, "feasible": False, "stable": False,
+                    "J": None, "J_lower_riccati": None,
+                    "error": f"{type(exc).__name__}: {exc}"})
+    rec["seconds"] = time.perf_counter() - t0
     rec = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in rec.items()}
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(rec, indent=1))
+    _write_atomic(path, json.dumps(rec, indent=1))
     return rec | {"cached": False}
 
 
 def sweep(param, values, out, jobs=1, scheduler=None, seed=0, maxiter=40, progress=print):
     from joblib import Parallel, delayed, parallel_config
+    values = list(dict.fromkeys(canonical_value(param, v) for v in values))
     tasks = [delayed(run_point)(param, v, seed, maxiter, out) for v in values]
     if scheduler:
         try:
@@ -85,11 +155,15 @@ def _collect(gen, param, progress, total=None):
     bar = Progress(total or 1, f"sweep {param}", stream=sys.stderr if progress else None)
     for r in gen:
         recs.append(r)
+        if r.get("error"):
+            bar.update(f"{param}={r['value']}: no design ({r['error']})"
+                       f"{' (cached)' if r['cached'] else ''}")
+            continue
         x = f"{r['x_rms_m']:.3e} m" if r["x_rms_m"] is not None else "– (closed loop unstable)"
         J = f"{r['J']:.4g}" if r["J"] is not None else "–"
+        Jl = f"{r['J_lower_riccati']:.4g}" if r["J_lower_riccati"] is not None else "–"
         bar.update(f"{param}={r['value']}: x_rms {x}, J {J} (Riccati lower bound "
-                   f"{r['J_lower_riccati']:.4g}), feasible {r['feasible']}"
-                   f"{' (cached)' if r['cached'] else ''}")
+                   f"{Jl}), feasible {r['feasible']}{' (cached)' if r['cached'] else ''}")
     return recs
 
 
@@ -98,12 +172,12 @@ def main(args):
     recs = sweep(args.param, args.values, args.out, jobs=args.jobs, scheduler=args.scheduler,
                  seed=args.seed, maxiter=args.maxiter)
     out = Path(args.out)
-    (out / "sweep.json").write_text(json.dumps(recs, indent=1))
+    _write_atomic(out / "sweep.json", json.dumps(recs, indent=1))
     plt = pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
     xs = [r["value"] for r in recs]
     pos = range(len(xs))
-    st = [bool(r.get("stable", True)) for r in recs]
+    st = [bool(r.get("stable", True)) and r["x_rms_m"] is not None for r in recs]
     ax.semilogy([p for p, k in zip(pos, st) if k], [r["x_rms_m"] for r, k in zip(recs, st) if k],
                 "o-", label="x_rms (x_m), verified")
     if not all(st):
@@ -113,7 +187,8 @@ def main(args):
     ax.set_ylabel("x_rms [m]")
     ax2.plot(pos, [r["J"] if r["J"] is not None else np.nan for r in recs], "o-",
              label="design (non-smooth / reduced start)")
-    ax2.plot(pos, [r["J_lower_riccati"] for r in recs], "k--", marker="v",
+    ax2.plot(pos, [r["J_lower_riccati"] if r["J_lower_riccati"] is not None else np.nan
+                   for r in recs], "k--", marker="v",
              label="lower bound: full-order Riccati optimum")
     ax2.set_ylabel("combined H2 cost J (x and u, normalised)")
     for a in (ax, ax2):

@@ -16,7 +16,8 @@ in the order the blocks are listed, each block's copies consecutively.
 
 import numpy as np
 
-from ._exceptions import DimensionError, GoalError
+from ._exceptions import ArgumentError, DimensionError, GoalError
+from ._validate import check_int
 
 __all__ = ["TunableGain"]
 
@@ -40,12 +41,14 @@ class TunableGain:
     """
 
     def __init__(self, name, size, initial, lower=None, upper=None, copies=1, log=True):
-        self.name = str(name)
-        if int(size) != size or size < 1:
-            raise DimensionError(f"block {name!r}: size must be a positive integer; got {size!r}")
-        self.size, self.copies, self.log = int(size), int(copies), bool(log)
-        if self.copies < 1:
-            raise DimensionError(f"block {name!r}: copies must be >= 1; got {copies!r}")
+        if not isinstance(name, str) or not name:
+            raise ArgumentError(f"block name must be a non-empty string; got {name!r}")
+        self.name = name
+        self.size = check_int(size, f"block {name!r}: size", low=1)
+        self.copies = check_int(copies, f"block {name!r}: copies", low=1)
+        if not isinstance(log, (bool, np.bool_)):
+            raise ArgumentError(f"block {name!r}: log must be True or False; got {log!r}")
+        self.log = bool(log)
         self.initial = self._vec(initial, "initial")
         dlo, dhi = (self.initial / 100, self.initial * 100) if log else (-np.inf, np.inf)
         self.lower = self._vec(dlo if lower is None else lower, "lower")
@@ -55,12 +58,23 @@ class TunableGain:
         if log and (np.any(self.lower <= 0) or np.any(self.initial <= 0)):
             raise GoalError(f"block {name!r}: log parameterisation needs positive values and "
                             "bounds; use log=False for gains that may change sign")
+        out = (self.initial < self.lower) | (self.initial > self.upper)
+        if np.any(out):
+            raise GoalError(f"block {name!r}: initial value(s) {self.initial[out]} outside the "
+                            f"bounds [{self.lower[out]}, {self.upper[out]}]")
 
     def _vec(self, v, what):
-        v = np.broadcast_to(np.asarray(v, dtype=float), (self.size,)).copy() if np.ndim(v) == 0 \
-            else np.asarray(v, dtype=float).ravel()
+        if np.iscomplexobj(np.asarray(v)):
+            raise ArgumentError(f"block {self.name!r}: {what} must be real; got {v!r}")
+        try:
+            arr = np.asarray(v, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ArgumentError(f"block {self.name!r}: {what} must be numeric; got {v!r}") from exc
+        v = np.broadcast_to(arr, (self.size,)).copy() if arr.ndim == 0 else arr.ravel()
         if v.shape != (self.size,):
             raise DimensionError(f"block {self.name!r}: {what} has {v.size} entries, expected {self.size}")
+        if np.any(np.isnan(v)):
+            raise GoalError(f"block {self.name!r}: {what} contains NaN")
         if what == "initial" and not np.all(np.isfinite(v)):
             raise GoalError(f"block {self.name!r}: initial value must be finite")
         return v

@@ -9,6 +9,7 @@ expected, and what to try.
 
 __all__ = [
     "H2HinfError",
+    "ArgumentError",
     "DimensionError",
     "NonFiniteError",
     "UnsupportedSystemError",
@@ -20,11 +21,16 @@ __all__ = [
     "SolverError",
     "BackendMissingError",
     "DataMissingError",
+    "NumericalWarning",
 ]
 
 
 class H2HinfError(Exception):
     """Root of every exception raised on purpose by h2hinf."""
+
+
+class ArgumentError(H2HinfError, ValueError, TypeError):
+    """A scalar argument of the wrong type or outside its range (names the argument)."""
 
 
 class DimensionError(H2HinfError, ValueError):
@@ -69,3 +75,7 @@ class BackendMissingError(H2HinfError, ImportError):
 
 class DataMissingError(H2HinfError, FileNotFoundError):
     """A data file (COMPleib, ET curves) is not where it was looked for."""
+
+
+class NumericalWarning(UserWarning):
+    """A result computed at reduced certainty (the message says what and by how much)."""

@@ -38,6 +38,7 @@ import scipy.linalg as sla
 from scipy.linalg import lapack
 from scipy.optimize import minimize_scalar
 
+from ._stability import is_hurwitz
 from ._statespace import as_abcd, balance_states
 
 __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfInfo",
@@ -200,7 +201,7 @@ class _Prepared:
         return np.linalg.svd(G, compute_uv=False)[:, 0]
 
     def stable(self):
-        return stable_eigs(self.poles, np.linalg.norm(self.A, 1) if self.n else 0.0)
+        return is_hurwitz(self.A, balanced=True)
 
     def G(self, w):
         """Frequency response at one frequency ``w`` [rad/s]."""
@@ -448,24 +449,25 @@ def _level_set(prep, tol, maxiter=50):
     return lb, wpk, it
 
 
-def _hinf_peaks_known(sys, tol, active_rtol, known=None, value_only=False):
+def _hinf_peaks_known(sys, tol, active_rtol, known=None, value_only=False, known_stable=False):
     """:func:`hinf_peaks`, and the level-set result ``(γ, ω, its)`` to pass back as ``known``.
 
     With ``known`` from an earlier call on the same matrices (bitwise), the
     result is the one :func:`hinf_peaks` would return, without repeating the
     level-set iteration.  ``value_only``: the level-set value alone (``γ``
     certified to ``tol``, no peak list) — what :func:`hinfnorm` returns.
+    ``known_stable``: the caller has decided stability (the tuner).
     """
     A, B, C, D = as_abcd(sys)
     prep = _Prepared(A, B, C, D)
-    trivial = _hinf_trivial(prep)
+    trivial = _hinf_trivial(prep, known_stable)
     if trivial is not None:
         return trivial, None
     if known is None:
         known = _level_set(prep, tol)
     if value_only:
         return HinfInfo(float(known[0]), float(known[1]), [], True, known[2]), known
-    return _hinf_info(prep, tol, active_rtol, known), known
+    return _hinf_info(prep, tol, active_rtol, known, known_stable), known
 
 
 def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
@@ -525,18 +527,18 @@ def _level_decision(prep, level, margin=1e-7, known_stable=False):
     return 0
 
 
-def _hinf_trivial(prep):
+def _hinf_trivial(prep, known_stable=False):
     """The result for an empty channel or an unstable system, else None."""
     if prep.m == 0 or prep.p == 0:
         return HinfInfo(0.0, 0.0, [], True, 0)
-    if not prep.stable():
+    if not known_stable and not prep.stable():
         k = int(np.argmax(prep.poles.real))
         return HinfInfo(np.inf, float(abs(prep.poles[k].imag)), [], False, 0)
     return None
 
 
-def _hinf_info(prep, tol, active_rtol, known=None):
-    trivial = _hinf_trivial(prep)
+def _hinf_info(prep, tol, active_rtol, known=None, known_stable=False):
+    trivial = _hinf_trivial(prep, known_stable)
     if trivial is not None:
         return trivial
     # ``known``: the (γ, ω, its) that _level_set returned for this very system
@@ -634,15 +636,49 @@ def _lyap(F, M):
     """
     T, Z = sla.schur(F, output="real", check_finite=False)
     Mt = Z.T @ M
-    Y, scale, info = lapack.dtrsyl(T, T, -(Mt @ Mt.T), trana="N", tranb="T", isgn=1)
+    R = -(Mt @ Mt.T)
+    Y, scale, info = lapack.dtrsyl(T, T, R, trana="N", tranb="T", isgn=1)
     if info < 0:
         raise RuntimeError(f"LAPACK dtrsyl failed (info={info})")
-    Y = Y / scale
+    if info == 1:
+        # dtrsyl met λ_i + λ_j below eps·‖T‖ and *perturbed* it (a stable pole at -1e-10 beside
+        # one at -1e6 gave Q11 = -4.5e9 for the exact 5e9): solve without perturbation
+        Y = _quasi_triangular_lyap(T, R)
+    else:
+        Y = Y / scale
     X = Z @ Y @ Z.T
     return (X + X.T) / 2, T
 
 
-def h2_gramians(sys, gramians="Q"):
+def _quasi_triangular_lyap(T, R):
+    """``T Y + Y Tᵀ = R`` for quasi-upper-triangular ``T``, block column by block column.
+
+    Column block ``j`` (1×1 or 2×2 diagonal block of ``T``) satisfies
+    ``T Y_j + Y_j T_jjᵀ = R_j - Σ_{k>j} Y_k T_jkᵀ``, solved as one dense system
+    (Kronecker form of size n or 2n) with partial pivoting and no perturbation
+    of near-singular denominators.  O(n⁴): a fallback for LAPACK's perturbed case.
+    """
+    n = T.shape[0]
+    Y = np.zeros((n, n))
+    blocks, i = [], 0
+    while i < n:
+        k = 2 if i + 1 < n and T[i + 1, i] != 0.0 else 1
+        blocks.append((i, k))
+        i += k
+    for i, k in reversed(blocks):
+        cols = slice(i, i + k)
+        rhs = R[:, cols] - Y[:, i + k:] @ T[cols, i + k:].T
+        Tjj = T[cols, cols]
+        # vec(T Y_j + Y_j Tjjᵀ) = (I_k ⊗ T + Tjj ⊗ I_n) vec(Y_j)
+        K = np.kron(np.eye(k), T) + np.kron(Tjj, np.eye(n))
+        try:
+            Y[:, cols] = np.linalg.solve(K, rhs.reshape(-1, order="F")).reshape((n, k), order="F")
+        except np.linalg.LinAlgError:          # λ_i + λ_j = 0 exactly: no solution
+            return np.full((n, n), np.nan)
+    return Y
+
+
+def h2_gramians(sys, gramians="Q", known_stable=False):
     r"""H2 norm with the Gramians needed for its gradient.
 
     Parameters
@@ -650,6 +686,9 @@ def h2_gramians(sys, gramians="Q"):
     sys : control.StateSpace or (A, B, C, D)
     gramians : {"Q", "PQ", ""}
         Which Gramians to return besides the norm.
+    known_stable : bool
+        The caller has decided stability (the tuner, from its own spectral
+        abscissa): skip the test.
 
     Returns
     -------
@@ -664,11 +703,9 @@ def h2_gramians(sys, gramians="Q"):
         return H2Info(np.inf if np.any(D) else 0.0, np.zeros((0, 0)), np.zeros((0, 0)), True)
     d = balance_states(A, B, C)
     As, Bs, Cs = A * d[None, :] / d[:, None], B / d[:, None], C * d[None, :]
-    Qs, T = _lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
-    ev = _quasi_tri_eigs(T) if n >= 3 else np.linalg.eigvals(T)
-    stable = stable_eigs(ev, np.linalg.norm(As, 1))
-    if not stable:
+    if not known_stable and not is_hurwitz(As, balanced=True):
         return H2Info(np.inf, None, None, False)
+    Qs, T = _lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
     val2 = float(np.sum((Qs @ Bs) * Bs))
     value = np.inf if np.any(D) else np.sqrt(max(val2, 0.0))
     P = Q = None
@@ -734,10 +771,21 @@ def freqresp(sys, omega):
 
 
 def is_stable(sys):
-    """True when every pole has a strictly negative real part."""
+    """True when every pole has a strictly negative real part.
+
+    Each computed pole is compared with its own rounding-error bound; poles
+    that double precision cannot place are decided in 50-digit arithmetic
+    (:func:`h2hinf._stability.is_hurwitz`): right on stiff spectra
+    (``diag(-1e-10, -1e6)``) and on ill-conditioned loops alike.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> is_stable((np.diag([-1e-10, -1e6]), np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1))))
+    True
+    """
     A, B, C, D = as_abcd(sys)
     if A.shape[0] == 0:
         return True
     d = balance_states(A, B, C)
-    Ab = A * d[None, :] / d[:, None]
-    return stable_eigs(np.linalg.eigvals(Ab), np.linalg.norm(Ab, 1))
+    return is_hurwitz(A * d[None, :] / d[:, None], balanced=True)

@@ -77,17 +77,31 @@ class Plant:
         if isinstance(P, ct.StateSpace):
             self.w_labels = list(P.input_labels[:self.nw])
             self.z_labels = list(P.output_labels[:self.nz])
+            self.u_labels = list(P.input_labels[self.nw:])
+            self.y_labels = list(P.output_labels[self.nz:])
         else:
             self.w_labels = [f"w[{i}]" for i in range(self.nw)]
             self.z_labels = [f"z[{i}]" for i in range(self.nz)]
+            self.u_labels = [f"u[{i}]" for i in range(self.nu)]
+            self.y_labels = [f"y[{i}]" for i in range(self.ny)]
         self.B, self.C, self.D = B, C, D
 
     @property
     def sys(self):
         """The plant as a ``control.StateSpace`` (w and z keep their signal names)."""
         return ct.StateSpace(self.A, self.B, self.C, self.D, remove_useless_states=False,
-                             inputs=list(self.w_labels) + [f"u[{i}]" for i in range(self.nu)],
-                             outputs=list(self.z_labels) + [f"y[{i}]" for i in range(self.ny)])
+                             inputs=list(self.w_labels) + list(self.u_labels),
+                             outputs=list(self.z_labels) + list(self.y_labels))
+
+    def controller(self, Ak, Bk, Ck, Dk, name="K"):
+        """A controller as a ``control.StateSpace`` named for this plant.
+
+        Its inputs are the plant's measurement names and its outputs the
+        plant's control names, so that ``control.interconnect`` connects it
+        by name (``u = K y``).
+        """
+        return ct.StateSpace(Ak, Bk, Ck, Dk, remove_useless_states=False, name=name,
+                             inputs=list(self.y_labels), outputs=list(self.u_labels))
 
     # -- standard assumptions --------------------------------------------------
     def _uncontrollable_modes(self, A, B, tol):

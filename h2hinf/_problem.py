@@ -65,6 +65,11 @@ class Problem:
         for b in self.blocks:
             if not isinstance(b, TunableGain):
                 raise GoalError(f"blocks must be TunableGain objects; got {type(b).__name__}")
+        names = [b.name for b in self.blocks]
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise GoalError(f"two tunable blocks are named {dup[0]!r}; block names must be unique "
+                            "(results report each block by name)")
         nbl = sum(b.nchannels for b in self.blocks)
         self.nblock = nbl
         if nbl:
@@ -77,6 +82,9 @@ class Problem:
             self.plant = Plant(P, nmeas, ncon)
         if not isinstance(objective, Goal):
             raise GoalError(f"objective must be an H2 or Hinf goal; got {type(objective).__name__}")
+        if isinstance(constraints, Goal):
+            raise GoalError("constraints must be a sequence of goals; got one goal — "
+                            "write constraints=[goal]")
         constraints = list(constraints)
         for i, c in enumerate(constraints):
             if not isinstance(c, Goal):
@@ -123,6 +131,7 @@ class Problem:
         D2 = Dm[np.ix_(keep_out, keep_in)] + Dm[keep_out][:, iv] @ Vi
         P2 = Plant((A2, B2, C2, D2), ny, nu)
         P2.w_labels, P2.z_labels = F.w_labels, F.z_labels
+        P2.u_labels, P2.y_labels = F.u_labels[nb:], F.y_labels[nb:]
         return P2
 
     def with_blocks(self, values):
@@ -173,9 +182,10 @@ class Problem:
         ``block_values`` (one array per tunable block) default to the blocks'
         initial values.
         """
-        Acl, Bcl, Ccl, Dcl = lft_matrices(self._plant_at(block_values),
-                                          *controller_matrices(K, self.ncon, self.nmeas))
-        return ct.StateSpace(Acl, Bcl, Ccl, Dcl, remove_useless_states=False)
+        pl = self._plant_at(block_values)
+        Acl, Bcl, Ccl, Dcl = lft_matrices(pl, *controller_matrices(K, self.ncon, self.nmeas))
+        return ct.StateSpace(Acl, Bcl, Ccl, Dcl, remove_useless_states=False,
+                             inputs=list(pl.w_labels), outputs=list(pl.z_labels))
 
     def channel_matrices(self, i, cl):
         """(A, B, C, D) of goal ``i``'s weighted channel from closed-loop matrices ``cl``."""

@@ -10,9 +10,13 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._exceptions import DimensionError, UnsupportedSystemError
+from ._stability import is_hurwitz
 from ._statespace import as_abcd, as_statespace
 
 __all__ = ["balred", "stable_unstable_split", "hankel_singular_values"]
+
+#: Hankel singular values below this fraction of the largest are rounding, not states
+_HSV_RTOL = 1e-12
 
 
 def stable_unstable_split(A, B, C):
@@ -56,8 +60,11 @@ def balred(sys, order, method="truncate"):
     ----------
     sys : control.StateSpace or (A, B, C, D)
     order : int
-        States of the result (≥ the number of unstable poles).  A system
-        already of lower order is returned unchanged.
+        States of the result at most (≥ the number of unstable poles).  A
+        system already of lower order is returned unchanged; states whose
+        Hankel singular value is below 1e-12 of the largest are never kept
+        (they are rounding), so asking more than the numerically minimal order
+        returns that minimal order.  The stable part of the result is stable.
     method : {"truncate", "matchdc"}
         Plain truncation, or singular-perturbation residualisation of the
         discarded stable states (keeps the DC gain).
@@ -83,8 +90,11 @@ def balred(sys, order, method="truncate"):
     Q = sla.solve_continuous_lyapunov(As.T, -Cs.T @ Cs)
     Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
     U, s, Vt = np.linalg.svd(Lq.T @ Lp)
-    keep = s[:ks] > 0
-    ks = int(np.sum(keep))
+    # Hankel singular values at rounding level are not states of the system: their balancing
+    # directions are noise, and keeping them gave unstable models of stable systems whenever
+    # the order asked exceeded the minimal one (the ET-LF Riccati controller, 41 states,
+    # minimal 19: a pole at Re +1.5…+26 for every order 21–40)
+    ks = min(ks, int(np.sum(s > _HSV_RTOL * s[0]))) if s.size and s[0] > 0 else 0
     sk = s[:ks] ** -0.5
     Tl = (sk[:, None] * U[:, :ks].T) @ Lq.T        # W^T
     Tr = Lp @ Vt[:ks].T * sk[None, :]              # V, W^T V = I
@@ -109,6 +119,14 @@ def balred(sys, order, method="truncate"):
             Dr = Dr - C2 @ X[:, ks:]
     elif method not in ("truncate", "matchdc"):
         raise ValueError(f"method must be 'truncate' or 'matchdc'; got {method!r}")
+    # balanced truncation keeps a stable part stable in exact arithmetic when σ_k > σ_{k+1};
+    # where rounding breaks it, drop the weakest kept state until it holds
+    while ks > 0 and not is_hurwitz(Ar):
+        ks -= 1
+        sk = s[:ks] ** -0.5
+        Tl = (sk[:, None] * U[:, :ks].T) @ Lq.T
+        Tr = Lp @ Vt[:ks].T * sk[None, :]
+        Ar, Br, Cr, Dr = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr, D.copy()
     A_out = sla.block_diag(Ar, Au)
     B_out = np.vstack([Br, Bu])
     C_out = np.hstack([Cr, Cu])

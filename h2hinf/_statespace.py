@@ -10,7 +10,15 @@ from ._exceptions import DimensionError, NonFiniteError, UnsupportedSystemError
 __all__ = ["as_abcd", "as_statespace", "balance_states"]
 
 
+def _reject_complex(M, name):
+    if np.iscomplexobj(M):
+        raise UnsupportedSystemError(
+            f"{name} is complex; h2hinf handles real systems only (a complex matrix was "
+            "about to lose its imaginary part). Realise the system in real form.")
+
+
 def _as_2d_float(M, name):
+    _reject_complex(np.asarray(M) if not isinstance(M, np.ndarray) else M, name)
     try:
         M = np.array(M, dtype=float, ndmin=2)
     except (TypeError, ValueError) as exc:
@@ -58,6 +66,8 @@ def as_abcd(sys, name="sys"):
                 f"{name} is discrete-time (dt={sys.dt}); h2hinf handles continuous time only. "
                 "Convert with a bilinear (Tustin) map or use python-control's discrete routines."
             )
+        for M, k in zip((sys.A, sys.B, sys.C, sys.D), "ABCD"):
+            _reject_complex(np.asarray(M), f"{name}.{k}")
         A, B, C, D = (np.array(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
         n, m, p = sys.nstates, sys.ninputs, sys.noutputs
         A, B, C, D = A.reshape(n, n), B.reshape(n, m), C.reshape(p, n), D.reshape(p, m)

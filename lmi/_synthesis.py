@@ -66,9 +66,10 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
-from h2hinf import (DimensionError, GoalError, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
+from h2hinf import (ArgumentError, BackendMissingError, DimensionError, GoalError, UnsupportedSystemError, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
                     UNBOUNDED, UNSTABLE, UNVERIFIED, CONSTRAINTS_VIOLATED, Problem,
                     SynthesisResult, balance_states, hinfnorm)
+from h2hinf._validate import check_float, check_int
 
 __all__ = ["synthesize"]
 
@@ -721,6 +722,31 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     """
     if not isinstance(problem, Problem):
         raise TypeError(f"synthesize takes an h2hinf.Problem; got {type(problem).__name__}")
+    if np.ndim(margin) == 0:
+        check_float(margin, "margin", low=0.0)
+    else:
+        if len(margin) != 2:
+            raise ArgumentError(f"margin must be a number or a pair (goals, coupling); got {margin!r}")
+        for m in margin:
+            check_float(m, "margin", low=0.0)
+    obj_scale = check_float(obj_scale, "obj_scale", low=0.0, low_open=True, allow_none=True)
+    slack = check_float(slack, "slack", low=0.0)
+    max_norm = check_float(max_norm, "max_norm", low=0.0, low_open=True, allow_none=True)
+    max_refine = check_int(max_refine, "max_refine", low=0)
+    for r in regions:
+        if not hasattr(r, "lmi") or not hasattr(r, "contains"):
+            raise ArgumentError(f"regions must hold lmi.DecayRate, lmi.Disk or lmi.Sector objects; "
+                                f"got {r!r}")
+    if not isinstance(solver, str) or solver.upper() not in cp.installed_solvers():
+        raise BackendMissingError(
+            f"solver {solver!r} is not an installed CVXPY solver; installed: "
+            f"{', '.join(cp.installed_solvers())} (Clarabel is the default)")
+    if solver_options is not None and not isinstance(solver_options, dict):
+        raise ArgumentError(f"solver_options must be a dict; got {type(solver_options).__name__}")
+    if problem.plant.nx == 0:
+        raise UnsupportedSystemError(
+            "the plant has no states: the full-order controller is static; use "
+            "nonsmooth.tune(problem, order=0)")
     problem.check_assumptions()
     kinds = [g.kind for g in problem.goals]
     bounds_c = [g.bound for g in problem.goals[1:]]
@@ -916,7 +942,7 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
         res.message = (f"LMI {raw} but the controller reconstruction overflowed "
                        f"(cond(I - XY) = {cond:.1e})")
         return res
-    res.K = ct.StateSpace(Ak, Bk, Ck, Dk, remove_useless_states=False)
+    res.K = problem.plant.controller(Ak, Bk, Ck, Dk)
     ev = problem.evaluate(res.K)
     res.values, res.stable = ev["values"], ev["stable"]
     # a certificate: every achieved value at or below its bound, without tolerance

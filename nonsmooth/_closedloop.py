@@ -251,8 +251,9 @@ class ClosedLoopMap:
         that :meth:`goal_pieces` can reuse on the same closed loop."""
         A, B, C, D = self.channel(j, cl)
         if self.prob.goals[j].kind == "H2":
-            return h2_gramians((A, B, C, D), gramians="").value
-        info, known = _hinf_peaks_known((A, B, C, D), tol, 0.0, value_only=True)
+            return h2_gramians((A, B, C, D), gramians="", known_stable=True).value
+        info, known = _hinf_peaks_known((A, B, C, D), tol, 0.0, value_only=True,
+                                        known_stable=True)
         if level is not None:
             level[j] = known
         return info.gamma
@@ -266,7 +267,7 @@ class ClosedLoopMap:
         if goal.kind == "H2":
             if np.any(D):
                 return np.inf, []
-            info = h2_gramians((A, B, C, D), gramians="PQ")
+            info = h2_gramians((A, B, C, D), gramians="PQ", known_stable=True)
             nu_ = info.value
             if not np.isfinite(nu_) or nu_ == 0:
                 return nu_, []
@@ -276,7 +277,7 @@ class ClosedLoopMap:
             GC = C @ P / nu_
             FB, FC, _ = self._lift(j, GB, GC, None, cl)
             return nu_, [Piece(nu_, self.grad_x(GA, FB, FC, None, aux), j)]
-        info, _ = _hinf_peaks_known((A, B, C, D), tol, active_rtol, known)
+        info, _ = _hinf_peaks_known((A, B, C, D), tol, active_rtol, known, known_stable=True)
         if not np.isfinite(info.gamma):
             return np.inf, []
         pieces = []

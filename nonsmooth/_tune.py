@@ -8,7 +8,8 @@ import numpy as np
 
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, DimensionError, MAXITER, STALLED, UNSTABLE,
                     Problem, SynthesisResult, balred)
-from h2hinf._exceptions import H2HinfError, UnsupportedSystemError
+from h2hinf._exceptions import ArgumentError, H2HinfError, UnsupportedSystemError
+from h2hinf._validate import check_float, check_int
 from h2hinf._norms import _level_decision, _Prepared, stable_eigs
 from h2hinf._problem import controller_matrices
 
@@ -331,6 +332,30 @@ def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None
     """
     if not isinstance(problem, Problem):
         raise TypeError(f"tune takes an h2hinf.Problem; got {type(problem).__name__}")
+    order = check_int(order, "order", low=0, allow_none=True, exc=DimensionError)
+    starts = check_int(starts, "starts", low=0)
+    seed = check_int(seed, "seed", low=0, allow_none=True)
+    maxiter = check_int(maxiter, "maxiter", low=0)
+    n_jobs = check_int(n_jobs, "n_jobs", low=1)
+    tol = check_float(tol, "tol", low=0.0, low_open=True)
+    eps = check_float(eps, "eps", low=0.0, low_open=True)
+    ftol = check_float(ftol, "ftol", low=0.0)
+    max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
+                               allow_none=True)
+    if structure is not None:
+        if not isinstance(structure, dict):
+            raise ArgumentError(f"structure must be a dict of masks keyed 'A', 'B', 'C', 'D'; "
+                                f"got {type(structure).__name__}")
+        unknown = sorted(set(structure) - {"A", "B", "C", "D"})
+        if unknown:
+            raise ArgumentError(f"structure has unknown key(s) {unknown}; the masks are keyed "
+                                "'A', 'B', 'C', 'D'")
+    if block_start is not None:
+        if len(block_start) != len(problem.blocks):
+            raise DimensionError(f"block_start has {len(block_start)} entries; the problem has "
+                                 f"{len(problem.blocks)} blocks")
+        for b, v in zip(problem.blocks, block_start):
+            b._vec(v, "block_start")
     t0 = time.perf_counter()
     nu, ny = problem.ncon, problem.nmeas
     if start is not None and isinstance(start, SynthesisResult):
@@ -373,7 +398,7 @@ def tune(problem, order=None, start=None, *, starts=0, seed=None, structure=None
     best = min(runs, key=key)
     cmap = best["cmap"]
     K, blocks = cmap.unpack(best["x"])
-    Kss = ct.StateSpace(K["A"], K["B"], K["C"], K["D"], remove_useless_states=False)
+    Kss = problem.plant.controller(K["A"], K["B"], K["C"], K["D"])
     ev = problem.evaluate(Kss, block_values=blocks if problem.blocks else None)
     res = SynthesisResult(K=Kss, values=ev["values"], stable=ev["stable"],
                           blocks={b.name: v for b, v in zip(problem.blocks, blocks)},

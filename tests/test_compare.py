@@ -135,3 +135,56 @@ def test_compleib_study_rows_check_the_lower_bound():
     assert ac2["full_order_lower"] <= ac2["full_order_lmi"] * (1 + 1e-6)
     assert roc4["full_order_lower"] is None and "optimal_inaccurate" in roc4["full_order_lower_note"]
     assert "above_lower_bound" not in roc4
+
+
+def _fake_pipeline(monkeypatch, calls):
+    """Stand-ins for the ET-LF pipeline: deterministic records in microseconds."""
+    import paper_figures.pipeline as pp
+
+    def design(params, order=None, seed=0, maxiter=40, progress=None, **kw):
+        calls.append((params.Wrob, seed, maxiter))
+        if params.Wrob > 0.7:
+            raise ValueError("no controller meets the modulus margin")
+        return {"E": None, "K": None, "Ka": None, "order": 10, "controller_source": "fake",
+                "x": params.Wrob * 1e-15 * (1 + seed) / maxiter}
+
+    def verify(d):
+        return {"x_rms_m": d["x"], "x_rms_model": d["x"], "gamma_dac": 0.5, "modulus_margin": 0.5,
+                "u_rms": [1.0, 2.0, 3.0], "requirements": {"x": True}, "stable": True}
+
+    monkeypatch.setattr(pp, "design", design)
+    monkeypatch.setattr(pp, "verify", verify)
+    monkeypatch.setattr(pp, "riccati_bound", lambda E, K, Ka: (1.0, 0.5))
+
+
+def test_sweep_cache_is_keyed_atomic_and_survives_corruption(tmp_path, monkeypatch):
+    from compare.sweep import sweep
+    calls = []
+    _fake_pipeline(monkeypatch, calls)
+    quiet = dict(jobs=1, progress=None)
+    # "0.25" and "0.250" are one point
+    first = sweep("modulus-margin", ["0.25", "0.250", "0.3"], tmp_path, maxiter=5, **quiet)
+    assert [r["value"] for r in first] == [0.25, 0.3] and len(calls) == 2
+    # another --maxiter (or --seed) is another point, not a stale cache hit
+    other = sweep("modulus-margin", ["0.25"], tmp_path, maxiter=6, **quiet)
+    assert not other[0]["cached"] and other[0]["x_rms_m"] != first[0]["x_rms_m"]
+    assert other[0]["options"]["maxiter"] == 6
+    # a truncated, an empty and a '{}' point file are recomputed, the rest read
+    files = sorted((tmp_path / "points").glob("modulus-margin=0.3__*.json"))
+    assert len(files) == 1
+    for text in ('{"param": "modulus-margin", "va', "", "{}"):
+        files[0].write_text(text)
+        again = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, maxiter=5, **quiet)
+        assert [r["cached"] for r in again] == [True, False]
+        assert again[1]["x_rms_m"] == first[1]["x_rms_m"]
+    assert not list((tmp_path / "points").glob("*.tmp"))      # no partial files left
+    # a point whose design fails is recorded with its reason; the sweep goes on
+    mixed = sweep("modulus-margin", ["0.8", "0.25"], tmp_path, maxiter=5, **quiet)
+    assert mixed[0]["feasible"] is False and "modulus margin" in mixed[0]["error"]
+    assert mixed[1]["feasible"] is True
+    # interrupted after the first point, then resumed: the same records as one full run
+    part = sweep("modulus-margin", ["0.25"], tmp_path / "b", maxiter=5, **quiet)
+    resumed = sweep("modulus-margin", ["0.25", "0.3"], tmp_path / "b", maxiter=5, **quiet)
+    full = sweep("modulus-margin", ["0.25", "0.3"], tmp_path / "c", maxiter=5, **quiet)
+    strip = lambda rs: [{k: v for k, v in r.items() if k not in ("cached", "seconds")} for r in rs]
+    assert strip(resumed) == strip(full) and part[0]["x_rms_m"] == full[0]["x_rms_m"]

@@ -342,3 +342,30 @@ def test_multiprecision_sdp_route_matches_clarabel(mixed):
     # the certificate of the pure H2 problem is the Riccati optimum 7.748350599
     if not mixed:
         assert 7.748350599 * (1 - 1e-6) <= mp.values[0] <= mp.bounds[0] <= 7.748350599 * 1.001
+
+
+@pytest.mark.parametrize("d22", [0.5, -2.0])
+def test_hinf_with_d22_matches_the_d22_free_optimum(d22):
+    """D22 leaves the full-order H∞ optimum unchanged (K ↦ K(I + D22 K)⁻¹ is a bijection of the
+    stabilising controllers); Scherer Ex. 7 H∞ is 9.5081 (published).  With the sign of the
+    D22 loop transformation flipped the LMI returned success at 11.03."""
+    P, part = scherer_ex7()
+    D = np.array(P.D, float)
+    D[-1, -1] = d22
+    P2 = ct.ss(P.A, P.B, P.C, D)
+    prob = Problem(P2, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+    assert 9.5081 * (1 - 5e-3) <= r.values[0] <= 9.5081 * 1.005
+
+
+def test_weighted_three_goal_mixed_problem_against_its_own_channels():
+    """Three goals with input and output weights: every returned value (and bound) refers to
+    the weighted channel, checked against AB13DD / Lyapunov on that channel."""
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"], output_weight=[1.0, 2.0, 0.5]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=30.0, input_weight=2.0),
+                                H2(0, part["h2_outputs"][:1], bound=50.0, output_weight=3.0)])
+    r = lmi.synthesize(prob)
+    check_verified(prob, r)
+    assert r.values[1] <= 30.0 and r.values[2] <= 50.0

@@ -20,10 +20,13 @@ def one_sided(f, x, d, h=1e-7):
     return (f(x + h * d) - f(x)) / h
 
 
-def stabilised_problem(seed, order, kind, blocks=False):
+def stabilised_problem(seed, order, kind, blocks=False, weighted=False):
     rng = np.random.default_rng(seed)
     P = random_plant(rng, 4, nw=2, nu=1, nz=2, ny=1)
-    goal = H2() if kind == "H2" else Hinf()
+    # goal weights enter the gradient map on both sides (dropping the input weight from the
+    # H2 gradient left it off by a factor 4.2 while every unweighted test passed)
+    wts = dict(input_weight=[2.0, 0.5], output_weight=[3.0, 0.7]) if weighted else {}
+    goal = H2(**wts) if kind == "H2" else Hinf(**wts)
     prob = Problem(P, 1, 1, objective=goal)
     # any stabilising start will do; the H2-optimal one is robust to perturbation and
     # does not equalise H∞ peaks
@@ -42,10 +45,11 @@ def full_order_map(prob, K, order, rng):
     return ClosedLoopMap(prob, st, (Kr.A, Kr.B, Kr.C, Kr.D))
 
 
+@pytest.mark.parametrize("weighted", [False, True])
 @pytest.mark.parametrize("kind", ["H2", "Hinf"])
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_goal_gradient_matches_finite_differences(kind, seed):
-    prob, K, rng = stabilised_problem(seed, 4, kind)
+def test_goal_gradient_matches_finite_differences(kind, seed, weighted):
+    prob, K, rng = stabilised_problem(seed, 4, kind, weighted=weighted)
     m = full_order_map(prob, K, K.nstates, rng)
     # move off the optimum (where H∞ peaks equalise) to a stable point with a simple peak
     step = 0.02

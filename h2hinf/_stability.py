@@ -1,0 +1,135 @@
+r"""The library's one test of continuous-time stability (Hurwitz ``A``).
+
+A fixed margin cannot be right both ways: relative to ‖A‖ it calls stiff
+stable systems unstable (``diag(-1e-10, -1e6)``: a margin of 1e-15·‖A‖ is
+1e-9), and a plain ``Re λ < 0`` trusts eigenvalues that rounding has moved
+across the axis (a high-gain loop whose computed spectrum has a pole at +3.73
+where the exact matrix is stable).  Instead each computed eigenvalue gets its
+first-order error bound (Wilkinson; Golub & Van Loan, Sec. 7.2.2)
+
+.. math:: |\delta\lambda_i| \lesssim c\, n\, \epsilon\, \|A\|_F\, \kappa_i, \qquad
+          \kappa_i = \frac{\|y_i\|\,\|x_i\|}{|y_i^* x_i|},
+
+with ``x_i``, ``y_i`` its right and left eigenvectors, after diagonal
+balancing.  An eigenvalue whose real part lies within its bound of the axis
+decides nothing in double precision: then the eigenvalues of the same
+(floating-point, hence exactly rational) matrix are either certified stable
+by a Lyapunov function whose residual is checked (one Bartels–Stewart solve),
+or recomputed in 50-digit arithmetic (mpmath), where the decision is made
+with a margin far below any physical time scale.  The last branch is rare
+(marginal or nearly defective spectra the Lyapunov test cannot certify) and
+costs ~0.5 s at n = 20.
+"""
+
+import warnings
+
+import numpy as np
+import scipy.linalg as sla
+
+from ._exceptions import NumericalWarning
+from ._statespace import balance_states
+
+__all__ = ["is_hurwitz"]
+
+#: safety factor on the first-order eigenvalue error bound
+_C = 10.0
+#: digits of the high-precision decision
+_DPS = 50
+#: largest order decided in high precision (mpmath's eig is pure Python: ~5 s at n = 40)
+_MP_MAX_N = 40
+#: margin of the last-resort decision, relative to each eigenvalue
+_REL = 1e-13
+
+
+def _condition_numbers(A):
+    """Eigenvalues and their condition numbers κ_i (inf for a defective eigenvalue)."""
+    ev, vl, vr = sla.eig(A, left=True, right=True, check_finite=False)
+    num = np.linalg.norm(vl, axis=0) * np.linalg.norm(vr, axis=0)
+    den = np.abs(np.sum(np.conj(vl) * vr, axis=0))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kappa = np.where(den > 0, num / den, np.inf)
+    return ev, kappa
+
+
+def _hurwitz_mp(A):
+    """All eigenvalues of the exact matrix ``A`` in the open left half-plane (50 digits)."""
+    import mpmath
+    ctx = mpmath.MPContext()
+    ctx.dps = _DPS
+    M = ctx.matrix(A.tolist())
+    ev = ctx.eig(M, left=False, right=False)
+    scale = max(float(np.abs(A).max()), 1e-300)
+    # eigenvalues of a 50-digit computation are good to ~1e-50·‖A‖·κ; a pole this close to
+    # the axis is on it for every purpose
+    return all(float(e.real) < -1e-30 * scale for e in ev)
+
+
+def _lyapunov_certificate(A):
+    """True when a Lyapunov function proves ``A`` Hurwitz despite rounding.
+
+    ``P`` solves ``AᵀP + PA = -I``; if ``P ≻ 0`` and the residual
+    ``R = AᵀP + PA + I`` has ``‖R‖₂ < 1/2`` (both with a margin for the
+    rounding of their own evaluation), then ``AᵀP + PA ≺ 0`` and every
+    eigenvalue of ``A`` has negative real part (Lyapunov).  Cheap (one
+    Bartels–Stewart solve) and certain when it says True; False decides nothing.
+    """
+    n = A.shape[0]
+    try:
+        with np.errstate(all="ignore"):
+            P = sla.solve_continuous_lyapunov(A.T, -np.eye(n))
+    except (np.linalg.LinAlgError, ValueError):
+        return False
+    if not np.all(np.isfinite(P)):
+        return False
+    P = (P + P.T) / 2
+    eps = np.finfo(float).eps
+    nP = np.linalg.norm(P, 2)
+    rounding = 4 * n * eps * (2 * np.linalg.norm(A, 2) * nP + 1)
+    R = A.T @ P + P @ A + np.eye(n)
+    if not np.linalg.norm(R, 2) + rounding < 0.5:
+        return False
+    return bool(np.linalg.eigvalsh(P)[0] > 4 * n * eps * nP)
+
+
+def is_hurwitz(A, balanced=False):
+    """True when every eigenvalue of ``A`` has a strictly negative real part.
+
+    Decided in double precision where every eigenvalue's real part exceeds
+    its error bound (see the module notes), else in 50-digit arithmetic.
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+    balanced : bool
+        ``A`` is already diagonally balanced (skip the scaling).
+    """
+    A = np.asarray(A, float)
+    n = A.shape[0]
+    if n == 0:
+        return True
+    if not balanced:
+        d = balance_states(A, np.zeros((n, 0)), np.zeros((0, n)))
+        A = A * d[None, :] / d[:, None]
+    if not np.all(np.isfinite(A)):
+        return False
+    ev, kappa = _condition_numbers(A)
+    err = _C * n * np.finfo(float).eps * np.linalg.norm(A) * kappa
+    re = ev.real
+    if np.all(re < -err):
+        return True
+    if np.any(re > err):
+        return False
+    # undecided in double precision: a Lyapunov certificate (cheap, certain when found)
+    # before 50-digit eigenvalues (certain, ~0.5 s at n = 20, 5 s at n = 40)
+    if _lyapunov_certificate(A):
+        return True
+    if n <= _MP_MAX_N:
+        return _hurwitz_mp(A)
+    # too large for the 50-digit route (the ET-LF loops, n = 82: four-fold nearly coincident
+    # disturbance-filter poles with κ ~ 1e11 leave -28 ± 28j "undecided"): the computed signs,
+    # said aloud
+    warnings.warn(f"stability of a {n}-state system decided from double-precision eigenvalues "
+                  f"that rounding could move by up to {np.max(err[~(re < -err)]):.2g} (nearly "
+                  "coincident poles); the 50-digit check runs up to n = "
+                  f"{_MP_MAX_N}", NumericalWarning, stacklevel=3)
+    return bool(np.all(re < -_REL * np.abs(ev)))
