@@ -6,7 +6,9 @@
 and ``--repeats`` runs of
 
 * ``lmi.synthesize`` (full order; skipped above ``--lmi-max-n``: 60–270 s at n = 50
-  on this 2-core machine),
+  on this 2-core machine) — its total time, its first solve's and its number of
+  solves — beside the installed peers (dkpy's ``HinfSynLmi``, one solve of its own
+  LMI; ``control.hinfsyn``),
 * ``nonsmooth.tune`` of a controller of order ``--tune-order`` from one seeded
   random start with ``--maxiter`` iterations at most — its total time and its
   time per iteration (the number of iterations to convergence varies from plant
@@ -40,6 +42,33 @@ def growth_exponent(n, t, n_min=8):
     return float(np.polyfit(np.log(n[ok]), np.log(t[ok]), 1)[0])
 
 
+def _peers(probs, repeats):
+    """Median times of the peers that are installed: dkpy's HinfSynLmi (one CVXPY + Clarabel
+    solve of its own LMI) and control.hinfsyn (SB10AD); never dependencies of the library."""
+    out = {}
+    try:
+        import dkpy
+    except ImportError:
+        dkpy = None
+    import control as ct
+    for name, fn in (("dkpy_seconds", None if dkpy is None else
+                      lambda p: dkpy.HinfSynLmi().synthesize(p.plant.sys, p.nmeas, p.ncon)),
+                     ("hinfsyn_seconds", lambda p: ct.hinfsyn(p.plant.sys, p.nmeas, p.ncon))):
+        if fn is None:
+            continue
+        ts = []
+        for prob in probs:
+            for _ in range(repeats):
+                t0 = time.perf_counter()
+                try:
+                    fn(prob)
+                except Exception:  # noqa: BLE001 - a peer's failure is timed, not fatal
+                    pass
+                ts.append(time.perf_counter() - t0)
+        out[name] = float(np.median(ts))
+    return out
+
+
 def run(orders=(4, 8, 16, 30, 60), repeats=1, seed=0, lmi_max_n=40, tune_order=2, maxiter=100,
         plants=3, progress=True):
     """Median times over ``plants`` seeded random plants per order × ``repeats`` runs each."""
@@ -51,14 +80,18 @@ def run(orders=(4, 8, 16, 30, 60), repeats=1, seed=0, lmi_max_n=40, tune_order=2
                  for k in range(plants)]
         row = {"n": int(n), "plants": plants, "repeats": repeats}
         if n <= lmi_max_n:
-            ts, st = [], []
+            ts, st, first, nsolve = [], [], [], []
             for prob in probs:
                 for _ in range(repeats):
                     t0 = time.perf_counter()
                     r = lmi.synthesize(prob)
                     ts.append(time.perf_counter() - t0)
+                    first.append(r.attempts[0]["seconds"])
                 st.append(r.status)
-            row.update(lmi_seconds=float(np.median(ts)), lmi_status=",".join(st))
+                nsolve.append(len(r.attempts))
+            row.update(lmi_seconds=float(np.median(ts)), lmi_first_solve_seconds=float(np.median(first)),
+                       lmi_solves=",".join(map(str, nsolve)), lmi_status=",".join(st))
+            row.update(_peers(probs, repeats))
         ts, per, nit = [], [], []
         for prob in probs:
             for _ in range(repeats):
@@ -74,7 +107,8 @@ def run(orders=(4, 8, 16, 30, 60), repeats=1, seed=0, lmi_max_n=40, tune_order=2
         bar.update(" ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
                             for k, v in row.items()))
     expo = {k: growth_exponent([r["n"] for r in rows if k in r], [r[k] for r in rows if k in r])
-            for k in ("lmi_seconds", "tune_seconds", "tune_seconds_per_iteration")}
+            for k in ("lmi_seconds", "dkpy_seconds", "hinfsyn_seconds", "tune_seconds",
+                      "tune_seconds_per_iteration")}
     return rows, expo
 
 
@@ -82,6 +116,8 @@ def plot(rows, expo, stem):
     plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.2, 3.8), constrained_layout=True)
     for key, label, mk in (("lmi_seconds", "lmi.synthesize (full order)", "o-"),
+                           ("dkpy_seconds", "dkpy HinfSynLmi (peer)", "x:"),
+                           ("hinfsyn_seconds", "control.hinfsyn (Riccati)", "+:"),
                            ("tune_seconds", "nonsmooth.tune (total)", "s-"),
                            ("tune_seconds_per_iteration", "nonsmooth.tune (per iteration)", "^--")):
         pts = [(r["n"], r[key]) for r in rows if key in r]

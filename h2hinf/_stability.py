@@ -128,8 +128,8 @@ def is_hurwitz(A, balanced=False):
     # too large for the 50-digit route (the ET-LF loops, n = 82: four-fold nearly coincident
     # disturbance-filter poles with κ ~ 1e11 leave -28 ± 28j "undecided"): the computed signs,
     # said aloud
-    warnings.warn(f"stability of a {n}-state system decided from double-precision eigenvalues "
-                  f"that rounding could move by up to {np.max(err[~(re < -err)]):.2g} (nearly "
-                  "coincident poles); the 50-digit check runs up to n = "
-                  f"{_MP_MAX_N}", NumericalWarning, stacklevel=3)
+    # one text for all such systems, so that the warning is shown once per call site
+    warnings.warn("stability decided from double-precision eigenvalues that rounding could move "
+                  "across the axis (nearly coincident poles, first-order bounds exceeded; the "
+                  f"50-digit check runs up to n = {_MP_MAX_N})", NumericalWarning, stacklevel=3)
     return bool(np.all(re < -_REL * np.abs(ev)))
