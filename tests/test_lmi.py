@@ -62,6 +62,9 @@ def test_hinf_reference_cases(cid, published):
     ric = riccati_hinf_achieved(P, c["nmeas"], c["ncon"])
     opt = min(published, ric)
     assert r.values[0] <= 1.005 * opt
+    # one goal: the LMI is exact, so the certificate is tight (a certificate inflated by
+    # 0.5 % passed every other test)
+    assert r.bounds[0] <= r.values[0] * (1 + 1e-3)
     # never below the true optimum (published to 3–5 digits)
     assert r.values[0] >= published * (1 - 5e-3)
 
@@ -80,6 +83,7 @@ def test_h2_reference_cases(cid, published):
     ric = riccati_h2_achieved(P, c["nmeas"], c["ncon"], H2())
     assert r.values[0] <= 1.005 * ric
     assert r.values[0] >= ric * (1 - 1e-6)          # the Riccati controller is H2-optimal
+    assert r.bounds[0] <= r.values[0] * (1 + 1e-3)  # one goal: a tight certificate
     if published is not None:
         assert r.values[0] == pytest.approx(published, rel=5e-3)
     assert nz > 0
@@ -196,6 +200,7 @@ def test_ill_conditioned_random_plants_match_sb10fd_bisection(seed):
     value = scored_hinf(P, ny, nu, r.K)
     assert value <= 1.01 * gam
     assert value <= r.bounds[0] * (1 + 1e-9)
+    assert r.bounds[0] <= value * (1 + 1e-3)        # one goal: a tight certificate
     assert r.values[0] == pytest.approx(value, rel=1e-6)
 
 

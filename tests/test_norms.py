@@ -286,3 +286,57 @@ def test_peak_hidden_behind_the_feedthrough_bound():
     assert g == pytest.approx(ref, rel=1e-8)
     assert grid_max(A, B, C, D, extra=[w]) <= g * (1 + 1e-9)
     assert prob.evaluate(K)["values"][0] == pytest.approx(ref, rel=1e-8)
+
+
+def _generic_system(rng):
+    """A generic non-normal stable system with D ≠ 0: peaks away from the poles, so that the
+    level-set iteration (not the pole-frequency candidates) must find and certify them."""
+    n = int(rng.integers(2, 16))
+    m, p = int(rng.integers(1, 4)), int(rng.integers(1, 4))
+    A = rng.standard_normal((n, n)) * 10.0 ** rng.uniform(-1, 1)
+    A -= (np.max(np.linalg.eigvals(A).real) + 10.0 ** rng.uniform(-2, 0.5)) * np.eye(n)
+    B, C = rng.standard_normal((n, m)), rng.standard_normal((p, n))
+    D = rng.standard_normal((p, m)) * rng.choice([0.0, 0.3, 1.0])
+    return A, B, C, D
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_generic_systems_against_ab13dd_and_a_40_digit_peak(seed):
+    """Generic systems: our H∞ equals AB13DD to 1e-8 (a certification level loosened to
+    (1 + 2e-3)·lb, or a Hamiltonian without D, leaves norms up to 1e-3 low here), and σ_max at
+    the returned frequency, recomputed in 40-digit arithmetic, attains it."""
+    import mpmath
+    A, B, C, D = _generic_system(np.random.default_rng([2026, seed]))
+    ref, _ = ab13dd(A, B, C, D, tol=1e-12)
+    g, w = hinfnorm((A, B, C, D), tol=1e-10)
+    assert g == pytest.approx(ref, rel=1e-8)
+    if np.isfinite(w):
+        ctx = mpmath.MPContext()
+        ctx.dps = 40
+        n = A.shape[0]
+        M = ctx.matrix((1j * w * np.eye(n) - A).tolist())
+        X = ctx.matrix(n, B.shape[1])
+        for j in range(B.shape[1]):            # (jωI - A)⁻¹ B, column by column
+            col = ctx.lu_solve(M, ctx.matrix(B[:, j].tolist()))
+            for i in range(n):
+                X[i, j] = col[i]
+        G = ctx.matrix(C.tolist()) * X + ctx.matrix(D.tolist())
+        H = G.H * G                            # σ_max² = λ_max(GᴴG)
+        lam = ctx.eighe(H, eigvals_only=True)
+        assert float(ctx.sqrt(max(ctx.re(x) for x in lam))) == pytest.approx(g, rel=1e-9)
+
+
+def test_four_hundred_generic_systems_against_ab13dd():
+    """The level-set certification matters on a few percent of generic systems: certifying at
+    (1 + 2e-3)·lb instead of (1 + 2 tol)·lb left 10 of 400 norms up to 1.06e-3 low."""
+    low, unattained = 0.0, 0.0
+    for seed in range(400):
+        A, B, C, D = _generic_system(np.random.default_rng([7, seed]))
+        ref, _ = ab13dd(A, B, C, D, tol=1e-12)
+        g, w = hinfnorm((A, B, C, D), tol=1e-10)
+        # never below AB13DD; above it only where our γ is attained at our ω (a dense solve):
+        # AB13DD then missed the peak (seed 259: 2.0863843 at 369 rad/s, ours 2.0863849 at 523)
+        low = max(low, (ref - g) / ref)
+        unattained = max(unattained, abs(sigma_max_direct(A, B, C, D, w) - g) / g)
+    assert low <= 1e-8
+    assert unattained <= 1e-9
