@@ -22,7 +22,7 @@ import numpy as np
 
 from h2hinf import h2norm, hinfnorm
 
-from ._plot import loglog_axes, pyplot, save
+from .plotting import loglog_axes, pyplot, save
 from ._problems import random_stable
 
 

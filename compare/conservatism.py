@@ -26,7 +26,7 @@ from h2hinf import OPTIMAL, H2, Hinf, Problem, balred
 from h2hinf._exceptions import H2HinfError
 from h2hinf._riccati import h2syn
 
-from ._plot import pyplot, save
+from .plotting import pyplot, save
 
 
 def _rows(method, order, problem, values, bounds, stable, seconds):
@@ -157,7 +157,7 @@ def problem_by_name(name):
     if name == "etlf":
         # Ka fixed at the nominal sizing; the open-loop DAC channel (K-independent) and
         # its states are left out of the LMI: they are uncontrollable from u
-        from paper_figures.pipeline import lmi_problem
+        from .etlf import lmi_problem
         E = etlf_problem()
         return lmi_problem(E, E.Ka.initial)
     raise ValueError(f"unknown problem {name!r}: scherer-ex7, etlf or compleib:NAME")

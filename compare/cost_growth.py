@@ -29,7 +29,7 @@ import nonsmooth
 from h2hinf import Hinf, Problem
 
 from ._io import Progress, write_rows
-from ._plot import loglog_axes, pyplot, save
+from .plotting import loglog_axes, pyplot, save
 from ._problems import random_plant
 
 

@@ -35,7 +35,7 @@ import lmi
 from h2hinf import H2, Problem
 from h2hinf._riccati import h2syn
 
-from paper_figures.pipeline import RICCATI_INPUTS as W_IN, RICCATI_OUTPUTS as Z_OUT
+from .etlf import RICCATI_INPUTS as W_IN, RICCATI_OUTPUTS as Z_OUT
 
 from ._io import write_rows
 from .conservatism import problem_by_name
@@ -84,11 +84,11 @@ def _physical(K):
 
     The loop-only plant has the same ``y`` and ``u`` as the full one (the open-loop DAC
     channel is uncontrollable from ``u``), so ``K`` closes the full loop as it is;
-    :func:`paper_figures.pipeline.verify` recomputes x_rms with ``x_m``, the margins and
+    :func:`compare.etlf.verify` recomputes x_rms with ``x_m``, the margins and
     every requirement.
     """
     from h2hinf.models import etlf_problem
-    from paper_figures.pipeline import verify
+    from .etlf import verify
     E = etlf_problem()
     v = verify({"E": E, "K": K, "Ka": np.asarray(E.Ka.initial, float)})
     return {"x_rms_m": v["x_rms_m"], "gamma_dac": v["gamma_dac"], "gamma_rob": v["gamma_rob"],

@@ -21,7 +21,7 @@ from h2hinf import H2, AssumptionError, Hinf, Problem
 from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 
 from ._io import write_rows as _write
-from ._plot import loglog_axes, pyplot, save
+from .plotting import loglog_axes, pyplot, save
 from ._problems import random_plant
 
 

@@ -115,7 +115,7 @@ def profile_costs(rows):
 
 
 def plot(rows, stem, order):
-    from ._plot import pyplot, save
+    from .plotting import pyplot, save
     from .profile import plot_profile
     plt = pyplot()
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)

@@ -64,7 +64,7 @@ def main(argv=None):
         import os
         os.environ["H2HINF_DATA"] = args.data
     from . import figures
-    from .pipeline import PAPER, design, verify
+    from compare.etlf import PAPER, design, verify
 
     t_all = time.perf_counter()
     params = ETLFParams(suspension=args.suspension, safety=args.safety, Wrob=args.modulus_margin,

@@ -5,7 +5,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from compare._plot import pyplot, save
+from compare.plotting import pyplot, save
 from h2hinf.models import detailed_disturbance_asd
 
 L_ARM = 1.0e4
@@ -140,7 +140,7 @@ def fig_bode(d, v, out):
 
 
 def table_sizing(v, out):
-    from .pipeline import PAPER
+    from compare.etlf import PAPER
     rows = [("top", 0), ("middle", 1), ("bottom", 2)]
     md = ["| actuator | Ka [N/V] | Ka·G(0) [m/V] | paper Ka·G(0) | u_rms [V] | paper u_rms |",
           "|---|---|---|---|---|---|"]

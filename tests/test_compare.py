@@ -139,7 +139,7 @@ def test_compleib_study_rows_check_the_lower_bound():
 
 def _fake_pipeline(monkeypatch, calls):
     """Stand-ins for the ET-LF pipeline: deterministic records in microseconds."""
-    import paper_figures.pipeline as pp
+    import compare.etlf as pp
 
     def design(params, order=None, seed=0, maxiter=40, progress=None, **kw):
         calls.append((params.Wrob, seed, maxiter))
@@ -188,3 +188,27 @@ def test_sweep_cache_is_keyed_atomic_and_survives_corruption(tmp_path, monkeypat
     full = sweep("modulus-margin", ["0.25", "0.3"], tmp_path / "c", maxiter=5, **quiet)
     strip = lambda rs: [{k: v for k, v in r.items() if k not in ("cached", "seconds")} for r in rs]
     assert strip(resumed) == strip(full) and part[0]["x_rms_m"] == full[0]["x_rms_m"]
+
+
+def test_package_layers_have_no_cycle_and_nothing_imports_paper_figures():
+    """DESIGN.md: lmi, nonsmooth and compare import h2hinf; compare and paper_figures import
+    the others; nothing imports paper_figures (compare imported its pipeline, and
+    paper_figures compare's plotting: a cycle)."""
+    import ast
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    allowed = {"h2hinf": set(), "lmi": {"h2hinf"}, "nonsmooth": {"h2hinf"},
+               "compare": {"h2hinf", "lmi", "nonsmooth"},
+               "paper_figures": {"h2hinf", "lmi", "nonsmooth", "compare"}}
+    bad = []
+    for pkg, ok in allowed.items():
+        for f in (root / pkg).rglob("*.py"):
+            for node in ast.walk(ast.parse(f.read_text())):
+                mods = ([a.name for a in node.names] if isinstance(node, ast.Import) else
+                        [node.module] if isinstance(node, ast.ImportFrom) and node.level == 0
+                        and node.module else [])
+                for m in mods:
+                    top = m.split(".")[0]
+                    if top in allowed and top != pkg and top not in ok:
+                        bad.append(f"{f.relative_to(root)} imports {m}")
+    assert not bad, bad

@@ -1,5 +1,8 @@
 """The ET-LF design pipeline: start controller, non-smooth refinement, verification.
 
+Imported by the studies (`compare sweep`, `etlf-lmi`, `conservatism`) and by
+`paper_figures`, which nothing imports.
+
 Stages (each timed):
 
 1. ``model``: the generalized plant (:func:`h2hinf.models.etlf_problem`).
