@@ -12,6 +12,7 @@ with optional diagonal weights :math:`W_o` (output side) and :math:`W_i`
 
 import numbers
 
+import control as ct
 import numpy as np
 
 from ._exceptions import DimensionError, GoalError
@@ -23,10 +24,15 @@ def _as_index_list(sel, labels, what):
     n = len(labels)
     if sel is None:
         return np.arange(n)
-    if isinstance(sel, (str, numbers.Integral)):
+    if isinstance(sel, (str, numbers.Integral)) and not isinstance(sel, bool):
         sel = [sel]
     if isinstance(sel, slice):
         return np.arange(n)[sel]
+    try:
+        sel = list(sel)
+    except TypeError:
+        raise DimensionError(f"{what} selection must be an int, a signal name, a sequence of "
+                             f"them, a slice or None; got {sel!r}") from None
     out = []
     for s in sel:
         if isinstance(s, str):
@@ -52,7 +58,17 @@ def _as_index_list(sel, labels, what):
 def _weight(wt, size, what):
     if wt is None:
         return np.ones(size)
-    wt = np.asarray(wt, dtype=float)
+    if isinstance(wt, ct.LTI) or callable(wt):
+        raise GoalError(f"{what} weight must be static (a scalar, a vector or a diagonal matrix); "
+                        f"got a {type(wt).__name__}. A dynamic weight belongs in the plant: "
+                        "append it to the channel (e.g. with control.series/append) before "
+                        "building the Problem")
+    if isinstance(wt, complex) or (isinstance(wt, np.ndarray) and np.iscomplexobj(wt)):
+        raise GoalError(f"{what} weight must be real; got {wt!r}")
+    try:
+        wt = np.asarray(wt, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise GoalError(f"{what} weight must be numeric; got {wt!r}") from exc
     if wt.ndim == 0:
         wt = np.full(size, float(wt))
     elif wt.ndim == 2:
@@ -90,6 +106,9 @@ class Goal:
     def __init__(self, inputs=None, outputs=None, bound=None, *, input_weight=None,
                  output_weight=None, name=None):
         if bound is not None:
+            if isinstance(bound, (bool, str, complex)) or not isinstance(bound, numbers.Real):
+                raise GoalError(f"{type(self).__name__} bound must be a positive real number; "
+                                f"got {bound!r}")
             bound = float(bound)
             if not np.isfinite(bound) or bound <= 0:
                 raise GoalError(f"{type(self).__name__} bound must be finite and > 0; got {bound}")

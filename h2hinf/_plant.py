@@ -47,10 +47,11 @@ class Plant:
     P : control.StateSpace or (A, B, C, D)
         Continuous-time plant.  Signal names of a StateSpace are kept and may
         be used to select goal channels.
-    nmeas : int
-        Number of measurements ``y`` (the last outputs).
-    ncon : int
-        Number of controls ``u`` (the last inputs).
+    nmeas : int or sequence of str
+        Number of measurements ``y`` (the last outputs), or their names (the
+        plant is then reordered so that they come last, in that order).
+    ncon : int or sequence of str
+        Number of controls ``u`` (the last inputs), or their names.
 
     Attributes
     ----------
@@ -63,6 +64,8 @@ class Plant:
     """
 
     def __init__(self, P, nmeas, ncon):
+        if _is_names(nmeas) or _is_names(ncon):
+            P, nmeas, ncon = _partition_by_names(P, nmeas, ncon)
         A, B, C, D = as_abcd(P, "P")
         n, m, p = A.shape[0], B.shape[1], C.shape[0]
         self.ncon = _count(ncon, "ncon", m, "inputs")
@@ -163,6 +166,42 @@ class Plant:
     def __repr__(self):
         return (f"Plant(nx={self.nx}, nw={self.nw}, nu={self.nu}, "
                 f"nz={self.nz}, ny={self.ny})")
+
+
+def _is_names(sel):
+    return isinstance(sel, str) or (isinstance(sel, (list, tuple)) and len(sel) > 0
+                                    and all(isinstance(x, str) for x in sel))
+
+
+def _partition_by_names(P, nmeas, ncon):
+    """Reorder a named plant so that the named controls/measurements come last.
+
+    ``ncon=["force"]``, ``nmeas=["sensor"]`` (names of the StateSpace's
+    inputs/outputs, in the order K should use them); an integer keeps the last
+    that many signals, as without names.
+    """
+    if not isinstance(P, ct.StateSpace):
+        raise DimensionError("nmeas/ncon given by name need a control.StateSpace with named "
+                             "signals")
+
+    def order(labels, sel, what):
+        if not _is_names(sel):
+            return list(range(len(labels))), sel
+        sel = [sel] if isinstance(sel, str) else list(sel)
+        missing = [x for x in sel if x not in labels]
+        if missing or len(set(sel)) != len(sel):
+            raise DimensionError(f"{what} by name: {missing or sel} not among the plant's "
+                                 f"{what} signals {list(labels)} (or repeated)")
+        idx = [labels.index(x) for x in sel]
+        return [i for i in range(len(labels)) if i not in idx] + idx, len(sel)
+
+    ins, ncon = order(list(P.input_labels), ncon, "input")
+    outs, nmeas = order(list(P.output_labels), nmeas, "output")
+    A, B, C, D = (np.asarray(M, float) for M in (P.A, P.B, P.C, P.D))
+    P2 = ct.StateSpace(A, B[:, ins], C[outs], D[np.ix_(outs, ins)], remove_useless_states=False,
+                       inputs=[P.input_labels[i] for i in ins],
+                       outputs=[P.output_labels[i] for i in outs])
+    return P2, nmeas, ncon
 
 
 def _fmt(lams):

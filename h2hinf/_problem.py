@@ -1,9 +1,11 @@
 """The synthesis problem: a plant, an objective and constraints."""
 
+import numbers
+
 import control as ct
 import numpy as np
 
-from ._exceptions import DimensionError, GoalError
+from ._exceptions import DimensionError, GoalError, IllPosedError
 from ._blocks import TunableGain
 from ._goals import Goal
 from ._norms import h2norm, hinfnorm, is_stable
@@ -30,8 +32,9 @@ class Problem:
     ----------
     P : control.StateSpace or (A, B, C, D)
         Generalized plant, inputs ``[w; u]``, outputs ``[z; y]``.
-    nmeas, ncon : int
-        Number of measurements (last outputs) and controls (last inputs).
+    nmeas, ncon : int or sequence of str
+        Number of measurements (last outputs) and controls (last inputs), or
+        their signal names (the plant is reordered so that they come last).
     objective : Goal
         The goal to minimise (:class:`H2` or :class:`Hinf`).
     constraints : sequence of Goal
@@ -72,6 +75,9 @@ class Problem:
                             "(results report each block by name)")
         nbl = sum(b.nchannels for b in self.blocks)
         self.nblock = nbl
+        if nbl and not all(isinstance(x, numbers.Integral) for x in (nmeas, ncon)):
+            raise DimensionError("with tunable blocks give nmeas and ncon as counts (the plant's "
+                                 "inputs are [w, v, u] and outputs [z, r, y] by position)")
         if nbl:
             # the full feedback partition: controls [v; u], measurements [r; y]
             self.full = Plant(P, nmeas + nbl, ncon + nbl)
@@ -99,6 +105,10 @@ class Problem:
     # -- tunable blocks ----------------------------------------------------------
     def block_matrix(self, values):
         """``Δ = diag(Δ_1, Δ_2, …)`` for block values (one array per block)."""
+        if len(values) != len(self.blocks):
+            raise DimensionError(f"block values: {len(values)} given, the problem has "
+                                 f"{len(self.blocks)} blocks ({[b.name for b in self.blocks]})")
+        values = [b._vec(v, "block value") for b, v in zip(self.blocks, values)]
         mats = [b.matrix(v) for b, v in zip(self.blocks, values)]
         n = sum(m.shape[0] for m in mats)
         out = np.zeros((n, n))
@@ -119,7 +129,12 @@ class Problem:
         iv = slice(nw, nw + nb)
         ir = slice(nz, nz + nb)
         Drv = Dm[ir, iv]
-        Mi = np.linalg.inv(np.eye(nb) - D @ Drv)
+        Mloop = np.eye(nb) - D @ Drv
+        if np.linalg.cond(Mloop) > 1e12:
+            raise IllPosedError(
+                "the block loop v = Δ r is not well posed at these block values: I - Δ·D_rv is "
+                f"singular (cond {np.linalg.cond(Mloop):.2e}); change the block values or bounds")
+        Mi = np.linalg.inv(Mloop)
         keep_in = np.r_[0:nw, nw + nb:nw + nb + nu]
         keep_out = np.r_[0:nz, nz + nb:nz + nb + ny]
         # v = Mi D (Cr x + Dr,keep in)

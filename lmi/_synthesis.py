@@ -210,6 +210,19 @@ def _balancing_map(Q, P, floor=1e-14):
     return R @ U / np.sqrt(sig)[None, :], sig
 
 
+def _h2_riccati(A, B1, B2, C1, C2, D12, D21, reg):
+    """Control and filter Riccati solutions of the H2 problem, ``R1 = D12ᵀD12``, ``R2 = D21D21ᵀ``
+    regularised by ``reg`` relative to their trace (singular problems); ``(X, Y, R1, R2)``.
+    Raises ``LinAlgError``/``ValueError`` where a Riccati equation has no solution."""
+    R1, R2 = D12.T @ D12, D21 @ D21.T
+    R1 = R1 + reg * max(np.trace(R1), 1.0) * np.eye(R1.shape[0])
+    R2 = R2 + reg * max(np.trace(R2), 1.0) * np.eye(R2.shape[0])
+    with np.errstate(all="ignore"):
+        X = sla.solve_continuous_are(A, B2, C1.T @ C1, R1, s=C1.T @ D12)
+        Y = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, R2, s=B1 @ D21.T)
+    return X, Y, R1, R2
+
+
 def _riccati_anchor(problem, goal_scales, reg=1e-8, solutions=False):
     r"""State map from the H2 Riccati solutions of all goals' normalised channels.
 
@@ -238,14 +251,8 @@ def _riccati_anchor(problem, goal_scales, reg=1e-8, solutions=False):
     Ec = [c["Ej"] for c in S.channels]
     # the disturbance channels of all goals side by side: D12 rows follow C1's, D21 columns B1's
     D12 = np.vstack(Ec)
-    R1 = D12.T @ D12
-    R2 = F @ F.T
-    R1 = R1 + reg * max(np.trace(R1), 1.0) * np.eye(R1.shape[0])
-    R2 = R2 + reg * max(np.trace(R2), 1.0) * np.eye(R2.shape[0])
     try:
-        with np.errstate(all="ignore"):
-            X2 = sla.solve_continuous_are(A, B2, C1.T @ C1, R1, s=C1.T @ D12)
-            Y2 = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, R2, s=B1 @ F.T)
+        X2, Y2, _, _ = _h2_riccati(A, B1, B2, C1, C2, D12, F, reg)
         T, _ = _balancing_map(X2, Y2)
     except (np.linalg.LinAlgError, ValueError):
         return None
@@ -332,14 +339,8 @@ def _objective_estimate(problem, reg=1e-8):
     sy = np.where(sy > 0, 1.0 / np.where(sy > 0, sy, 1.0), 1.0)
     B2, D12 = B2 * su[None, :], D12 * su[None, :]
     C2, D21 = C2 * sy[:, None], D21 * sy[:, None]
-    R1 = D12.T @ D12
-    R2 = D21 @ D21.T
-    R1 = R1 + reg * max(np.trace(R1), 1.0) * np.eye(R1.shape[0])
-    R2 = R2 + reg * max(np.trace(R2), 1.0) * np.eye(R2.shape[0])
     try:
-        with np.errstate(all="ignore"):
-            X = sla.solve_continuous_are(A, B2, C1.T @ C1, R1, s=C1.T @ D12)
-            Y = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, R2, s=B1 @ D21.T)
+        X, Y, R1, R2 = _h2_riccati(A, B1, B2, C1, C2, D12, D21, reg)
         Fc = -np.linalg.solve(R1, B2.T @ X + D12.T @ C1)
         Lf = -np.linalg.solve(R2, (Y @ C2.T + B1 @ D21.T).T).T
     except (np.linalg.LinAlgError, ValueError):

@@ -106,3 +106,46 @@ def test_controllers_carry_the_plants_signal_names_and_reconnect_by_name():
         assert np.allclose(cl.frequency_response(w).frdata, ours.frequency_response(w).frdata,
                            rtol=1e-9, atol=1e-12)
         assert hinfnorm(cl)[0] == pytest.approx(prob.evaluate(K)["values"][0], rel=1e-8)
+
+
+@pytest.mark.parametrize("goal", [lambda: Hinf(inputs=0.0), lambda: Hinf(output_weight=ct.tf([1], [1, 1])),
+                                  lambda: Hinf(input_weight="a"), lambda: Hinf(bound="x"),
+                                  lambda: Hinf(input_weight=1j)])
+def test_goal_arguments_get_named_errors(goal):
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
+    with pytest.raises(H2HinfError):
+        Problem(P, 1, 1, objective=goal())
+
+
+def test_singular_block_loop_and_wrong_block_values():
+    A, B = np.array([[-1.0]]), np.array([[1.0, 1.0, 1.0]])
+    C = np.array([[1.0], [0.0], [1.0]])
+    D = np.array([[0.0, 0.0, 0.1], [0.0, 1.0, 0.0], [0.0, 0.0, 0.0]])     # r = v: I - Δ singular at 1
+    blk = TunableGain("Ka", 1, 1.0, log=False, lower=-10, upper=10)
+    from h2hinf import DimensionError, IllPosedError
+    with pytest.raises(IllPosedError, match="block loop"):
+        Problem(ct.ss(A, B, C, D), 1, 1, objective=Hinf(), blocks=[blk])
+    D[1, 1] = 0.5
+    prob = Problem(ct.ss(A, B, C, D), 1, 1, objective=Hinf(), blocks=[blk])
+    with pytest.raises(DimensionError):
+        prob.evaluate(ct.ss([], [], [], [[-1.0]]), block_values=[[1.0, 2.0]])
+    with pytest.raises(IllPosedError):
+        prob.evaluate(ct.ss([], [], [], [[-1.0]]), block_values=[[2.0]])
+
+
+def test_partition_by_names_reorders_a_plant_whose_controls_are_not_last():
+    """Inputs [force, d] (the control first): by position the partition would take d as the
+    control; by name it is right, and equals the hand-reordered plant."""
+    A, B = [[-1.0]], [[1.0, 1.0]]
+    C, D = [[1.0], [0.0], [1.0]], [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]]
+    P = ct.ss(A, B, C, D, inputs=["force", "d"], outputs=["z_x", "z_u", "sensor"])
+    ref = ct.ss(A, [[1.0, 1.0]], C, [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]],
+                inputs=["d", "force"], outputs=["z_x", "z_u", "sensor"])
+    by_name = Problem(P, nmeas=["sensor"], ncon=["force"], objective=Hinf())
+    by_hand = Problem(ref, 1, 1, objective=Hinf())
+    K = ct.ss([], [], [], [[-2.0]])
+    assert by_name.evaluate(K)["values"] == pytest.approx(by_hand.evaluate(K)["values"], rel=1e-12)
+    assert by_name.plant.u_labels == ["force"] and by_name.plant.w_labels == ["d"]
+    from h2hinf import DimensionError
+    with pytest.raises(DimensionError, match="not among"):
+        Problem(P, nmeas=["nope"], ncon=["force"], objective=Hinf())
