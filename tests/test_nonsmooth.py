@@ -135,3 +135,16 @@ def test_relative_progress_stop_truncates_the_same_run():
             assert f_old - b["history"][-1][0] <= 1e-3 * b["history"][-1][0]
     assert stopped >= 1
     assert cut.values[0] >= full.values[0] * (1 - 1e-12)          # truncation cannot do better
+
+
+@pytest.mark.parametrize("name,best", [("AC4", 0.93547), ("AC2", 0.11149)])
+def test_default_tune_makes_several_starts(name, best):
+    """tune(prob, order=0) with defaults: one random start gave 14× the optimum on AC4 and an
+    unstable loop on AC2; the default several starts reach the best known static gains (the
+    5-start COMPleib study's values, within 0.5 %) and say which start won."""
+    from conftest import data_file
+    P, info = load_compleib(name, path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    s = nonsmooth.tune(prob, order=0, seed=0)
+    assert len(s.starts) == nonsmooth._tune.DEFAULT_STARTS and s.best_start.startswith("random")
+    assert s.success and s.values[0] <= best * 1.005
