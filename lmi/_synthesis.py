@@ -1005,14 +1005,16 @@ def _explain_infeasibility(problem, res, base):
                 notes.append(f"{problem.goal_label(j)} is impossible: no controller gets it "
                              f"below {lb['bound']:.6g} (proven lower bound) > bound {g.bound:.6g}")
                 continue
+        regions = base["regions"]
         r = synthesize(solo, retry=False, margin=base["margin"], solver=base["solver"],
-                       solver_options=base["options"])
+                       solver_options=base["options"], regions=regions)
+        where = " with the pole regions" if regions else ""
         if r.success and r.values[0] <= g.bound:
-            notes.append(f"{problem.goal_label(j)} alone is achievable "
+            notes.append(f"{problem.goal_label(j)} alone is achievable{where} "
                          f"({r.values[0]:.6g} ≤ {g.bound:.6g}, verified)")
         elif r.success:
-            notes.append(f"{problem.goal_label(j)} alone: the LMI's best is {r.bounds[0]:.6g} "
-                         f"> bound {g.bound:.6g} (not proven optimal)")
+            notes.append(f"{problem.goal_label(j)} alone{where}: the LMI reached {r.values[0]:.6g} "
+                         f"> bound {g.bound:.6g} (an achieved value, not a proven optimum)")
     if impossible:
         res.status = INFEASIBLE
         res.infeasible_goals = impossible

@@ -374,3 +374,17 @@ def test_weighted_three_goal_mixed_problem_against_its_own_channels():
     r = lmi.synthesize(prob)
     check_verified(prob, r)
     assert r.values[1] <= 30.0 and r.values[2] <= 50.0
+
+
+def test_infeasibility_message_claims_only_what_is_proven():
+    """With a pole region the old text called a solver figure 'best achievable' (26.62 > 20)
+    while a verified controller reached 15.89.  Now: 'impossible' only from a proven lower
+    bound, otherwise verified goal-alone values, with the regions in force."""
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=5.0, name="Hinf w->zinf")])
+    r = lmi.synthesize(prob, regions=[lmi.DecayRate(0.5)])
+    assert not r.success
+    assert "best achievable" not in r.message
+    assert "proven lower bound" in r.message            # γ_opt 9.508 > 5: proven impossible
+    assert r.status == INFEASIBLE and r.infeasible_goals == [1]
