@@ -24,6 +24,16 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert res["modulus_margin"] >= 0.25
     assert res["gamma_dac"] <= 1.0
     assert all(u <= 10.0 for u in res["u_rms"])
+    # the README's table, pinned at tolerances a regression would break (x_rms differs by 0.5 %
+    # between numpy/scipy builds: 6.061e-16 here, 6.089e-16 in a fresh venv)
+    assert res["x_rms_m"] == pytest.approx(6.08e-16, rel=0.01)
+    assert res["x_rms_model"] == pytest.approx(5.23e-15, rel=0.01)
+    assert res["gamma_dac"] == pytest.approx(0.808, abs=2e-3)
+    assert res["gamma_rob"] == pytest.approx(0.354, abs=2e-3)
+    assert res["modulus_margin"] == pytest.approx(0.706, abs=2e-3)
+    assert res["u_rms"] == pytest.approx([8.38, 0.10, 0.17], abs=0.01)
+    assert res["sizing"] == pytest.approx([1.0e-7, 1.19e-9, 7.26e-11], rel=0.01)
+    assert res["controller_order"] == 19
     # state-space norms agree with the frequency-domain LFT grid (ratio form)
     ss, grid = np.array(res["values_state_space"]), np.array(res["values_grid"])
     assert np.all(np.abs(ss / grid - 1) < 0.02)
