@@ -23,8 +23,8 @@ import numpy as np
 import lmi
 import nonsmooth
 from h2hinf import OPTIMAL, H2, Hinf, Problem, balred
-from h2hinf._exceptions import H2HinfError
-from h2hinf._riccati import h2syn
+from h2hinf import H2HinfError
+from h2hinf import riccati_h2 as h2syn
 
 from .plotting import pyplot, save
 

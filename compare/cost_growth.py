@@ -2,7 +2,7 @@
 
 ``python -m compare cost-growth --orders 4 8 16 30 60 --out DIR``: on
 ``--plants`` seeded random generalized plants per order
-(:func:`compare._problems.random_plant`, H∞ of w → z), the median over plants
+(:func:`compare.problems.random_plant`, H∞ of w → z), the median over plants
 and ``--repeats`` runs of
 
 * ``lmi.synthesize`` (full order; skipped above ``--lmi-max-n``: 60–270 s at n = 50
@@ -30,7 +30,7 @@ from h2hinf import Hinf, Problem
 
 from ._io import Progress, write_rows
 from .plotting import loglog_axes, pyplot, save
-from ._problems import random_plant
+from .problems import random_plant
 
 
 def growth_exponent(n, t, n_min=8):

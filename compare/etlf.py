@@ -10,7 +10,7 @@ Stages (each timed):
    violates the DAC bound (the DAC channel is open loop: it depends on Ka only).
 3. ``start``: a full-order H2 controller with Ka fixed.  The LMI route does not
    solve this problem in double precision (issue 7, SEED_MODEL.md), so the
-   start is Riccati-based (our SciPy implementation, :func:`h2hinf._riccati.h2syn`,
+   start is Riccati-based (our SciPy implementation, :func:`h2hinf.riccati_h2`,
    on the channel [w_x, w_u, n] → [z_p, z_u]) — stated in ``results.json``.
    It is reduced to the lowest order whose balanced truncation still meets
    every requirement.
@@ -27,8 +27,8 @@ import numpy as np
 
 import nonsmooth
 from h2hinf import freqresp, hinfnorm
-from h2hinf._reduce import balred, hankel_singular_values
-from h2hinf._riccati import h2syn
+from h2hinf import balred, hankel_singular_values
+from h2hinf import riccati_h2 as h2syn
 from h2hinf.models import ETLFParams, detailed_disturbance_asd, etlf_problem
 
 PAPER = {"x_rms_m": 9.88e-14, "gamma_dac": 1.07, "gamma_rob": 0.89,

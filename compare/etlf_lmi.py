@@ -33,7 +33,7 @@ import numpy as np
 
 import lmi
 from h2hinf import H2, Problem
-from h2hinf._riccati import h2syn
+from h2hinf import riccati_h2 as h2syn
 
 from .etlf import RICCATI_INPUTS as W_IN, RICCATI_OUTPUTS as Z_OUT
 

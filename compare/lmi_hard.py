@@ -4,14 +4,14 @@
 ``lmi_hard.json``/``.csv`` and prints a markdown table and a summary:
 
 * ``robust_siso``: python-control's ``examples/robust_siso.py`` design 2
-  (:func:`compare._problems.robust_siso_design2`), reference γ of
+  (:func:`compare.problems.robust_siso_design2`), reference γ of
   ``control.hinfsyn`` (SB10AD);
 * ``compleib:NAME``: the badly scaled COMPleib plants (HF2D10, HF2D12,
   HF2D14, HF2D16, HF2D17, HF2D_IS5, TF2), reference the best static gain of
   ``nonsmooth.tune`` (order 0, 5 starts) and the full-information /
   full-control lower bound :func:`lmi.hinf_lower_bound`;
 * ``random:SEED``: seeded regular plants with optimal γ from 1 to 1e6
-  (:func:`compare._problems.ill_conditioned_plant`), reference an SB10FD
+  (:func:`compare.problems.ill_conditioned_plant`), reference an SB10FD
   γ-bisection (slycot);
 * ``mixed:third_order``: ``1/(s+1)³``, H2 of ``[d, n] → [y, 0.1 u]`` subject
   to ``‖S‖∞ ≤ 1.5`` and ``‖KS‖∞ ≤ 5``.
@@ -30,7 +30,7 @@ import lmi
 from h2hinf import H2, Hinf, Problem
 
 from ._io import Progress, write_rows
-from ._problems import ill_conditioned_plant, robust_siso_design2
+from .problems import ill_conditioned_plant, robust_siso_design2
 
 KNOWN_BAD = ("HF2D10", "HF2D12", "HF2D14", "HF2D16", "HF2D17", "HF2D_IS5", "TF2")
 

@@ -24,7 +24,7 @@ import numpy as np
 import lmi
 import nonsmooth
 from h2hinf import AssumptionError, Hinf, Problem, balred
-from h2hinf._exceptions import H2HinfError
+from h2hinf import H2HinfError
 from h2hinf.models import compleib_names, load_compleib
 
 from lmi import hinf_lower_bound

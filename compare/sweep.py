@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from h2hinf._exceptions import BackendMissingError
+from h2hinf import BackendMissingError
 
 from ._io import Progress
 

@@ -66,10 +66,12 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
-from h2hinf import (ArgumentError, BackendMissingError, DimensionError, GoalError, UnsupportedSystemError, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE,
-                    UNBOUNDED, UNSTABLE, UNVERIFIED, CONSTRAINTS_VIOLATED, Problem,
-                    SynthesisResult, balance_states, hinfnorm)
-from h2hinf._validate import check_float, check_int
+from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
+                    OPTIMAL, OPTIMAL_INACCURATE, UNBOUNDED, UNSTABLE, UNVERIFIED, ArgumentError,
+                    BackendMissingError, DimensionError, GoalError, Problem, SynthesisResult,
+                    UnsupportedSystemError, balance_states, check_float, check_int,
+                    controller_matrices, hinfnorm, lft_matrices)
+
 
 __all__ = ["synthesize"]
 
@@ -288,7 +290,6 @@ def _closed_loop_anchor(problem, K, goal_scales):
     controller it produced is consistent by construction.  Returns ``None``
     when the loop is unstable or a Lyapunov solve fails.
     """
-    from h2hinf import lft_matrices, controller_matrices
     Acl, Bcl, _, _ = lft_matrices(problem.plant, *controller_matrices(K, problem.ncon,
                                                                       problem.nmeas))
     n = problem.plant.nx
@@ -618,7 +619,7 @@ def riccati_state_scaling(problem, iw, iz):
     Riccati-based congruence scaling, exact (no eigenvalue clipping).
     Returns the factors for ``synthesize(..., scale=s)``.
     """
-    from h2hinf._riccati import h2syn
+    from h2hinf import riccati_h2 as h2syn
     P = problem.plant
     A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
     d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))

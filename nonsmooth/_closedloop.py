@@ -46,8 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from h2hinf import DimensionError, h2_gramians
-from h2hinf._norms import _hinf_peaks_known
-from h2hinf._problem import Problem
+from h2hinf import hinf_peaks_reusing as _hinf_peaks_known
+from h2hinf import Problem
 
 __all__ = ["Structure", "ClosedLoopMap", "Piece"]
 

@@ -8,10 +8,9 @@ import numpy as np
 
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, DimensionError, MAXITER, STALLED, UNSTABLE,
                     Problem, SynthesisResult, balred)
-from h2hinf._exceptions import ArgumentError, H2HinfError, UnsupportedSystemError
-from h2hinf._validate import check_float, check_int
-from h2hinf._norms import _level_decision, _Prepared, stable_eigs
-from h2hinf._problem import controller_matrices
+from h2hinf import (ArgumentError, H2HinfError, UnsupportedSystemError, check_float, check_int,
+                    controller_matrices)
+from h2hinf import PreparedSystem as _Prepared, hinf_level_decision as _level_decision, stable_eigs
 
 from ._closedloop import ClosedLoopMap, Structure
 from ._optimizer import Evaluation, progress_descent

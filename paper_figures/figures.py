@@ -80,7 +80,7 @@ def fig_dac_noise(d, v, out, data_path=None):
     ax.loglog(f, np.sqrt(tot), "k", lw=1.4, label="DAC noise, total")
     ax.loglog(f, 1 / _mag(E.Wdac, w), "r--", lw=1.2, label="$W_{dac}^{-1}$ (our fit)")
     try:
-        from h2hinf.models._compleib import default_data_dir
+        from h2hinf.models import default_data_dir
         path = Path(data_path) if data_path else default_data_dir() / "ET_D_strain_ASD_LF_HF_sum.txt"
         dat = np.loadtxt(path)
         ax.loglog(dat[:, 0], dat[:, 1] * L_ARM / p.safety, "m:", lw=1.2,

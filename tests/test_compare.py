@@ -212,3 +212,27 @@ def test_package_layers_have_no_cycle_and_nothing_imports_paper_figures():
                     if top in allowed and top != pkg and top not in ok:
                         bad.append(f"{f.relative_to(root)} imports {m}")
     assert not bad, bad
+
+
+def test_packages_use_each_other_only_through_public_names():
+    """No library package imports an underscore module or name of another package (issue 16:
+    17 such imports in 11 files, e.g. h2hinf._riccati.h2syn, h2hinf._norms._Prepared)."""
+    import ast
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    pkgs = {"h2hinf", "lmi", "nonsmooth", "compare", "paper_figures"}
+    bad = []
+    for pkg in pkgs:
+        for f in (root / pkg).rglob("*.py"):
+            for node in ast.walk(ast.parse(f.read_text())):
+                if not (isinstance(node, ast.ImportFrom) and node.level == 0 and node.module):
+                    continue
+                parts = node.module.split(".")
+                if parts[0] not in pkgs or parts[0] == pkg:
+                    continue
+                private = [p for p in parts[1:] if p.startswith("_") and p != "__main__"]
+                private += [a.name for a in node.names if a.name.startswith("_")
+                            and a.name != "__version__"]
+                if private:
+                    bad.append(f"{f.relative_to(root)}: from {node.module} import {private}")
+    assert not bad, bad

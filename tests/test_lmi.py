@@ -13,7 +13,7 @@ from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 from conftest import data_file, reference_case
 
 slycot = pytest.importorskip("slycot")
-from compare._riccati import (riccati_h2_achieved, riccati_hinf_achieved,  # noqa: E402
+from compare.riccati import (riccati_h2_achieved, riccati_hinf_achieved,  # noqa: E402
                             riccati_hinf_bisection)
 
 
@@ -189,7 +189,7 @@ def test_ill_conditioned_random_plants_match_sb10fd_bisection(seed):
     """Optimal γ from 1 to 1e6, stiff spectra, poor realisations: one verified controller within
     1 % of an SB10FD γ-bisection (scored by AB13DD on python-control's own lft), never
     'infeasible', and the bound a certificate of the AB13DD value."""
-    from compare._problems import ill_conditioned_plant
+    from compare.problems import ill_conditioned_plant
     from compare.lmi_hard import sb10fd_bisection, scored_hinf
     P, ny, nu = ill_conditioned_plant(np.random.default_rng(seed))
     gam, _ = sb10fd_bisection(P, ny, nu)
@@ -220,7 +220,7 @@ def test_robust_siso_design2_within_one_percent():
     makes λ(XY) of every certificate span ~1e15, so no state basis scales X and Y at once; the
     refinement (corrections of the last certificate, one congruence per side) reaches the
     optimum, control.hinfsyn's γ (SB10AD), within 1 %; scored by AB13DD and a dense LFT grid."""
-    from compare._problems import robust_siso_design2
+    from compare.problems import robust_siso_design2
     from compare.lmi_hard import grid_hinf, scored_hinf
     P = robust_siso_design2()
     _, _, gam, _ = ct.hinfsyn(P, 1, 1)

@@ -8,7 +8,7 @@ import lmi
 from h2hinf import H2, Hinf, Problem, TunableGain
 from nonsmooth._closedloop import ClosedLoopMap, Structure
 
-from compare._problems import random_plant
+from compare.problems import random_plant
 
 
 def fd(f, x, d, h=1e-6):

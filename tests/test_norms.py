@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 from h2hinf import (NonFiniteError, DimensionError, UnsupportedSystemError, h2_gramians,
                     h2norm, hinf_peaks, hinfnorm)
 
-from compare._problems import grid_max, random_stable, sigma_max_direct
+from compare.problems import grid_max, random_stable, sigma_max_direct
 from conftest import reference_case
 
 slycot = pytest.importorskip("slycot")
@@ -210,7 +210,7 @@ def test_active_peaks_are_the_grid_local_maxima(case):
     super-level interval starting at ω = 0 (as in COMPleib AC12 under static
     feedback, where the piece set held one of the two and the tuner stalled);
     cases 3-5 random."""
-    from compare._problems import sigma_max_direct
+    from compare.problems import sigma_max_direct
     if case < 3:
         a, wn = (4.0, 4.2, 3.8)[case], 10.0
         A = np.array([[-1.0, 0, 0], [0, 0, 1], [0, -wn ** 2, -0.2 * wn]])
