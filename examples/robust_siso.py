@@ -1,0 +1,39 @@
+"""python-control's ``examples/robust_siso.py``, design 2, with h2hinf beside ``hinfsyn``.
+
+Mixed-sensitivity H∞ design (Skogestad & Postlethwaite, Ex. 2.11): plant
+``g = 200/((10s + 1)(0.05s + 1)²)``, sensitivity weight
+``w_S = (s/√M + ω_b)²/(s + ω_b A)²`` (a double pole at -1e-3, DC gain 1e8),
+control weight 1.  Run: ``python examples/robust_siso.py``.
+"""
+
+import control as ct
+import numpy as np
+
+import lmi
+from h2hinf import Hinf, Problem, hinfnorm
+
+
+def main():
+    s = ct.tf([1, 0], 1)
+    g = 200 / (10 * s + 1) / (0.05 * s + 1) ** 2
+    M, wb, A = 1.5, 10, 1e-4
+    ws = (s / M ** 0.5 + wb) ** 2 / (s + wb * A) ** 2
+    P = ct.ss(ct.augw(g, ws, ct.tf(1, 1)))          # [w] -> [w_S S; K S], y = e
+
+    _, _, gam, _ = ct.hinfsyn(P, 1, 1)                # SB10AD (Riccati), reported γ
+    prob = Problem(P, nmeas=1, ncon=1, objective=Hinf())
+    r = lmi.synthesize(prob)                          # SGC97 LMIs (CVXPY + Clarabel)
+    print(f"control.hinfsyn reported γ        {gam:.6f}")
+    print(f"lmi.synthesize: {r.status}, certificate {r.bounds[0]:.6f}, achieved {r.values[0]:.6f} "
+          f"({len(r.attempts)} solves)")
+    # the achieved value, recomputed on python-control's own closed loop
+    cl = P.lft(r.K, nu=1, ny=1)
+    print(f"‖lft(P, K)‖∞ by h2hinf.hinfnorm    {hinfnorm(cl)[0]:.6f}")
+    S = ct.feedback(1, g * ct.tf(r.K))
+    w = np.logspace(-4, 3, 400)
+    print(f"|S| at 1e-4 rad/s {abs(S(1e-4j)):.2e}, peak |S| {np.max(np.abs(S(1j * w))):.3f}")
+    return r, gam
+
+
+if __name__ == "__main__":
+    main()
