@@ -33,7 +33,9 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert res["modulus_margin"] == pytest.approx(0.706, abs=2e-3)
     assert res["u_rms"] == pytest.approx([8.38, 0.10, 0.17], abs=0.01)
     assert res["sizing"] == pytest.approx([1.0e-7, 1.19e-9, 7.26e-11], rel=0.01)
-    assert res["controller_order"] == 19
+    # the lowest order whose truncation meets every requirement is borderline between 18 and 19:
+    # 19 in the development venv, 18 in a fresh one (same package versions); the values above agree
+    assert res["controller_order"] in (18, 19)
     # state-space norms agree with the frequency-domain LFT grid (ratio form)
     ss, grid = np.array(res["values_state_space"]), np.array(res["values_grid"])
     assert np.all(np.abs(ss / grid - 1) < 0.02)
