@@ -774,6 +774,10 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         # cliques that cost more than they save: one solve at n = 30 (seeded random
         # plant, H∞) took 41 s with it and 8.4 s without
         options.setdefault("chordal_decomposition_enable", False)
+        # Clarabel's faer KKT solver on one thread: its two-thread default was slower on every
+        # plant measured (seeded random, H∞: 0.094 vs 0.185 s at n = 10, 0.72 vs 0.93 s at
+        # n = 20, 3.5 vs 3.9 s at n = 30; same iterates)
+        options.setdefault("max_threads", 1)
     use_anchor = bool(anchor) and not (isinstance(scale, (bool, np.bool_)) and not scale)
     g0 = float(obj_scale) if obj_scale is not None else _objective_estimate(problem)
     gs = [g0] + bounds_c
