@@ -2,16 +2,33 @@
 
 import csv
 import json
+import os
 import sys
+import tempfile
 import time
 from pathlib import Path
+
+
+def write_atomic(path, text):
+    """Write ``text`` to ``path`` so that a reader never sees a partial file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
 
 
 def write_rows(rows, out, stem):
     """Write ``rows`` (a list of dicts) to ``out/stem.json`` and ``out/stem.csv``."""
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    (out / f"{stem}.json").write_text(json.dumps(rows, indent=2, default=float))
+    write_atomic(out / f"{stem}.json", json.dumps(rows, indent=2, default=float))
     keys = list(dict.fromkeys(k for r in rows for k in r))
     with open(out / f"{stem}.csv", "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=keys)

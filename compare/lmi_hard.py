@@ -94,33 +94,8 @@ def grid_hinf(P, nmeas, ncon, K, omega=None, extra=()):
 
 def sb10fd_bisection(P, nmeas, ncon, rtol=1e-5):
     """Smallest γ (to ``rtol``) at which SB10FD's central controller achieves ≤ γ (AB13DD)."""
-    import slycot
-    n, m, p = P.nstates, P.ninputs, P.noutputs
-
-    def ok(g):
-        try:
-            Ak, Bk, Ck, Dk, _ = slycot.sb10fd(n, m, p, ncon, nmeas, g, P.A, P.B, P.C, P.D)
-        except Exception:  # noqa: BLE001 - SLICOT's "no solution at this γ"
-            return False, np.inf
-        v = scored_hinf(P, nmeas, ncon, ct.ss(Ak, Bk, Ck, Dk))
-        return v <= g * (1 + 1e-8), v
-
-    hi = 1.0
-    good, best = ok(hi)
-    while not good:
-        hi *= 4.0
-        if hi > 1e12:
-            return np.inf, np.inf
-        good, best = ok(hi)
-    lo = 0.0
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        good, v = ok(mid)
-        if good:
-            hi, best = mid, min(best, v)
-        else:
-            lo = mid
-    return hi, best
+    from .riccati import riccati_hinf_bisection
+    return riccati_hinf_bisection(P, nmeas, ncon, hi=None, rtol=rtol, score=scored_hinf)
 
 
 def _lmi_row(label, prob, P, nmeas, ncon, ref, ref_kind):

@@ -26,28 +26,43 @@ def riccati_hinf_achieved(P, nmeas, ncon):
     return prob.evaluate(K)["values"][0]
 
 
-def _sb10fd_value(P, nmeas, ncon, gamma):
+def _sb10fd_value(P, nmeas, ncon, gamma, score=None):
+    """The value of SB10FD's central controller at level ``gamma`` (``inf`` where SLICOT finds
+    none), scored by ``score(P, nmeas, ncon, K)`` — by default our own ``evaluate``."""
     n, m, p = P.nstates, P.ninputs, P.noutputs
     try:
         Ak, Bk, Ck, Dk, _ = slycot.sb10fd(n, m, p, ncon, nmeas, gamma, P.A, P.B, P.C, P.D)
-    except Exception:
+    except Exception:  # noqa: BLE001 - SLICOT's "no solution at this γ"
         return np.inf
-    prob = Problem(P, nmeas, ncon, objective=Hinf())
-    return prob.evaluate(ct.ss(Ak, Bk, Ck, Dk))["values"][0]
+    K = ct.ss(Ak, Bk, Ck, Dk)
+    if score is not None:
+        return score(P, nmeas, ncon, K)
+    return Problem(P, nmeas, ncon, objective=Hinf()).evaluate(K)["values"][0]
 
 
-def riccati_hinf_bisection(P, nmeas, ncon, hi, rtol=1e-4):
+def riccati_hinf_bisection(P, nmeas, ncon, hi=None, rtol=1e-4, score=None):
     """γ-bisection with SB10FD: the smallest γ whose central controller achieves ≤ γ.
 
-    ``hi`` must be feasible (checked).  Returns ``(gamma, achieved)``.
+    ``hi`` must be feasible (checked); ``None`` searches upwards from 1 by factors of 4
+    (to 1e12).  ``score(P, nmeas, ncon, K)`` scores each controller (default: our
+    ``evaluate``; ``compare.lmi_hard.scored_hinf`` for AB13DD).  Returns ``(gamma, achieved)``.
     """
-    ach = _sb10fd_value(P, nmeas, ncon, hi)
+    def value(g):
+        return _sb10fd_value(P, nmeas, ncon, g, score)
+
+    if hi is None:
+        hi = 1.0
+        while not value(hi) <= hi * (1 + 1e-8):
+            hi *= 4.0
+            if hi > 1e12:
+                return np.inf, np.inf
+    ach = value(hi)
     if not ach <= hi * (1 + 1e-8):
         return np.inf, np.inf
     lo, best = 0.0, ach
     while hi - lo > rtol * hi:
         mid = 0.5 * (lo + hi)
-        v = _sb10fd_value(P, nmeas, ncon, mid)
+        v = value(mid)
         if v <= mid * (1 + 1e-8):
             hi, best = mid, min(best, v)
         else:

@@ -16,9 +16,7 @@ Dask backend (needs ``dask[distributed]``).
 
 import hashlib
 import json
-import os
 import sys
-import tempfile
 import time
 from pathlib import Path
 
@@ -26,7 +24,7 @@ import numpy as np
 
 from h2hinf import BackendMissingError
 
-from ._io import Progress
+from ._io import Progress, write_atomic
 
 #: CLI name → (ETLFParams field, type)
 PARAMS = {"modulus-margin": ("Wrob", float), "dac-noise": ("Vu", float),
@@ -59,20 +57,6 @@ def point_options(seed, maxiter):
 def _point_file(out, param, value, options):
     key = hashlib.sha256(json.dumps(options, sort_keys=True).encode()).hexdigest()[:12]
     return Path(out) / "points" / f"{param}={value!r}__{key}.json"
-
-
-def _write_atomic(path, text):
-    """Write ``text`` to ``path`` so that a reader never sees a partial file."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=path.name, suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def _read_point(path, options):
@@ -125,7 +109,7 @@ def run_point(param, value, seed, maxiter, out):
                     "error": f"{type(exc).__name__}: {exc}"})
     rec["seconds"] = time.perf_counter() - t0
     rec = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in rec.items()}
-    _write_atomic(path, json.dumps(rec, indent=1))
+    write_atomic(path, json.dumps(rec, indent=1))
     return rec | {"cached": False}
 
 
@@ -172,7 +156,7 @@ def main(args):
     recs = sweep(args.param, args.values, args.out, jobs=args.jobs, scheduler=args.scheduler,
                  seed=args.seed, maxiter=args.maxiter)
     out = Path(args.out)
-    _write_atomic(out / "sweep.json", json.dumps(recs, indent=1))
+    write_atomic(out / "sweep.json", json.dumps(recs, indent=1))
     plt = pyplot()
     fig, (ax, ax2) = plt.subplots(1, 2, figsize=(9, 3.4), constrained_layout=True)
     xs = [r["value"] for r in recs]

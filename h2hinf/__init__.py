@@ -26,6 +26,7 @@ from ._statespace import as_abcd, balance_states  # noqa: E402
 __all__ += ["TunableGain", "H2", "Hinf", "Goal", "Plant", "Problem", "lft_matrices", "controller_matrices",
             "as_abcd", "balance_states"]
 from ._reduce import balred, hankel_singular_values, stable_unstable_split  # noqa: E402
+from ._riccati import h2_riccati_solutions  # noqa: E402
 from ._riccati import h2syn as riccati_h2  # noqa: E402
 from ._stability import is_hurwitz  # noqa: E402
 from ._validate import check_float, check_int  # noqa: E402
@@ -35,6 +36,7 @@ from ._norms import _hinf_peaks_known as hinf_peaks_reusing  # noqa: E402
 from ._norms import _level_decision as hinf_level_decision  # noqa: E402
 from ._norms import stable_eigs  # noqa: E402
 
-__all__ += ["balred", "hankel_singular_values", "stable_unstable_split", "riccati_h2", "is_hurwitz",
+__all__ += ["balred", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
+            "h2_riccati_solutions", "is_hurwitz",
             "check_float", "check_int", "PreparedSystem", "hinf_peaks_reusing",
             "hinf_level_decision", "stable_eigs"]

@@ -632,7 +632,7 @@ def _lyap(F, M):
     Schur form of ``A^T``, not with trana = 'T' on that of ``A``, which lost every
     digit on an observer-based ET-LF closed loop (cond(A) ~ 1e14) where this
     form agrees with a frequency-domain LFT grid to 6 digits.
-    Returns ``(X, T)`` (``T`` for the stability test).
+    Returns ``(X, T)``.
     """
     T, Z = sla.schur(F, output="real", check_finite=False)
     Mt = Z.T @ M
@@ -715,24 +715,6 @@ def h2_gramians(sys, gramians="Q", known_stable=False):
         Ps, _ = _lyap(As, Bs)
         P = d[:, None] * Ps * d[None, :]          # P = D P_s D
     return H2Info(value, P, Q, True)
-
-
-def _quasi_tri_eigs(T):
-    """Eigenvalues of a real quasi-triangular (Schur) matrix from its 1×1/2×2 blocks."""
-    n = T.shape[0]
-    ev = np.empty(n, complex)
-    i = 0
-    while i < n:
-        if i + 1 < n and T[i + 1, i] != 0.0:
-            a, b, c, dd = T[i, i], T[i, i + 1], T[i + 1, i], T[i + 1, i + 1]
-            tr, det = a + dd, a * dd - b * c
-            disc = np.sqrt(complex(tr * tr / 4 - det))
-            ev[i], ev[i + 1] = tr / 2 + disc, tr / 2 - disc
-            i += 2
-        else:
-            ev[i] = T[i, i]
-            i += 1
-    return ev
 
 
 def h2norm(sys):

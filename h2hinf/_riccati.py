@@ -22,7 +22,25 @@ import scipy.linalg as sla
 from ._exceptions import AssumptionError, SolverError
 from ._statespace import balance_states, as_statespace
 
-__all__ = ["h2syn"]
+__all__ = ["h2syn", "h2_riccati_solutions"]
+
+
+def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
+    """Control and filter Riccati solutions ``(X, Y, R1, R2)`` of the H2 problem.
+
+    ``R1 = D12ᵀD12``, ``R2 = D21D21ᵀ``, each plus ``reg·max(tr R, 1)·I``
+    (``reg > 0`` regularises singular problems, as the LMI's anchor does;
+    ``0`` is the regular problem of :func:`h2syn`).  Raises ``LinAlgError`` or
+    ``ValueError`` where a Riccati equation has no stabilising solution.
+    """
+    R1, R2 = D12.T @ D12, D21 @ D21.T
+    if reg:
+        R1 = R1 + reg * max(np.trace(R1), 1.0) * np.eye(R1.shape[0])
+        R2 = R2 + reg * max(np.trace(R2), 1.0) * np.eye(R2.shape[0])
+    with np.errstate(all="ignore"):
+        X = sla.solve_continuous_are(A, B2, C1.T @ C1, R1, s=C1.T @ D12)
+        Y = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, R2, s=B1 @ D21.T)
+    return X, Y, R1, R2
 
 
 def h2syn(plant, inputs=None, outputs=None):
@@ -47,8 +65,7 @@ def h2syn(plant, inputs=None, outputs=None):
     B1s, B2s = B1 / d[:, None], B2 / d[:, None]
     C1s, C2s = C1 * d[None, :], C2 * d[None, :]
     try:
-        X = sla.solve_continuous_are(As, B2s, C1s.T @ C1s, R1, s=C1s.T @ D12)
-        Y = sla.solve_continuous_are(As.T, C2s.T, B1s @ B1s.T, R2, s=B1s @ D21.T)
+        X, Y, _, _ = h2_riccati_solutions(As, B1s, B2s, C1s, C2s, D12, D21)
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise SolverError(f"Riccati solution failed ({exc}); check stabilisability/detectability "
                           "and the scaling of the plant") from exc

@@ -70,7 +70,7 @@ from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUM
                     OPTIMAL, OPTIMAL_INACCURATE, UNBOUNDED, UNSTABLE, UNVERIFIED, ArgumentError,
                     BackendMissingError, DimensionError, GoalError, Problem, SynthesisResult,
                     UnsupportedSystemError, balance_states, check_float, check_int,
-                    controller_matrices, hinfnorm, lft_matrices)
+                    controller_matrices, h2_riccati_solutions, hinfnorm, lft_matrices)
 
 
 __all__ = ["synthesize"]
@@ -212,20 +212,7 @@ def _balancing_map(Q, P, floor=1e-14):
     return R @ U / np.sqrt(sig)[None, :], sig
 
 
-def _h2_riccati(A, B1, B2, C1, C2, D12, D21, reg):
-    """Control and filter Riccati solutions of the H2 problem, ``R1 = D12ᵀD12``, ``R2 = D21D21ᵀ``
-    regularised by ``reg`` relative to their trace (singular problems); ``(X, Y, R1, R2)``.
-    Raises ``LinAlgError``/``ValueError`` where a Riccati equation has no solution."""
-    R1, R2 = D12.T @ D12, D21 @ D21.T
-    R1 = R1 + reg * max(np.trace(R1), 1.0) * np.eye(R1.shape[0])
-    R2 = R2 + reg * max(np.trace(R2), 1.0) * np.eye(R2.shape[0])
-    with np.errstate(all="ignore"):
-        X = sla.solve_continuous_are(A, B2, C1.T @ C1, R1, s=C1.T @ D12)
-        Y = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, R2, s=B1 @ D21.T)
-    return X, Y, R1, R2
-
-
-def _riccati_anchor(problem, goal_scales, reg=1e-8, solutions=False):
+def _riccati_anchor(problem, goal_scales, reg=1e-8):
     r"""State map from the H2 Riccati solutions of all goals' normalised channels.
 
     LQG balancing (Jonckheere & Silverman, IEEE TAC 28(10), 1983): with the
@@ -254,17 +241,12 @@ def _riccati_anchor(problem, goal_scales, reg=1e-8, solutions=False):
     # the disturbance channels of all goals side by side: D12 rows follow C1's, D21 columns B1's
     D12 = np.vstack(Ec)
     try:
-        X2, Y2, _, _ = _h2_riccati(A, B1, B2, C1, C2, D12, F, reg)
+        X2, Y2, _, _ = h2_riccati_solutions(A, B1, B2, C1, C2, D12, F, reg)
         T, _ = _balancing_map(X2, Y2)
     except (np.linalg.LinAlgError, ValueError):
         return None
     if not np.all(np.isfinite(T)):
         return None
-    if solutions:
-        # the Riccati solutions in the plant's coordinates: X2 observability-, Y2
-        # controllability-type (x = W x_s: X = W^-T X_s W^-1, Y = W Y_s W^T)
-        Wi = np.linalg.inv(S.W)
-        return S.W @ T, (_sym(Wi.T @ X2 @ Wi), _sym(S.W @ Y2 @ S.W.T))
     return S.W @ T
 
 
@@ -341,7 +323,7 @@ def _objective_estimate(problem, reg=1e-8):
     B2, D12 = B2 * su[None, :], D12 * su[None, :]
     C2, D21 = C2 * sy[:, None], D21 * sy[:, None]
     try:
-        X, Y, R1, R2 = _h2_riccati(A, B1, B2, C1, C2, D12, D21, reg)
+        X, Y, R1, R2 = h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg)
         Fc = -np.linalg.solve(R1, B2.T @ X + D12.T @ C1)
         Lf = -np.linalg.solve(R2, (Y @ C2.T + B1 @ D21.T).T).T
     except (np.linalg.LinAlgError, ValueError):
@@ -663,7 +645,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         scaling.  ``False`` solves the plant as given (for comparisons).
     anchor : bool
         Anchor the state coordinates at the problem's H2 Riccati solutions
-        (and, on a second pass, at the first solve's ``X, Y``).
+        (and, in the refinement, at the last solve's ``X, Y``).
     obj_scale : float, optional
         Expected size of the objective's optimum; default: its value under an
         H2 Riccati controller.
@@ -717,10 +699,10 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     both its input and output side (the objective by ``obj_scale``), the
     states LQG-balanced (:func:`_riccati_anchor`) and then diagonally
     balanced, controls and measurements normalised.  Each is an exact change
-    of variables.  On 40 seeded random plants (n ≤ 12, optimal γ up to 1e8)
-    the previous coordinates (diagonal balancing, objective normalised on its
-    output side) solved 14 with a retry ladder of up to 10 solves; these
-    solve all 40 in one solve, 37 within 1 % of an SB10FD γ-bisection.
+    of variables.  The first solve is then refined at its own certificate
+    (``retry``).  On 200 seeded random plants (n 2…12, optimal γ 1…1e6;
+    ``python -m compare lmi-hard``) every result is within 1 % of an SB10FD
+    γ-bisection, in a median of 2 solves.
     """
     if not isinstance(problem, Problem):
         raise TypeError(f"synthesize takes an h2hinf.Problem; got {type(problem).__name__}")
@@ -880,7 +862,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     else:
         best = first
         if len(kinds) > 1 and first.status in (INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR):
-            _explain_infeasibility(problem, best, {**base, "T": T1, "goal_scales": gs})
+            _explain_infeasibility(problem, best, base)
     best.attempts = attempts
     best.solve_time = sum(a["seconds"] for a in attempts)
     if len(attempts) > 1:
