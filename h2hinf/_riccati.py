@@ -60,20 +60,34 @@ def h2syn(plant, inputs=None, outputs=None):
     for M, what in ((R1, "D12 full column rank"), (R2, "D21 full row rank")):
         if M.size and np.linalg.matrix_rank(M) < M.shape[0]:
             raise AssumptionError(f"h2syn needs {what} on the chosen channel")
+    # controls and measurements normalised (R1 = R2 = I): the design is invariant under
+    # u = Su·u_s, y_s = Sy·y, and SciPy's Riccati solver is not — a measurement in metres
+    # with a 1e-17 m/√Hz noise (R2 = 5e-35) returns a non-stabilising Y without a word
+    su = 1.0 / np.sqrt(np.diag(R1)) if R1.size else np.ones(0)
+    sy = 1.0 / np.sqrt(np.diag(R2)) if R2.size else np.ones(0)
+    B2, D12 = B2 * su[None, :], D12 * su[None, :]
+    C2, D21 = sy[:, None] * C2, sy[:, None] * D21
+    D22 = sy[:, None] * P.D22 * su[None, :]
     d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
     As = A * d[None, :] / d[:, None]
     B1s, B2s = B1 / d[:, None], B2 / d[:, None]
     C1s, C2s = C1 * d[None, :], C2 * d[None, :]
     try:
-        X, Y, _, _ = h2_riccati_solutions(As, B1s, B2s, C1s, C2s, D12, D21)
+        X, Y, R1, R2 = h2_riccati_solutions(As, B1s, B2s, C1s, C2s, D12, D21)
     except (np.linalg.LinAlgError, ValueError) as exc:
         raise SolverError(f"Riccati solution failed ({exc}); check stabilisability/detectability "
                           "and the scaling of the plant") from exc
     F = -np.linalg.solve(R1, B2s.T @ X + D12.T @ C1s)
     L = -np.linalg.solve(R2, (Y @ C2s.T + B1s @ D21.T).T).T
-    Ak = As + B2s @ F + L @ C2s + L @ P.D22 @ F
-    # back to the original state coordinates of the controller (x̂ = D^-1 x̂_s)
-    K = as_statespace(Ak, -L, F, np.zeros((P.nu, P.ny)))
+    for M, what in ((As + B2s @ F, "control"), (As + L @ C2s, "filter")):
+        if M.size and np.max(np.linalg.eigvals(M).real) >= 0:
+            raise SolverError(f"the {what} Riccati solution is not stabilising (SciPy's CARE "
+                              "lost it); check stabilisability/detectability and the plant's "
+                              "scaling")
+    Ak = As + B2s @ F + L @ C2s + L @ D22 @ F
+    # back to the original state coordinates of the controller (x̂ = D^-1 x̂_s) and to the
+    # physical controls and measurements
+    K = as_statespace(Ak, -L * sy[None, :], su[:, None] * F, np.zeros((P.nu, P.ny)))
     info = {"cond_X": float(np.linalg.cond(X)), "cond_Y": float(np.linalg.cond(Y)),
             "X": X / d[:, None] / d[None, :], "Y": d[:, None] * Y * d[None, :]}
     return K, info

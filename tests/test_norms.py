@@ -340,3 +340,36 @@ def test_four_hundred_generic_systems_against_ab13dd():
         unattained = max(unattained, abs(sigma_max_direct(A, B, C, D, w) - g) / g)
     assert low <= 1e-8
     assert unattained <= 1e-9
+
+
+def test_riccati_h2_is_invariant_under_measurement_and_control_units():
+    # a measurement in metres with a 1e-18 m/√Hz noise (R2 = 1e-36): SciPy's CARE alone
+    # returned a non-stabilising filter on such a plant (the ET-LF model, issue 14); the
+    # design must equal the one for the same plant in normalised units, and python-control's
+    # SLICOT-based h2syn (an independent oracle) on the normalised plant
+    import control as ct
+    from h2hinf import H2, Problem, riccati_h2
+    A = np.array([[0.0, 1.0], [-4.0, -0.4]])
+    B = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 1.0]])        # [w1, w2 | u]
+    C = np.array([[1.0, 0.0], [0.0, 0.0], [1.0, 0.0]])      # [z1, z2 | y]
+    D = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+
+    def design(sy, su):
+        Cs, Ds = C.copy(), D.copy()
+        Cs[2] *= sy
+        Ds[2] *= sy
+        Bs, Ds2 = B.copy(), Ds.copy()
+        Bs[:, 2] *= su
+        Ds2[:, 2] *= su
+        P = ct.ss(A, Bs, Cs, Ds2)
+        prob = Problem(P, nmeas=1, ncon=1, objective=H2([0, 1], [0, 1]))
+        K, _ = riccati_h2(prob.plant)
+        return prob, K
+    prob1, K1 = design(1.0, 1.0)
+    prob2, K2 = design(1e-18, 1e6)
+    v1 = prob1.evaluate(K1)["values"][0]
+    v2 = prob2.evaluate(K2)["values"][0]
+    assert prob2.evaluate(K2)["stable"]
+    assert v2 == pytest.approx(v1, rel=1e-8)
+    Kref = ct.h2syn(ct.ss(A, B, C, D), 1, 1)
+    assert prob1.evaluate(Kref)["values"][0] == pytest.approx(v1, rel=1e-6)
