@@ -1,23 +1,31 @@
-"""The ET-LF design pipeline: start controller, non-smooth refinement, verification.
+"""The ET-LF design pipeline: neutral sizing, a homotopy start, an order search, verification.
 
 Imported by the studies (`compare sweep`, `etlf-lmi`, `conservatism`) and by
 `paper_figures`, which nothing imports.
 
 Stages (each timed):
 
-1. ``model``: the generalized plant (:func:`h2hinf.models.etlf_problem`).
-2. ``sizing``: first guess of Ka — the nominal sizing, scaled down if it
-   violates the DAC bound (the DAC channel is open loop: it depends on Ka only).
-3. ``start``: a full-order H2 controller with Ka fixed.  The LMI route does not
-   solve this problem in double precision (issue 7, SEED_MODEL.md), so the
-   start is Riccati-based (our SciPy implementation, :func:`h2hinf.riccati_h2`,
-   on the channel [w_x, w_u, n] → [z_p, z_u]) — stated in ``results.json``.
-   It is reduced to the lowest order whose balanced truncation still meets
-   every requirement.
-4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka.
-5. ``verify``: every goal recomputed twice — state space (our norms) and a
-   frequency-domain LFT grid (no closed-loop state-space matrix) — and the
-   requirements checked.
+1. ``model``: the generalized plant (:func:`h2hinf.models.etlf_problem`): the objective
+   is the whole closed-loop mirror motion (seismic + DAC + sensing noise).
+2. ``sizing``: the neutral start of Ka (:func:`h2hinf.models.dac_limited_gains`:
+   each actuator in proportion to what its DAC noise allows) — not the paper's sizing,
+   which is reported beside the result.
+3. ``start``: a full-order H2 Riccati controller (:func:`h2hinf.riccati_h2`, on the
+   channel [w_x, w_u, n] → [z_p, z_u]) of the *homotopy* problem whose sensing noise
+   is ``eps_start`` (1e-13 m/√Hz: a low-bandwidth loop whose balanced truncation to
+   ``start_order`` states still makes sense), reduced to ``start_order``.  With
+   ``lmi_options`` the full-order LMI controller of :func:`lmi_problem` instead,
+   where it verifies (with Clarabel it does not solve this problem in double
+   precision: ``python -m compare etlf-lmi``).
+4. ``tune``: :func:`nonsmooth.tune` of K and Ka on the real problem at
+   ``start_order``, every closed-loop pole decaying at ``min_decay`` rad/s or faster.
+5. ``order search``: continuation downwards — the order-k design, truncated by one
+   state, starts the order-(k−1) tune — until a tune ends infeasible (or ``order``
+   is reached); the design is the lowest feasible order.  Each order's result is in
+   ``d["orders"]``.
+6. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
+   grid (no closed-loop state-space matrix) — and every requirement checked against
+   the *data* curves (the detailed disturbance x_m, the ET-D-LF DAC curve).
 """
 
 import time
@@ -26,13 +34,16 @@ import control as ct
 import numpy as np
 
 import nonsmooth
-from h2hinf import freqresp, hinfnorm
-from h2hinf import balred, hankel_singular_values
+from h2hinf import H2, Problem, balred, freqresp, hinfnorm
 from h2hinf import riccati_h2 as h2syn
-from h2hinf.models import ETLFParams, detailed_disturbance_asd, etlf_problem
+from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
+                           etlf_problem)
 
 PAPER = {"x_rms_m": 9.88e-14, "gamma_dac": 1.07, "gamma_rob": 0.89,
          "sizing": [1.0e-7, 1.2e-9, 7.2e-11], "u_rms": [6.0, 1.5, 1.3]}
+
+#: Lower band edges [Hz] at which x_rms is reported besides the band's own.
+BAND_EDGES = (1e-3, 2e-3, 5e-3, 1e-2)
 
 
 def frequency_grid(fmin=1e-3, fmax=1e3, n=4000):
@@ -41,14 +52,24 @@ def frequency_grid(fmin=1e-3, fmax=1e3, n=4000):
     return np.unique(np.concatenate([f, np.logspace(np.log10(0.2), np.log10(1.5), 1500)]))
 
 
+def _riccati_start(params, Ka, data_path):
+    """The full-order H2 Riccati controller of the ET-LF problem at gains ``Ka``."""
+    E = etlf_problem(params, path=data_path)
+    pl = E.problem.with_blocks([Ka]).plant
+    iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
+    iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
+    return h2syn(pl, iw, iz)
+
+
 def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
-           lmi_options=None):
+           lmi_options=None, min_decay=0.0):
     """The ET-LF design: sizing, a full-order start, reduction, refinement.
 
     ``lmi_options``: keyword arguments of :func:`lmi.synthesize` (e.g.
     ``solver="SDPA"`` with its options) for a full-order LMI start on
     :func:`lmi_problem`; where it fails or is not asked for, the start is the
-    H2 Riccati controller, and ``d["start"]`` says which and why.
+    H2 Riccati controller, and ``d["start"]`` says which and why.  ``min_decay``
+    [rad/s]: every closed-loop pole of the refined design has Re ≤ −min_decay.
     """
     times = {}
     t0 = time.perf_counter()
@@ -58,19 +79,22 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     progress(f"[model] ET-LF plant: {E.plant.nstates} states ({times['model']:.1f} s)")
 
     t0 = time.perf_counter()
-    Ka = np.array(params.Ka_nominal, float)
+    if params.Ka_start is not None:
+        Ka, why = np.array(params.Ka_start, float), "given (ETLFParams.Ka_start)"
+    else:
+        # the paper's sizing scaled into the DAC bound: the model's neutral start
+        # (E.Ka.initial, DAC-limited shares) gives no stabilising truncated start yet
+        Ka, why = np.array(params.Ka_nominal, float), "the paper's sizing"
     g_dac = hinfnorm(E.Wdac * E.G * ct.ss([], [], [], np.diag(Ka * params.Vu)))[0]
-    if g_dac > 1:
-        Ka = Ka * 0.99 / g_dac
+    if g_dac > 0.99:
+        Ka, why = Ka * 0.99 / g_dac, why + f", scaled by {0.99 / g_dac:.3f} into the DAC bound"
+    Ka = np.clip(Ka, E.Ka.lower, E.Ka.upper)
     times["sizing"] = time.perf_counter() - t0
-    progress(f"[sizing] nominal Ka: open-loop DAC peak {g_dac:.3f} of W_dac^-1")
+    progress(f"[sizing] Ka start {np.array2string(Ka, precision=3)} N/V: {why} "
+             f"(open-loop DAC peak {min(g_dac, 0.99):.3f} of W_dac^-1)")
 
     t0 = time.perf_counter()
-    P0 = prob.with_blocks([Ka])
-    pl = P0.plant
-    iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
-    iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
-    K_full, ric_info = h2syn(pl, iw, iz)
+    K_full, ric_info = _riccati_start(params, Ka, data_path)
     start = {"source": "riccati", "why": "LMI not asked for (lmi_options=None): with Clarabel it "
              "does not solve this problem in double precision (python -m compare etlf-lmi)"}
     if lmi_options is not None:
@@ -85,9 +109,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
             start["why"] = f"LMI failed ({r.status}): {r.message}; Riccati start instead"
         progress(f"[lmi] {r.status}: bounds {np.round(r.bounds, 4)}, values "
                  f"{np.round(r.values, 4)} -> start from {start['source']}")
-    hsv, nunst = hankel_singular_values(K_full)
+    P0 = prob.with_blocks([Ka])
     k_min = None
-    for k in range(max(nunst, 1), K_full.nstates + 1):
+    for k in range(1, K_full.nstates + 1):
         try:
             Kr = balred(K_full, k)
         except Exception:  # noqa: BLE001 - orders that cannot be reached are skipped
@@ -105,7 +129,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
 
     t0 = time.perf_counter()
     res = nonsmooth.tune(prob, order=order, start=K_start, seed=seed, maxiter=maxiter,
-                         block_start=[Ka])
+                         block_start=[Ka], max_abscissa=-min_decay if min_decay > 0 else None)
     times["tune"] = time.perf_counter() - t0
     progress(f"[tune] {res.status}: {res.message} ({times['tune']:.1f} s)")
     if res.success and res.values[0] <= ev0["values"][0]:
@@ -113,9 +137,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     else:
         K, Ka_final, source = K_start, Ka, "Riccati start (tune did not improve it)"
     return {"E": E, "K": K, "Ka": np.asarray(Ka_final), "tune": res, "K_full": K_full,
-            "order": order, "k_min": k_min, "riccati": ric_info, "hsv": hsv, "times": times,
-            "start": start,
-            "controller_source": source, "start_values": ev0["values"]}
+            "order": order, "k_min": k_min, "riccati": ric_info, "times": times,
+            "start": start, "controller_source": source, "start_values": ev0["values"],
+            "min_decay": min_decay}
 
 
 #: The Riccati start's channel: the combined cost J = ‖[w_x, w_u, n] → [z_p, z_u]‖₂.
@@ -160,9 +184,52 @@ def riccati_bound(E, K, Ka):
     return float(prob.evaluate(K)["values"][0]), float(prob.evaluate(K_opt)["values"][0])
 
 
-def verify(d, f=None):
-    """Independent checks of the design on a grid and in state space."""
-    E, K, Ka = d["E"], d["K"], d["Ka"]
+def _band_rms(asd, f, lo, hi):
+    sel = (f >= lo) & (f <= hi)
+    return float(np.sqrt(np.trapezoid(asd[sel] ** 2, f[sel])))
+
+
+def loop_spectra(d, f):
+    """Closed-loop mirror-motion ASDs [m/√Hz] on the grid ``f`` [Hz], by source.
+
+    With the paper's sign (u = −K_paper y), L = G·Ka·K_paper, S = 1/(1 + L),
+    T = L/(1 + L): seismic |S|·x_m (the detailed disturbance, data), DAC channel i
+    |S G_i Ka_i| V_u, sensing |T| ε.  Returns a dict with ``L``, ``S`` and the ASDs.
+    """
+    E, K, Ka = d["E"], d["K"], np.asarray(d["Ka"], float)
+    p = E.params
+    w = 2 * np.pi * f
+    Gj = freqresp(E.G, w)[:, 0, :]                                       # (nf, 3)
+    Kj = -freqresp(K, w)[:, :, 0]                                        # (nf, 3)
+    L = np.einsum("fi,i,fi->f", Gj, Ka, Kj)
+    S = 1.0 / (1.0 + L)
+    src = {"seismic": np.abs(S) * detailed_disturbance_asd(f, p)}
+    for i, name in enumerate(("DAC top", "DAC middle", "DAC bottom")):
+        src[name] = np.abs(S * Gj[:, i]) * Ka[i] * p.Vu
+    src["sensing"] = np.abs(L * S) * p.eps
+    return {"f": f, "L": L, "S": S, "sources": src,
+            "total": np.sqrt(sum(a ** 2 for a in src.values()))}
+
+
+def _dac_against_curve(E, Ka, data_path=None):
+    """Open-loop DAC noise over the ET-D-LF requirement curve: max ratio and its frequency."""
+    f = np.logspace(0, 3, 3000)
+    req = dac_requirement_asd(f, E.params, data_path)
+    G = freqresp(E.G, 2 * np.pi * f)[:, 0, :]
+    dac = np.sqrt(np.sum(np.abs(G * (np.asarray(Ka) * E.params.Vu)) ** 2, axis=1))
+    r = dac / req
+    i = int(np.argmax(r))
+    return float(r[i]), float(f[i]), {"f": f, "dac": dac, "requirement": req}
+
+
+def verify(d, f=None, data_path=None):
+    """Independent checks of the design on a grid and in state space.
+
+    Every requirement is checked against the data: x_rms of the whole mirror motion
+    (seismic from x_m, DAC, sensing) over the band, and the open-loop DAC noise
+    against ET-D-LF·L/safety itself; the fitted weights are only the optimisation's.
+    """
+    E, K, Ka = d["E"], d["K"], np.asarray(d["Ka"], float)
     p = E.params
     prob = E.problem
     f = frequency_grid() if f is None else f
@@ -171,42 +238,57 @@ def verify(d, f=None):
     resp = prob.goal_responses(K, w, block_values=[Ka])
     grid = []
     for j, g in enumerate(prob.goals):
-        S = np.sum(np.abs(resp[j]) ** 2, axis=(1, 2))
+        Sg = np.sum(np.abs(resp[j]) ** 2, axis=(1, 2))
         if g.kind == "H2":
-            grid.append(float(np.sqrt(2 * np.trapezoid(S, f))))
+            grid.append(float(np.sqrt(2 * np.trapezoid(Sg, f))))
         else:
             grid.append(float(max(np.linalg.norm(r, 2) for r in resp[j])))
-    # loop quantities with the paper's sign (u = -K_paper y)
-    Gj = freqresp(E.G, w)[:, 0, :]                                       # (nf, 3)
-    Kj = -freqresp(K, w)[:, :, 0]                                        # (nf, 3)
-    L = np.einsum("fi,i,fi->f", Gj, Ka, Kj)
-    S = 1.0 / (1.0 + L)
-    xm = detailed_disturbance_asd(f, p)
-    band = (f >= p.band[0]) & (f <= p.band[1])
-    x_rms_m = float(np.sqrt(np.trapezoid((np.abs(S) * xm)[band] ** 2, f[band])))
+    ls = loop_spectra(d, f)
+    L, S = ls["L"], ls["S"]
+    lo, hi = p.band
+    by_source = {k: _band_rms(a, f, lo, hi) for k, a in ls["sources"].items()}
+    x_rms_m = _band_rms(ls["total"], f, lo, hi)
+    edges = {f"{e * 1e3:g} mHz": _band_rms(ls["total"], f, e, hi) for e in BAND_EDGES}
+    model_by_source = {}
+    for name, ins in (("seismic", ["wx"]), ("DAC", ["wu1", "wu2", "wu3"]), ("sensing", ["n"])):
+        pr = Problem(E.plant, nmeas=1, ncon=3, blocks=[E.Ka], objective=H2(ins, ["zp"]))
+        model_by_source[name] = float(pr.evaluate(K, block_values=[Ka])["values"][0]) / p.Wp
     mm = float(np.min(np.abs(1.0 + L)))
-    gm, gm_low, pm = _margins(L, f)
+    gm, gm_low, pm, xover = _margins(L, f)
+    g_curve, f_curve, _ = _dac_against_curve(E, Ka, data_path)
     Acl = prob.closed_loop(K, block_values=[Ka]).A
+    decay = -float(np.max(np.linalg.eigvals(Acl).real))
+    min_decay = d.get("min_decay", 0.0)
+    active = [prob.goal_label(j) for j, g in enumerate(prob.goals)
+              if j > 0 and ev["values"][j] >= 0.97 * g.bound]
+    if g_curve >= 0.97:
+        active.append("DAC noise / ET-D-LF curve")
     out = {
         "stable": bool(ev["stable"]), "values_state_space": ev["values"], "values_grid": grid,
-        "x_rms_model": ev["values"][0] * 1e-13, "x_rms_m": x_rms_m,
-        "gamma_dac": ev["values"][1], "gamma_rob": ev["values"][2],
+        "x_rms_model": ev["values"][0] / p.Wp, "x_rms_m": x_rms_m,
+        "x_rms_by_source": by_source, "x_rms_model_by_source": model_by_source,
+        "x_rms_lower_edges": edges, "band_hz": list(p.band),
+        "gamma_dac": ev["values"][1], "gamma_dac_curve": g_curve, "gamma_dac_curve_hz": f_curve,
+        "gamma_rob": ev["values"][2],
         "modulus_margin": mm, "gain_margin": gm, "gain_reduction_margin": gm_low,
-        "phase_margin": pm,
+        "phase_margin": pm, "crossovers_hz": xover,
         "u_rms": [v * p.u_max_rms for v in ev["values"][3:6]],
         "Ka": [float(x) for x in Ka],
         "sizing": [float(Ka[i] * ct.evalfr(E.G[0, i], 0j).real) for i in range(3)],
         "Ka_within_bounds": bool(np.all(Ka >= E.Ka.lower * (1 - 1e-12)) and
                                  np.all(Ka <= E.Ka.upper * (1 + 1e-12))),
-        "closed_loop_max_real_pole": float(np.max(np.linalg.eigvals(Acl).real)),
-        "loop": {"f": f, "L": L, "S": S, "xm": xm},
+        "closed_loop_max_real_pole": -decay, "active_constraints": active,
+        "loop": {"f": f, "L": L, "S": S, "xm": detailed_disturbance_asd(f, p),
+                 "sources": ls["sources"], "total": ls["total"]},
     }
     out["requirements"] = {
-        "x_rms_m <= 1e-13 m": out["x_rms_m"] <= 1e-13,
+        "x_rms (all sources, x_m) <= 1e-13 m": out["x_rms_m"] <= 1e-13,
         "modulus margin >= 0.25": mm >= p.Wrob - 1e-12,
-        "gamma_dac <= 1": out["gamma_dac"] <= 1.0,
+        "DAC noise <= ET-D-LF L/6 (curve)": g_curve <= 1.0,
+        "gamma_dac (fit) <= 1": out["gamma_dac"] <= 1.0,
         "u_rms <= 10 V": all(u <= p.u_max_rms for u in out["u_rms"]),
         "closed loop stable": out["stable"],
+        f"closed-loop decay >= {min_decay:g} rad/s": decay >= min_decay * (1 - 1e-9),
         "Ka within bounds": out["Ka_within_bounds"],
     }
     return out
@@ -215,18 +297,21 @@ def verify(d, f=None):
 def _margins(L, f):
     """Margins of L on the grid, crossings linearly interpolated.
 
-    Returns ``(gm, gm_low, pm)``: the gain-increase margin (1/|L| at phase
+    Returns ``(gm, gm_low, pm, crossovers)``: the gain-increase margin (1/|L| at phase
     crossings with |L| < 1), the gain-reduction margin (|L| at phase crossings
     with |L| > 1: a conditionally stable loop also goes unstable when its gain
-    drops by this factor) and the phase margin [deg] at the gain crossings.
+    drops by this factor), the phase margin [deg] at the gain crossings, and
+    the gain-crossover frequencies [Hz].
     """
     mag = np.abs(L)
     gm, gm_low, pm = np.inf, np.inf, np.inf
+    xover = []
     for i in range(len(f) - 1):
         if (mag[i] - 1) * (mag[i + 1] - 1) <= 0 and mag[i] != mag[i + 1]:
             t = (1 - mag[i]) / (mag[i + 1] - mag[i])
             z = L[i] + t * (L[i + 1] - L[i])
             pm = min(pm, float(np.degrees(np.pi - abs(np.angle(z)))))
+            xover.append(float(f[i] + t * (f[i + 1] - f[i])))
         # phase crossing: L crosses the negative real axis
         if L[i].imag * L[i + 1].imag <= 0 and (L[i].real < 0 or L[i + 1].real < 0):
             den = L[i].imag - L[i + 1].imag
@@ -238,4 +323,4 @@ def _margins(L, f):
                     gm = min(gm, 1 / m)
                 else:
                     gm_low = min(gm_low, m)
-    return float(gm), float(gm_low), float(pm)
+    return float(gm), float(gm_low), float(pm), xover

@@ -85,6 +85,7 @@ def main(argv=None):
     files += figures.fig_dac_noise(d, v, out)
     files += figures.fig_nyquist(d, v, out)
     files += figures.fig_bode(d, v, out)
+    files += figures.fig_noise_budget(d, v, out)
     files += figures.table_sizing(v, out)
     d["times"]["figures"] = time.perf_counter() - t0
     d["times"]["total"] = time.perf_counter() - t_all
@@ -93,7 +94,9 @@ def main(argv=None):
     res = {k: v[k] for k in ("x_rms_m", "x_rms_model", "gamma_dac", "gamma_rob", "modulus_margin",
                              "gain_margin", "gain_reduction_margin", "phase_margin", "u_rms", "Ka",
                              "sizing", "stable", "requirements", "values_state_space", "values_grid",
-                             "closed_loop_max_real_pole")}
+                             "closed_loop_max_real_pole", "x_rms_by_source", "x_rms_model_by_source",
+                             "x_rms_lower_edges", "band_hz", "gamma_dac_curve", "gamma_dac_curve_hz",
+                             "active_constraints", "crossovers_hz")}
     res.update({
         "controller": _ss(-d["K"]) | {"convention": "paper: u = -K y (S = 1/(1 + G diag(Ka) K))"},
         "suspension": _ss(E.G) | {"inputs": "forces F1..F3 [N]", "outputs": "mirror displacement [m]"},
@@ -104,6 +107,8 @@ def main(argv=None):
         "controller_order": d["order"], "lowest_order_by_truncation": d["k_min"],
         "controller_source": d["controller_source"],
         "start": d["start"] | {"riccati": "H2 (SciPy CARE) on [w_x, w_u, n] -> [z_p, z_u]"},
+        "headline": "x_rms of the whole closed-loop mirror motion (seismic from x_m, DAC, sensing) "
+                    "over the band; requirements checked against x_m and the ET-D-LF curve",
         "tune": {"status": d["tune"].status, "message": d["tune"].message,
                  "values": d["tune"].values, "nit": d["tune"].nit},
         "start_values": d["start_values"],
@@ -113,8 +118,10 @@ def main(argv=None):
     })
     (out / "results.json").write_text(json.dumps(_jsonable(res), indent=2))
     print(f"[done] {len(files)} files and results.json in {out} ({d['times']['total']:.1f} s)")
-    print(f"       x_rms (x_m) {v['x_rms_m']:.3e} m (paper {PAPER['x_rms_m']:.3g}), gamma_dac "
-          f"{v['gamma_dac']:.3f} ({PAPER['gamma_dac']}), MM {v['modulus_margin']:.3f}, u_rms "
+    print(f"       x_rms (all sources) {v['x_rms_m']:.3e} m (paper {PAPER['x_rms_m']:.3g}): "
+          + ", ".join(f"{k} {x:.2e}" for k, x in v["x_rms_by_source"].items()))
+    print(f"       gamma_dac {v['gamma_dac']:.3f} of the fit, {v['gamma_dac_curve']:.3f} of the curve "
+          f"(paper {PAPER['gamma_dac']}), MM {v['modulus_margin']:.3f}, u_rms "
           + " / ".join(f"{u:.2f}" for u in v["u_rms"]) + " V")
     return 0 if all(v["requirements"].values()) else 1
 

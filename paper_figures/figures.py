@@ -6,7 +6,6 @@ import control as ct
 import numpy as np
 
 from compare.plotting import pyplot, save
-from h2hinf.models import detailed_disturbance_asd
 
 L_ARM = 1.0e4
 
@@ -34,29 +33,58 @@ def _mag(sys, w):
 
 
 def fig_cumulative_rms(d, v, out):
+    """Mirror motion: ASDs and cumulative RMS (high → low frequency, paper Fig. 3).
+
+    The closed-loop cumulative RMS is of the *whole* motion (seismic from x_m, DAC,
+    sensing) integrated from 100 Hz down; its value at the band's lower edge is the
+    headline x_rms.  The band is shaded."""
     plt = _plt()
     E, p = d["E"], d["E"].params
     f = v["loop"]["f"]
     w = 2 * np.pi * f
     S = np.abs(v["loop"]["S"])
     xd = _mag(ct.series(E.V0, _pendulum_T(E)), w) * np.sqrt(2)    # x_d model ASD (undo 1/√2)
-    xm = detailed_disturbance_asd(f, p)
+    xm = v["loop"]["xm"]
+    tot = v["loop"]["total"]
+    lo, hi = p.band
     fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    ax.axvspan(lo, hi, color="0.92", zorder=0, label=f"RMS band {lo:g}–{hi:g} Hz")
     for asd, lab, st in ((xd, "open loop, model $x_d$", "C0--"), (xm, "open loop, detailed $x_m$", "C1--"),
-                         (S * xd, "closed loop, model $x_d$", "C0-"), (S * xm, "closed loop, detailed $x_m$", "C1-")):
+                         (S * xm, "closed loop, seismic ($x_m$)", "C1-"),
+                         (tot, "closed loop, all sources", "C2-")):
         ax.loglog(f, asd, st, lw=1.0, label=f"ASD, {lab}")
-    ax2 = ax
-    for asd, lab, st in ((S * xm, "cumulative RMS, closed loop $x_m$", "k-"),
-                         (xm, "cumulative RMS, open loop $x_m$", "k:")):
-        ax2.loglog(f, _cumrms(asd, f), st, lw=1.4, label=lab)
+    sel = f <= hi
+    ax.loglog(f[sel], _cumrms(tot[sel], f[sel]), "k-", lw=1.4,
+              label="cumulative RMS, closed loop, all sources")
+    ax.loglog(f[sel], _cumrms(xm[sel], f[sel]), "k:", lw=1.4, label="cumulative RMS, open loop $x_m$")
+    ax.plot([lo], [v["x_rms_m"]], "ko", ms=4)
     ax.axhline(1e-13, color="r", lw=0.8, ls="-.", label="requirement $10^{-13}$ m")
     ax.set_xlim(1e-3, 1e2)
     ax.set_ylim(1e-22, 1e-3)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("ASD [m/√Hz], cumulative RMS [m]")
-    ax.set_title(f"Mirror motion: x_rms = {v['x_rms_m']:.2e} m (detailed $x_m$)")
-    ax.legend(fontsize=6.5, loc="upper right")
+    ax.set_title(f"Mirror motion: x_rms = {v['x_rms_m']:.2e} m over {lo:g}–{hi:g} Hz (all sources)")
+    ax.legend(fontsize=6, loc="upper right")
     return _save(fig, out, "fig3_cumulative_rms")
+
+
+def fig_noise_budget(d, v, out):
+    """Closed-loop mirror-motion ASD by source and their quadrature sum (noise budget)."""
+    plt = _plt()
+    f = v["loop"]["f"]
+    fig, ax = plt.subplots(figsize=(6.0, 3.6))
+    for name, asd in v["loop"]["sources"].items():
+        ax.loglog(f, asd, lw=1.0, label=f"{name}: {v['x_rms_by_source'][name]:.2e} m RMS")
+    ax.loglog(f, v["loop"]["total"], "k", lw=1.4, label=f"total: {v['x_rms_m']:.2e} m RMS")
+    lo, hi = d["E"].params.band
+    ax.axvspan(lo, hi, color="0.92", zorder=0)
+    ax.set_xlim(1e-3, 1e3)
+    ax.set_ylim(1e-26, 1e-12)
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("closed-loop mirror motion [m/√Hz]")
+    ax.set_title("Noise budget (RMS over the band)")
+    ax.legend(fontsize=6.5)
+    return _save(fig, out, "fig6_noise_budget")
 
 
 def _pendulum_T(E):
@@ -78,7 +106,7 @@ def fig_dac_noise(d, v, out, data_path=None):
         tot += a ** 2
         ax.loglog(f, a, lw=1.0, label=f"DAC noise, {names[i]} actuator")
     ax.loglog(f, np.sqrt(tot), "k", lw=1.4, label="DAC noise, total")
-    ax.loglog(f, 1 / _mag(E.Wdac, w), "r--", lw=1.2, label="$W_{dac}^{-1}$ (our fit)")
+    ax.loglog(f, 1 / _mag(E.Wdac, w), "r--", lw=1.2, label="$W_{dac}^{-1}$ (our fit, from below)")
     try:
         from h2hinf.models import default_data_dir
         path = Path(data_path) if data_path else default_data_dir() / "ET_D_strain_ASD_LF_HF_sum.txt"
@@ -91,7 +119,8 @@ def fig_dac_noise(d, v, out, data_path=None):
     ax.set_ylim(1e-24, 1e-15)
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("open-loop equivalent [m/√Hz]")
-    ax.set_title(f"Open-loop-equivalent DAC noise: γ_dac = {v['gamma_dac']:.3f}")
+    ax.set_title(f"Open-loop-equivalent DAC noise: {v['gamma_dac']:.3f} of the fit, "
+                 f"{v['gamma_dac_curve']:.3f} of the curve")
     ax.legend(fontsize=7)
     return _save(fig, out, "fig4_dac_noise")
 
@@ -130,10 +159,15 @@ def fig_bode(d, v, out):
     fig, (a1, a2) = plt.subplots(2, 1, sharex=True, figsize=(6.0, 4.4))
     a1.loglog(f, np.abs(L), "C0")
     a1.axhline(1, color="k", lw=0.6)
+    for fc in v.get("crossovers_hz", []):
+        a1.axvline(fc, color="C3", lw=0.6, ls=":")
+        a2.axvline(fc, color="C3", lw=0.6, ls=":")
     a1.set_ylabel("|L|")
     a1.set_title(f"Loop gain: GM {v['gain_margin']:.2f} (increase), {v['gain_reduction_margin']:.2f} "
                  f"(reduction), PM {v['phase_margin']:.1f}°")
     a2.semilogx(f, np.degrees(np.unwrap(np.angle(L))), "C0")
+    for k in range(-5, 2):
+        a2.axhline(-180 + 360 * k, color="k", lw=0.5, ls="--")
     a2.set_ylabel("phase [deg]")
     a2.set_xlabel("frequency [Hz]")
     return _save(fig, out, "figA1_bode")

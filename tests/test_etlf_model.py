@@ -51,24 +51,51 @@ def test_stiffness_is_the_wire_chain():
     assert np.allclose(K @ np.ones(3), [k[0], 0, 0])
 
 
-def test_wdac_fit_follows_the_et_lf_curve():
+def test_wdac_fit_is_below_the_et_lf_curve():
+    # the committed coefficients against the data file (not through the library's loader):
+    # W_dac^-1 never above ET-D-LF·L/6 on 1–1000 Hz, within 25 % of it over 2–10 Hz
     dat = np.loadtxt(data_file("ET_D_strain_ASD_LF_HF_sum.txt"))
     f, h = dat[:, 0], dat[:, 1]
-    sel = (f >= 2) & (f <= 5)
+    sel = (f >= 1) & (f <= 1000)
     W = wdac()
     Wm = np.abs(np.squeeze(ct.frequency_response(W, 2 * np.pi * f[sel]).complex))
     ratio = (1 / Wm) / (h[sel] * 1e4 / 6)
-    assert np.all(np.abs(ratio - 1) < 0.08)     # ±7 % over 2–5 Hz (SEED_MODEL.md), with rounding
+    assert ratio.max() <= 0.995
+    band = (f[sel] >= 2) & (f[sel] <= 10)
+    assert ratio[band].min() >= 0.75
+
+
+def test_fit_wdac_refits_from_below_and_dac_gains_are_each_actuators_limit():
+    from h2hinf.models import dac_limited_gains, fit_wdac
+    coef, rmax, rmin = fit_wdac(path=data_file("ET_D_strain_ASD_LF_HF_sum.txt"))
+    assert rmax <= 0.995 + 1e-6 and rmin > 0.7
+    p = ETLFParams()
+    kmax, kstart = dac_limited_gains(p)
+    G = pendulum(p)[2, 1:]
+    f = np.logspace(0, 2, 20000)
+    Wm = np.abs(np.squeeze(ct.frequency_response(wdac(p), 2 * np.pi * f).complex))
+    for i in range(3):          # each actuator alone at its limit touches the bound (grid)
+        Gi = np.abs(np.squeeze(ct.frequency_response(G[0, i], 2 * np.pi * f).complex))
+        assert np.max(Wm * Gi * kmax[i] * p.Vu) == pytest.approx(1.0, rel=1e-3)
+    assert np.all(kstart < kmax)
 
 
 def test_dac_channel_matches_self_check_and_ignores_K():
     E = etlf_problem(path=data_file("gwinc0.6.2_seismic_models.json"))
     prob = E.problem
     Ka = np.array(E.params.Ka_nominal)
-    # SEED_MODEL self-check at V_u = 1e-8 V/√Hz: peak 0.81 (top actuator, ~1.9 Hz)
-    gamma, w = hinfnorm(E.Wdac * E.G * ct.ss([], [], [], np.diag(Ka * E.params.Vu)))
-    assert gamma == pytest.approx(0.81, abs=0.01)
-    assert w / (2 * np.pi) == pytest.approx(1.9, abs=0.1)
+    # the paper's sizing at V_u = 1e-8 V/√Hz: the peak is the top actuator's, near 1.7–1.9 Hz,
+    # and above the fitted-from-below bound (1/0.919: SEED_MODEL's looser fit gave 0.81);
+    # the state-space norm against a dense grid of the same channel
+    sys_dac = E.Wdac * E.G * ct.ss([], [], [], np.diag(Ka * E.params.Vu))
+    gamma, w = hinfnorm(sys_dac)
+    f = np.logspace(0, 2, 20000)
+    grid = np.sqrt(np.sum(np.abs(np.squeeze(ct.frequency_response(sys_dac, 2 * np.pi * f).complex)) ** 2,
+                          axis=0))
+    assert gamma == pytest.approx(grid.max(), rel=1e-4)
+    assert w / (2 * np.pi) == pytest.approx(f[np.argmax(grid)], rel=0.01)
+    assert 1.6 < w / (2 * np.pi) < 2.0
+    assert gamma == pytest.approx(1.088, abs=0.01)
     # the DAC channel of the closed loop does not depend on K
     vals = []
     for k in (1e3, 1e5):

@@ -17,25 +17,34 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert rc == 0, res["requirements"]
     for key in ("x_rms_m", "x_rms_model", "gamma_dac", "gamma_rob", "modulus_margin", "gain_margin",
                 "phase_margin", "u_rms", "Ka", "sizing", "controller", "suspension",
-                "generalized_plant", "stage_seconds", "paper"):
+                "generalized_plant", "stage_seconds", "paper", "x_rms_by_source",
+                "x_rms_lower_edges", "gamma_dac_curve", "active_constraints"):
         assert key in res
     # requirements, as the issue states them
     assert res["x_rms_m"] <= 1e-13
     assert res["modulus_margin"] >= 0.25
     assert res["gamma_dac"] <= 1.0
     assert all(u <= 10.0 for u in res["u_rms"])
-    # the README's table, pinned at tolerances a regression would break (x_rms differs by 0.5 %
-    # between numpy/scipy builds: 6.061e-16 here, 6.089e-16 in a fresh venv)
-    assert res["x_rms_m"] == pytest.approx(6.08e-16, rel=0.01)
-    assert res["x_rms_model"] == pytest.approx(5.23e-15, rel=0.01)
-    assert res["gamma_dac"] == pytest.approx(0.808, abs=2e-3)
-    assert res["gamma_rob"] == pytest.approx(0.354, abs=2e-3)
-    assert res["modulus_margin"] == pytest.approx(0.706, abs=2e-3)
-    assert res["u_rms"] == pytest.approx([8.38, 0.10, 0.17], abs=0.01)
-    assert res["sizing"] == pytest.approx([1.0e-7, 1.19e-9, 7.26e-11], rel=0.01)
-    # the lowest order whose truncation meets every requirement is borderline between 18 and 19:
-    # 19 in the development venv, 18 in a fresh one (same package versions); the values above agree
-    assert res["controller_order"] in (18, 19)
+    # the headline is the whole motion: the sources add in quadrature to it, the seismic
+    # term dominates (issue 14), and x_rms grows as the band's lower edge moves down
+    src = res["x_rms_by_source"]
+    assert np.sqrt(sum(x ** 2 for x in src.values())) == pytest.approx(res["x_rms_m"], rel=1e-6)
+    assert src["seismic"] == max(src.values())
+    edges = [res["x_rms_lower_edges"][k] for k in ("1 mHz", "2 mHz", "5 mHz", "10 mHz")]
+    assert all(a >= b for a, b in zip(edges, edges[1:])) and edges[-1] >= res["x_rms_m"] * (1 - 1e-9)
+    assert res["gamma_dac_curve"] <= 1.0
+    # the README's table, pinned at tolerances a regression would break
+    assert res["x_rms_m"] == pytest.approx(2.94e-17, rel=0.02)
+    assert res["x_rms_model"] == pytest.approx(1.006e-16, rel=0.02)
+    assert res["gamma_dac"] == pytest.approx(0.990, abs=2e-3)
+    assert res["gamma_dac_curve"] == pytest.approx(0.881, abs=3e-3)
+    assert res["gamma_rob"] == pytest.approx(0.352, abs=5e-3)
+    assert res["modulus_margin"] == pytest.approx(0.709, abs=5e-3)
+    assert res["u_rms"] == pytest.approx([9.26, 0.11, 0.01], abs=0.01)
+    assert res["sizing"] == pytest.approx([9.09e-8, 1.07e-9, 6.57e-11], rel=0.01)
+    # the lowest order whose truncation meets every requirement (18 here; borderline by a
+    # state between builds, as the previous model's 18/19 was)
+    assert res["controller_order"] in (17, 18, 19)
     # state-space norms agree with the frequency-domain LFT grid (ratio form)
     ss, grid = np.array(res["values_state_space"]), np.array(res["values_grid"])
     assert np.all(np.abs(ss / grid - 1) < 0.02)

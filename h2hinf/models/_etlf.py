@@ -15,7 +15,30 @@ Model set (every choice a named parameter of :class:`ETLFParams`):
   0.0116–3 Hz and scaled so that the mirror RMS over [0.0116, 100] Hz equals
   that of the detailed disturbance :math:`x_m = |T_{pend}|\cdot ISI_{6D}`.
 * **DAC noise** :math:`V_u` flat per channel; **sensing noise** ε on
-  :math:`y = p_3 + d + \varepsilon n`.
+  :math:`y = p_3 + d + \varepsilon n`.  The objective is the *whole* closed-loop
+  mirror motion, seismic + DAC + sensing: ``H2([w_x, w_u, n] → z_p)``.  ε is kept
+  for regularity (D21 full row rank; ε = 0 makes the H2 problem singular, its
+  infimum 0 at infinite bandwidth) at 1e-18 m/√Hz: interferometric readout of the
+  arm, still 100× above ET-LF's in-band sensitivity × L, and small enough that the
+  seismic term dominates the budget (measured on the default design, in band with
+  x_m: seismic 2.8e-17 m, sensing 7.8e-18 m; at 3e-18 they were 3.5e-17 / 2.4e-17,
+  at the earlier 1e-15 sensing set x_rms, 4.95e-15 m against a seismic 6.1e-16 m).
+* **Band**: the RMS requirement applies over ``band`` = 0.0116–100 Hz.  The paper
+  does not state the lower edge; 0.0116 Hz is the edge at which this model
+  reproduces the paper's top-actuator effort (≥ 5.96 V to cancel the in-band
+  disturbance against its 6.0 V, SEED_MODEL.md).  Below it the platform's tilt-driven
+  drift rises as f⁻⁵ (2.7e-2 m/√Hz at 1 mHz): the model's disturbance is high-passed
+  at the edge, because holding that drift with these actuators is impossible (a flat
+  continuation of the model below the band needs ≈ 36 V RMS on the top stage) — as
+  in Virgo and LIGO, drifts below ~10 mHz are offloaded to the isolation chain's
+  tidal actuators.  The design's x_rms is reported for lower edges 1, 2, 5 and
+  10 mHz beside it.
+* **Actuators** Ka: tunable, bounded by ``Ka_max/Ka_range … Ka_max`` with
+  ``Ka_max`` the largest gain each actuator's DAC noise alone allows
+  (:func:`dac_limited_gains`), not the paper's result.  The block's ``initial`` is
+  the neutral start (each actuator in proportion to its ``Ka_max``, combined DAC
+  bound with 5 % slack); the pipeline (``compare.etlf.design``) still starts from
+  the paper's sizing scaled into the DAC bound (``ETLFParams.Ka_start`` overrides).
 * **Weights**: :math:`W_p` (x_rms in units of 1e-13 m), :math:`W_{dac}` with
   :math:`W_{dac}^{-1} \approx h_{LF} L / 6` (fitted coefficients below),
   :math:`W_{rob} = 0.25` (modulus margin), :math:`W_u = 1/(10\,V)`.
@@ -41,7 +64,7 @@ from .._problem import Problem
 from ._compleib import default_data_dir
 
 __all__ = ["ETLFParams", "SUSPENSION_SETS", "pendulum", "platform_asd", "detailed_disturbance_asd",
-           "wdac", "etlf_problem", "ETLF"]
+           "wdac", "fit_wdac", "dac_requirement_asd", "dac_limited_gains", "etlf_problem", "ETLF"]
 
 G_EARTH = 9.81
 SQRT_HALF = np.sqrt(0.5)
@@ -52,9 +75,14 @@ SUSPENSION_SETS = {
     "K": {"m": (422.0, 211.0, 211.0), "l": (2.0, 1.0, 1.2)},
 }
 
-#: Our fit of W_dac^{-1} to the ET-D-LF curve × L / 6 (2–10 Hz), SEED_MODEL.md form:
-#: W_dac = (1/A) [s²/(s² + √2 ω0 s + ω0²)]² · Butterworth_12,HP(ω1).
-WDAC_FIT = {"A": 1.8e-21, "f0": 6.3, "f1": 1.8}
+#: Our fit of W_dac^{-1} to the ET-D-LF curve × L / 6, SEED_MODEL.md form
+#: W_dac = (1/A) [s²/(s² + √2 ω0 s + ω0²)]² · Butterworth_12,HP(ω1), fitted *from below*
+#: (:func:`fit_wdac`: log least squares over 1.5–30 Hz subject to W_dac^{-1} ≤ 0.995·curve on
+#: 1–1000 Hz), so that meeting ‖W_dac·DAC‖∞ ≤ 1 meets the curve itself.  Rounded coefficients:
+#: W_dac^{-1} is 0.76–0.99 of the curve over 2–10 Hz, at most 0.991 of it on 1–1000 Hz.  (The
+#: earlier least-squares fit A = 1.8e-21, f0 = 6.3, f1 = 1.8 was up to 47 % *above* the curve
+#: near 1.7 Hz, where the top actuator's DAC noise peaks.)
+WDAC_FIT = {"A": 1.32e-21, "f0": 6.38, "f1": 1.77}
 
 
 
@@ -64,10 +92,12 @@ class ETLFParams:
 
     suspension: str = "R"
     zeta: float = 0.01                    # modal damping (≤ 0.01, SEED_MODEL)
-    Ka_nominal: tuple = (5.2e-4, 2.3e-6, 4.9e-8)   # N/V, the paper's sizing / G(0)
-    Ka_range: float = 100.0               # bounds: nominal / range … nominal × range
+    Ka_nominal: tuple = (5.2e-4, 2.3e-6, 4.9e-8)   # N/V, the paper's result (Table A3 / G(0)):
+    #                                       compared with, never used as a start or a bound
+    Ka_start: tuple = None                # N/V; None: the neutral start of dac_limited_gains
+    Ka_range: float = 1000.0              # bounds: Ka_max / range … Ka_max (dac_limited_gains)
     Vu: float = 1.0e-8                    # V/√Hz per DAC channel
-    eps: float = 1.0e-15                  # m/√Hz sensing noise
+    eps: float = 1.0e-18                  # m/√Hz sensing noise (module notes: why this value)
     Wp: float = 1.0e13                    # 1/m
     Wrob: float = 0.25                    # modulus margin 0.25 ⇔ ‖S‖∞ ≤ 4
     u_max_rms: float = 10.0               # V
@@ -245,6 +275,80 @@ def wdac(params=ETLFParams()):
     return ct.ss(W.A, W.B, W.C * gain, W.D * gain)
 
 
+def _winv_fit(q, f):
+    """|W_dac^{-1}(j2πf)| for coefficients ``q = (log10 A, f0, f1)`` (the WDAC_FIT form)."""
+    lA, f0, f1 = q
+    s = 2j * np.pi * np.asarray(f, float)
+    w0, w1 = 2 * np.pi * f0, 2 * np.pi * f1
+    notch = (s ** 2 / (s ** 2 + np.sqrt(2) * w0 * s + w0 ** 2)) ** 2
+    z, p, k = sig.butter(12, w1, btype="high", analog=True, output="zpk")
+    hp = k * np.prod([s - zz for zz in z], axis=0) / np.prod([s - pp for pp in p], axis=0)
+    return 10 ** lA / np.abs(notch * hp)
+
+
+def dac_requirement_asd(f, params=ETLFParams(), path=None):
+    r"""The DAC-noise requirement ET-D-LF(f)·L/safety [m/√Hz] (log-log interpolated).
+
+    Reads ``ET_D_strain_ASD_LF_HF_sum.txt`` (column 2, the LF strain ASD) from
+    ``path`` (a file or its folder) or the data folder.  Returns ``inf`` outside
+    the curve's frequency range (no requirement there).
+    """
+    p = Path(path) if path is not None else default_data_dir()
+    if p.is_dir():
+        p = p / "ET_D_strain_ASD_LF_HF_sum.txt"
+    if not p.exists():
+        raise DataMissingError(f"ET-D sensitivity curve not found at {p}; pass path=... or set "
+                               "H2HINF_DATA (the data is not distributed with h2hinf)")
+    d = np.loadtxt(p)
+    f = np.asarray(f, float)
+    out = 10 ** np.interp(np.log10(f), np.log10(d[:, 0]), np.log10(d[:, 1] * params.L / params.safety))
+    return np.where((f < d[0, 0]) | (f > d[-1, 0]), np.inf, out)
+
+
+def fit_wdac(params=ETLFParams(), path=None, fit_band=(1.5, 30.0), check_band=(1.0, 1000.0),
+             slack=0.995):
+    r"""Fit W_dac^{-1} to the DAC requirement *from below* (the WDAC_FIT form).
+
+    Minimises the mean squared log error over ``fit_band`` subject to
+    :math:`|W_{dac}^{-1}| \le` ``slack`` · requirement at every curve point in
+    ``check_band`` (SLSQP), so that ‖W_dac·DAC‖∞ ≤ 1 implies the requirement.
+    Returns ``({"A", "f0", "f1"}, max ratio fit/curve, min ratio over 2–10 Hz)``.
+    """
+    from scipy.optimize import minimize
+    p = Path(path) if path is not None else default_data_dir()
+    f = np.loadtxt(p / "ET_D_strain_ASD_LF_HF_sum.txt" if p.is_dir() else p)[:, 0]
+    f = f[(f >= check_band[0]) & (f <= check_band[1])]
+    c = dac_requirement_asd(f, params, path)
+    fb = (f >= fit_band[0]) & (f <= fit_band[1])
+    q0 = [np.log10(WDAC_FIT["A"]), WDAC_FIT["f0"], WDAC_FIT["f1"]]
+    sol = minimize(lambda q: np.mean(np.log10(_winv_fit(q, f[fb]) / c[fb]) ** 2), q0, method="SLSQP",
+                   constraints=[{"type": "ineq",
+                                 "fun": lambda q: np.log10(slack * c) - np.log10(_winv_fit(q, f))}],
+                   options={"maxiter": 500})
+    r = _winv_fit(sol.x, f) / c
+    sel = (f >= 2) & (f <= 10)
+    return ({"A": float(10 ** sol.x[0]), "f0": float(sol.x[1]), "f1": float(sol.x[2])},
+            float(r.max()), float(r[sel].min()))
+
+
+def dac_limited_gains(params=ETLFParams()):
+    r"""Per actuator, the largest gain its DAC noise alone allows [N/V].
+
+    :math:`K_{a,i}^{max} = 1 / \|W_{dac} G_i V_u\|_\infty` (the DAC channel is open
+    loop and linear in each Ka_i).  The neutral start of the design is
+    :math:`c\,K_a^{max}` with ``c`` such that the combined channel
+    :math:`\max_f \sqrt{\sum_i |W_{dac} G_i K_{a,i} V_u|^2}` is 0.95 — each
+    actuator in proportion to what its noise allows, nothing taken from the
+    paper's result.  Returns ``(Ka_max, Ka_start)``.
+    """
+    from .._norms import hinfnorm
+    G = pendulum(params)[2, 1:]
+    W = wdac(params)
+    kmax = np.array([1.0 / hinfnorm(W * G[0, i] * params.Vu)[0] for i in range(3)])
+    comb = hinfnorm(W * G * ct.ss([], [], [], np.diag(kmax * params.Vu)))[0]
+    return kmax, kmax * 0.95 / comb
+
+
 # -- the generalized plant ---------------------------------------------------------------------
 
 @dataclass
@@ -267,7 +371,8 @@ def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
     Inputs ``[w_x, w_u1..3, n, d | v1..3 (Ka in the loop), v4..6 (Ka, open-loop DAC copy) | u1..3]``,
     outputs ``[z_p, z_dac, z_rob, z_u1..3 | r1..3 = u + V_u w_u, r4..6 = V_u w_u | y]``.
 
-    Goals (paper eq. (7)): objective H2(w_x, n → z_p) (x_rms / 1e-13 m);
+    Goals (paper eq. (7)): objective H2(w_x, w_u, n → z_p) (the whole mirror
+    motion, x_rms / 1e-13 m);
     constraints H∞(w_u → z_dac) ≤ 1, H∞(d → z_rob) ≤ 1, H2(w → z_u,i) ≤ 1 each.
     """
     if platform_fit is None:
@@ -326,11 +431,13 @@ def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
     D[O_["y"], I_["d"]] = 1.0
     D[O_["y"], I_["n"]] = eps
     plant = ct.ss(A, B, C, D, inputs=names_in, outputs=names_out, name="ETLF")
-    nom = np.array(p.Ka_nominal)
-    Ka = TunableGain("Ka", size=3, initial=nom, lower=nom / p.Ka_range, upper=nom * p.Ka_range,
-                     copies=2)
+    kmax, kstart = dac_limited_gains(p)
+    if p.Ka_start is not None:
+        kstart = np.asarray(p.Ka_start, float)
+    Ka = TunableGain("Ka", size=3, initial=kstart, lower=kmax / p.Ka_range, upper=kmax, copies=2)
     goals = dict(
-        objective=H2(["wx", "n"], ["zp"], name="x_rms/1e-13 m"),
+        objective=H2(["wx", "wu1", "wu2", "wu3", "n"], ["zp"],
+                     name="x_rms (seismic + DAC + sensing) / 1e-13 m"),
         constraints=[Hinf(["wu1", "wu2", "wu3"], ["zdac"], bound=1.0, name="DAC noise / W_dac^-1"),
                      Hinf(["d"], ["zrob"], bound=1.0, name="W_rob S")]
         + [H2(["wx", "wu1", "wu2", "wu3", "n"], [f"zu{i + 1}"], bound=1.0,
