@@ -87,6 +87,7 @@ def main(argv=None):
     files += figures.fig_bode(d, v, out)
     files += figures.fig_noise_budget(d, v, out)
     files += figures.table_sizing(v, out)
+    files += figures.tables_model(d, v, out)
     d["times"]["figures"] = time.perf_counter() - t0
     d["times"]["total"] = time.perf_counter() - t_all
     E = d["E"]

@@ -187,3 +187,45 @@ def table_sizing(v, out):
     (Path(out) / "tableA3_sizing.md").write_text("\n".join(md) + "\n")
     (Path(out) / "tableA3_sizing.csv").write_text("\n".join(csv) + "\n")
     return [str(Path(out) / "tableA3_sizing.md"), str(Path(out) / "tableA3_sizing.csv")]
+
+
+#: Paper Table A1 (signals) for the ET-LF generalized plant, as built by etlf_problem.
+SIGNALS = [
+    ("w_x", "white noise coloured by V_0 (platform motion)", "[-]"),
+    ("w_u1..3", "white noise coloured by V_u (DAC noise, one per actuator)", "[-]"),
+    ("n", "white sensing noise, scaled by ε", "[-]"),
+    ("d", "sensitivity test input (robustness channel)", "[m]"),
+    ("u1..3", "controller commands", "[V]"),
+    ("y", "measured mirror displacement x_3 + d + ε n", "[m]"),
+    ("z_p", "W_p · mirror motion (x_rms / 1e-13 m)", "[-]"),
+    ("z_dac", "W_dac · open-loop DAC noise at the mirror", "[-]"),
+    ("z_rob", "W_rob · S d", "[-]"),
+    ("z_u1..3", "W_u · u_i (u_rms / 10 V)", "[-]"),
+]
+
+
+def tables_model(d, v, out):
+    """Paper Tables A1 (signals) and A2 (systems) as Markdown, with this model's values."""
+    E = d["E"]
+    p = E.params
+    a1 = ["| signal | description | unit |", "|---|---|---|"]
+    a1 += [f"| {n} | {t} | {u} |" for n, t, u in SIGNALS]
+    a2 = ["| system | description | value / order |", "|---|---|---|",
+          f"| G(s) | 3-stage pendulum, forces → mirror (suspension {p.suspension}) | "
+          f"{E.G.nstates} states |",
+          f"| V_0(s) | platform-motion filter (fit to ISI 6D, RMS-matched) | {E.V0.nstates} states |",
+          f"| V_u | DAC noise per channel | {p.Vu:g} V/√Hz |",
+          f"| ε | sensing noise | {p.eps:g} m/√Hz |",
+          f"| W_p | performance weight | {p.Wp:g} 1/m |",
+          f"| W_dac(s) | inverse of ET-D-LF · L / {p.safety:g}, fitted from below | "
+          f"{E.Wdac.nstates} states |",
+          f"| W_rob | robustness weight (modulus margin) | {p.Wrob:g} |",
+          f"| W_u | control weight | 1/({p.u_max_rms:g} V) |",
+          "| K_a | actuator gains (tuned, Table A3) | "
+          + " / ".join(f"{x:.3g}" for x in v["Ka"]) + " N/V |",
+          f"| K(s) | controller | {d['K'].nstates} states |"]
+    files = []
+    for name, rows in (("tableA1_signals.md", a1), ("tableA2_systems.md", a2)):
+        (Path(out) / name).write_text("\n".join(rows) + "\n")
+        files.append(str(Path(out) / name))
+    return files
