@@ -52,13 +52,14 @@ def frequency_grid(fmin=1e-3, fmax=1e3, n=4000):
     return np.unique(np.concatenate([f, np.logspace(np.log10(0.2), np.log10(1.5), 1500)]))
 
 
-def _riccati_start(params, Ka, data_path):
-    """The full-order H2 Riccati controller of the ET-LF problem at gains ``Ka``."""
-    E = etlf_problem(params, path=data_path)
-    pl = E.problem.with_blocks([Ka]).plant
+def _riccati_start(E, Ka):
+    """``(K, info, plant, iw, iz)``: the full-order H2 Riccati controller of ``E`` at gains
+    ``Ka`` on the channel [w_x, w_u, n] → [z_p, z_u], with that plant and channel."""
+    pl = E.problem.with_blocks([np.asarray(Ka, float)]).plant
     iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
     iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
-    return h2syn(pl, iw, iz)
+    K, info = h2syn(pl, iw, iz)
+    return K, info, pl, iw, iz
 
 
 def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
@@ -94,7 +95,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
              f"(open-loop DAC peak {min(g_dac, 0.99):.3f} of W_dac^-1)")
 
     t0 = time.perf_counter()
-    K_full, ric_info = _riccati_start(params, Ka, data_path)
+    K_full, ric_info = _riccati_start(E, Ka)[:2]
     start = {"source": "riccati", "why": "LMI not asked for (lmi_options=None): with Clarabel it "
              "does not solve this problem in double precision (python -m compare etlf-lmi)"}
     if lmi_options is not None:
@@ -174,13 +175,8 @@ def riccati_bound(E, K, Ka):
     controller of any order, no constraint) is a lower bound on ``J``; the
     design trades ``J`` for the constraints.
     """
-    P0 = E.problem.with_blocks([np.asarray(Ka, float)])
-    pl = P0.plant
-    iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
-    iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
-    from h2hinf import H2, Problem
-    prob = Problem(pl.sys, P0.nmeas, P0.ncon, objective=H2(iw, iz))
-    K_opt, _ = h2syn(pl, iw, iz)
+    K_opt, _, pl, iw, iz = _riccati_start(E, Ka)
+    prob = Problem(pl.sys, pl.ny, pl.nu, objective=H2(iw, iz))
     return float(prob.evaluate(K)["values"][0]), float(prob.evaluate(K_opt)["values"][0])
 
 

@@ -312,12 +312,12 @@ def fit_wdac(params=ETLFParams(), path=None, fit_band=(1.5, 30.0), check_band=(1
     Minimises the mean squared log error over ``fit_band`` subject to
     :math:`|W_{dac}^{-1}| \le` ``slack`` · requirement at every curve point in
     ``check_band`` (SLSQP), so that ‖W_dac·DAC‖∞ ≤ 1 implies the requirement.
-    Returns ``({"A", "f0", "f1"}, max ratio fit/curve, min ratio over 2–10 Hz)``.
+    Returns ``({"A", "f0", "f1"}, max ratio fit/curve, min ratio over 2–10 Hz)``, ``A``
+    at the reference safety factor 6 (the form of ``ETLFParams.wdac``: :func:`wdac`
+    applies ``params.safety / 6`` itself).
     """
     from scipy.optimize import minimize
-    p = Path(path) if path is not None else default_data_dir()
-    f = np.loadtxt(p / "ET_D_strain_ASD_LF_HF_sum.txt" if p.is_dir() else p)[:, 0]
-    f = f[(f >= check_band[0]) & (f <= check_band[1])]
+    f = np.logspace(np.log10(check_band[0]), np.log10(check_band[1]), 3000)
     c = dac_requirement_asd(f, params, path)
     fb = (f >= fit_band[0]) & (f <= fit_band[1])
     q0 = [np.log10(WDAC_FIT["A"]), WDAC_FIT["f0"], WDAC_FIT["f1"]]
@@ -327,7 +327,8 @@ def fit_wdac(params=ETLFParams(), path=None, fit_band=(1.5, 30.0), check_band=(1
                    options={"maxiter": 500})
     r = _winv_fit(sol.x, f) / c
     sel = (f >= 2) & (f <= 10)
-    return ({"A": float(10 ** sol.x[0]), "f0": float(sol.x[1]), "f1": float(sol.x[2])},
+    return ({"A": float(10 ** sol.x[0] * params.safety / 6.0), "f0": float(sol.x[1]),
+             "f1": float(sol.x[2])},
             float(r.max()), float(r[sel].min()))
 
 
