@@ -1,4 +1,4 @@
-"""The ET-LF design pipeline: neutral sizing, a homotopy start, an order search, verification.
+"""The ET-LF design pipeline: sizing, a full-order start, reduction, refinement, verification.
 
 Imported by the studies (`compare sweep`, `etlf-lmi`, `conservatism`) and by
 `paper_figures`, which nothing imports.
@@ -7,25 +7,18 @@ Stages (each timed):
 
 1. ``model``: the generalized plant (:func:`h2hinf.models.etlf_problem`): the objective
    is the whole closed-loop mirror motion (seismic + DAC + sensing noise).
-2. ``sizing``: the neutral start of Ka (:func:`h2hinf.models.dac_limited_gains`:
-   each actuator in proportion to what its DAC noise allows) — not the paper's sizing,
-   which is reported beside the result.
+2. ``sizing``: the start of Ka — ``ETLFParams.Ka_start`` if given, else the paper's
+   sizing scaled into the DAC bound (the model's neutral start, ``E.Ka.initial``, gives
+   no stabilising truncated start yet; issue 14).
 3. ``start``: a full-order H2 Riccati controller (:func:`h2hinf.riccati_h2`, on the
-   channel [w_x, w_u, n] → [z_p, z_u]) of the *homotopy* problem whose sensing noise
-   is ``eps_start`` (1e-13 m/√Hz: a low-bandwidth loop whose balanced truncation to
-   ``start_order`` states still makes sense), reduced to ``start_order``.  With
-   ``lmi_options`` the full-order LMI controller of :func:`lmi_problem` instead,
-   where it verifies (with Clarabel it does not solve this problem in double
-   precision: ``python -m compare etlf-lmi``).
-4. ``tune``: :func:`nonsmooth.tune` of K and Ka on the real problem at
-   ``start_order``, every closed-loop pole decaying at ``min_decay`` rad/s or faster.
-5. ``order search``: continuation downwards — the order-k design, truncated by one
-   state, starts the order-(k−1) tune — until a tune ends infeasible (or ``order``
-   is reached); the design is the lowest feasible order.  Each order's result is in
-   ``d["orders"]``.
-6. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
+   channel [w_x, w_u, n] → [z_p, z_u]), or with ``lmi_options`` the full-order LMI
+   controller of :func:`lmi_problem` where it verifies (with Clarabel it does not
+   solve this problem in double precision: ``python -m compare etlf-lmi``), reduced to
+   the lowest order whose balanced truncation meets every requirement.
+4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka.
+5. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
    grid (no closed-loop state-space matrix) — and every requirement checked against
-   the *data* curves (the detailed disturbance x_m, the ET-D-LF DAC curve).
+   the *data* (the detailed disturbance x_m, the ET-D-LF DAC curve).
 """
 
 import time
