@@ -84,7 +84,12 @@ def _simplex_qp(M, v, tol=1e-12):
         return np.ones(1)
     M = 0.5 * (M + M.T)
     s = np.sqrt(np.maximum(np.diag(M), 0.0))
-    s = np.where(s > 0, s, max(s.max(), 1.0))
+    # pieces whose gradient vanishes (‖g‖ ≤ 1e-12 of the largest; a constraint these
+    # variables do not move: 7e-26 against 9e3 on the ET-LF loop) keep the largest scale:
+    # scaled by their own, u = v/s and a = 1/s reached 1e24 and the active set never let
+    # the informative pieces in (λ on the constant piece alone, d = 0, "converged" at
+    # 1e3× the optimum)
+    s = np.where(s > 1e-12 * s.max(), s, max(s.max(), 1.0))
     C = M / s[:, None] / s[None, :]
     ev, V = np.linalg.eigh(C)
     if ev[0] < 0:

@@ -260,3 +260,30 @@ def test_tangent_qp_is_scale_invariant_and_does_not_overflow():
     # v·1e300 against G·1e170 is the same program as v·1e-40 against G: ~ the v = 0 one
     np.testing.assert_allclose(big, _simplex_qp(G.T @ H @ G, 1e-40 * v), atol=1e-9)
     np.testing.assert_allclose(_tangent_qp(H, G, v), ref, atol=1e-9)
+
+
+def test_tangent_qp_with_a_constant_piece_matches_an_interior_point_solver():
+    """A piece whose gradient vanishes (a constraint the variables do not move, 7e-26
+    against 9e3 on the ET-LF loop) beside informative ones: the dual optimum puts a small
+    weight on the steep objective piece and predicts a decrease θ ≈ v_const (< 0).  Scaled
+    by its own ‖g‖ the constant piece took all the weight (θ = 0: a false 'converged')."""
+    import cvxpy as cp
+
+    from nonsmooth._optimizer import _tangent_qp
+    rng = np.random.default_rng(3)
+    n = 12
+    G = np.column_stack([9e3 * rng.standard_normal(n) / np.sqrt(n), rng.standard_normal(n),
+                         600 * rng.standard_normal(n) / np.sqrt(n), 7e-26 * rng.standard_normal(n)])
+    v = np.array([0.0, -0.02, -0.41, -0.49])
+    H = 7.9 * np.eye(n)
+    lam = _tangent_qp(H, G, v)
+    d = -H @ G @ lam
+    theta = np.max(v + G.T @ d)
+    # the primal tangent program, min_d max_i(v_i + g_iᵀd) + ½dᵀBd, by Clarabel (epigraph form)
+    dv, t = cp.Variable(n), cp.Variable()
+    ref = cp.Problem(cp.Minimize(t + 0.5 / 7.9 * cp.sum_squares(dv)), [t >= v + G.T @ dv])
+    ref.solve(solver="CLARABEL")
+    ours = theta + 0.5 / 7.9 * d @ d
+    assert ours == pytest.approx(ref.value, abs=1e-4)      # the optimum is -0.487
+    assert theta < -0.01
+
