@@ -647,7 +647,30 @@ def _lyap(F, M):
     else:
         Y = Y / scale
     X = Z @ Y @ Z.T
-    return (X + X.T) / 2, T
+    X = (X + X.T) / 2
+    # two steps of iterative refinement, the residual in extended precision, where the
+    # diagonal of X spans more than eight decades (else skipped: ~3× the cost): the solve's
+    # backward error is eps·‖F‖‖X‖, and where X spans twenty decades (ET-LF loops: the
+    # mirror's variance 1e-20 of the upper stages') the small entries, and the norm and
+    # gradient that depend on them, jittered by 1e-4 relative between neighbouring points
+    # (a finite difference of the H2 objective changed sign with its step; refined, the
+    # gradient agrees with it to 1e-3, and the value with a dense grid to 1e-6)
+    dg = np.abs(np.diag(X))
+    if not dg.size or dg.min() >= 1e-8 * dg.max():
+        return X, T             # no entry near the rounding of the largest: nothing to regain
+    Fl, Ml = np.asarray(F, np.longdouble), np.asarray(M, np.longdouble)
+    MMl = Ml @ Ml.T
+    for _ in range(2):
+        FX = Fl @ np.asarray(X, np.longdouble)          # X symmetric: X Fᵀ = (F X)ᵀ
+        Res = np.asarray(FX + FX.T + MMl, float)
+        if not (np.all(np.isfinite(Res)) and np.any(Res)):
+            break
+        dY, scale2, info2 = lapack.dtrsyl(T, T, -(Z.T @ Res @ Z), trana="N", tranb="T", isgn=1)
+        if info2 != 0:
+            break
+        dX = Z @ (dY / scale2) @ Z.T
+        X = X + (dX + dX.T) / 2
+    return X, T
 
 
 def _quasi_triangular_lyap(T, R):

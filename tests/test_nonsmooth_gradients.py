@@ -287,3 +287,36 @@ def test_tangent_qp_with_a_constant_piece_matches_an_interior_point_solver():
     assert ours == pytest.approx(ref.value, abs=1e-4)      # the optimum is -0.487
     assert theta < -0.01
 
+
+def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
+    """The seed's H2 objective (mirror motion, ~1e-20 of the upper stages' variance in the
+    Gramian) at an 18-state truncated Riccati controller: without refinement of the Lyapunov
+    solutions its value jittered by 1e-4 relative between neighbouring points and its
+    gradient was off by 2× against central differences (|g| 44 against 4.75).  Checked
+    against finite differences and against a dense frequency grid of the same channel."""
+    from conftest import data_file
+
+    from compare.etlf import _riccati_start
+    from h2hinf import balred, freqresp
+    from h2hinf.models import ETLFParams, etlf_problem
+    p = ETLFParams(eps=1e-15)
+    E = etlf_problem(p, path=data_file("gwinc0.6.2_seismic_models.json"))
+    Ka = np.array(p.Ka_nominal) * 0.905
+    K = balred(_riccati_start(E, Ka)[0], 18)
+    st = Structure(18, 3, 1, free={"D": np.zeros((3, 1), bool)})
+    m = ClosedLoopMap(E.problem, st, (K.A, K.B, K.C, K.D), block0=[Ka])
+    x = m.x0()
+    cl, aux = m.closed_loop(x)
+    assert np.max(np.linalg.eigvals(cl[0]).real) < 0
+    val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-9, tol=1e-13)
+    A, B, C, D = m.channel(0, cl)
+    f = np.unique(np.r_[np.logspace(-5, 4, 60000), np.logspace(-2, 1, 60000)])
+    S = np.sum(np.abs(freqresp(ct.ss(A, B, C, D), 2 * np.pi * f)) ** 2, axis=(1, 2))
+    assert val == pytest.approx(np.sqrt(2 * np.trapezoid(S, f)), rel=1e-5)
+    g = pieces[0].grad
+    rng = np.random.default_rng(0)
+    for _ in range(2):
+        d = rng.standard_normal(x.size)
+        d /= np.linalg.norm(d)
+        ref = fd(lambda xx: m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13), x, d, h=1e-6)
+        assert g @ d == pytest.approx(ref, rel=0.02, abs=1e-3 * np.linalg.norm(g))
