@@ -333,7 +333,8 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     -------
     h2hinf.SynthesisResult
         ``K``, ``blocks`` (dict name → values), ``values`` (recomputed with
-        ``problem.evaluate``), ``success`` (stable and every constraint met),
+        ``problem.evaluate``), ``success`` (stable, every constraint met and, with ``max_abscissa``, every
+        closed-loop pole at Re ≤ max_abscissa: ``abscissa`` is then the achieved one),
         ``status``, ``message``, ``starts`` (per start: status, objective,
         violation, iterations, history, time), ``nit``, ``time``.
     """
@@ -413,7 +414,12 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
                           nit=sum(r["nit"] for r in runs), time=time.perf_counter() - t0,
                           starts=[{k: v for k, v in r.items() if k not in ("x", "cmap")} for r in runs],
                           best_start=best["start"], order=order)
-    res.success = bool(ev["feasible"])
+    abscissa_ok = True
+    if max_abscissa is not None and ev["stable"]:
+        cl = problem.closed_loop(Kss, block_values=blocks if problem.blocks else None)
+        res.abscissa = float(np.max(np.linalg.eigvals(cl.A).real)) if cl.A.size else -np.inf
+        abscissa_ok = res.abscissa <= max_abscissa
+    res.success = bool(ev["feasible"]) and abscissa_ok
     if not ev["stable"]:
         res.status = UNSTABLE
         res.message = "no stabilising controller found: " + best["message"]
@@ -421,6 +427,10 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         res.status = CONSTRAINTS_VIOLATED
         names = ", ".join(problem.goal_label(i) for i in ev["violations"])
         res.message = f"best point violates {names} ({best['message']})"
+    elif not abscissa_ok:
+        res.status = CONSTRAINTS_VIOLATED
+        res.message = (f"best point violates the pole constraint: spectral abscissa "
+                       f"{res.abscissa:.3g} > max_abscissa {max_abscissa:g} ({best['message']})")
     else:
         res.status = best["status"]
         res.message = f"{best['start']} start: {best['message']}; constraints met, loop stable"

@@ -148,3 +148,22 @@ def test_default_tune_makes_several_starts(name, best):
     s = nonsmooth.tune(prob, order=0, seed=0)
     assert len(s.starts) == nonsmooth._tune.DEFAULT_STARTS and s.best_start.startswith("random")
     assert s.success and s.values[0] <= best * 1.005
+
+
+def test_success_needs_the_pole_constraint():
+    # a start whose slowest closed-loop pole violates max_abscissa, with no iteration to fix
+    # it: the result must not say success (it did: success was stability and the goals only)
+    import control as ct
+
+    P = ct.ss([[-0.001]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+              [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    prob = Problem(P, nmeas=1, ncon=1, objective=Hinf([0, 1], [0, 1]))
+    K0 = ct.ss([], [], [], [[-1e-4]])                     # closed-loop pole at -0.0011
+    r = nonsmooth.tune(prob, order=0, start=K0, maxiter=0, max_abscissa=-0.5)
+    pole = np.linalg.eigvals(prob.closed_loop(r.K).A).real.max()
+    assert pole > -0.5
+    assert not r.success and r.abscissa == pytest.approx(pole)
+    assert "pole constraint" in r.message
+    ok = nonsmooth.tune(prob, order=0, start=ct.ss([], [], [], [[-1.0]]), maxiter=0,
+                        max_abscissa=-0.5)                # pole at -1.001: within the floor
+    assert ok.success and ok.abscissa == pytest.approx(-1.001)
