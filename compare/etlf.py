@@ -15,8 +15,11 @@ Stages (each timed):
    controller of :func:`lmi_problem` where it verifies (with Clarabel it does not
    solve this problem in double precision: ``python -m compare etlf-lmi``), reduced to
    the lowest order whose balanced truncation meets every requirement.
-4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka.
-5. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
+4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka, every
+   closed-loop pole decaying at ``min_decay`` (0.01 rad/s) or faster.
+5. ``search``: continuation to lower orders — the order-k design truncated by one
+   state starts the order-(k−1) tune — while the tune ends feasible (:func:`design`).
+6. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
    grid (no closed-loop state-space matrix) — and every requirement checked against
    the *data* (the detailed disturbance x_m, the ET-D-LF DAC curve).
 """
@@ -55,15 +58,36 @@ def _riccati_start(E, Ka):
     return K, info, pl, iw, iz
 
 
-def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
-           lmi_options=None, min_decay=0.0):
-    """The ET-LF design: sizing, a full-order start, reduction, refinement.
+def design(params=ETLFParams(), order=None, seed=0, maxiter=150, data_path=None, progress=print,
+           lmi_options=None, min_decay=0.01, search=True):
+    """The ET-LF design: sizing, a full-order start, reduction, refinement, order search.
 
-    ``lmi_options``: keyword arguments of :func:`lmi.synthesize` (e.g.
-    ``solver="SDPA"`` with its options) for a full-order LMI start on
-    :func:`lmi_problem`; where it fails or is not asked for, the start is the
-    H2 Riccati controller, and ``d["start"]`` says which and why.  ``min_decay``
-    [rad/s]: every closed-loop pole of the refined design has Re ≤ −min_decay.
+    Parameters
+    ----------
+    order : int, optional
+        Controller order; default: the lowest order found (below).
+    maxiter : int
+        Iterations of :func:`nonsmooth.tune` per order.
+    lmi_options : dict, optional
+        Keyword arguments of :func:`lmi.synthesize` (e.g. ``solver="SDPA"`` with its
+        options) for a full-order LMI start on :func:`lmi_problem`; where it fails or is
+        not asked for, the start is the H2 Riccati controller, and ``d["start"]`` says
+        which and why.
+    min_decay : float
+        Damping floor [rad/s]: every closed-loop pole of the design has Re ≤ −min_decay.
+    search : bool
+        After tuning at the lowest order whose truncated start meets every requirement
+        (``k_min``), continue downwards — the order-k design, truncated by one state,
+        starts the order-(k−1) tune — while the tune ends feasible: without ``order``
+        the design is the lowest feasible order; with ``order < k_min`` the
+        continuation goes down to it (or ends at the first infeasible order, reported
+        as the design).  ``d["orders"]``: each order's outcome.
+
+    Returns
+    -------
+    dict
+        ``E``, ``K``, ``Ka``, ``order``, ``k_min`` (lowest order by truncation alone),
+        ``orders``, ``tune`` (the chosen order's result), ``start``, ``times``, ...
     """
     times = {}
     t0 = time.perf_counter()
@@ -113,7 +137,11 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         if P0.evaluate(Kr)["feasible"]:
             k_min = k
             break
-    order = k_min if order is None else order
+    target = order
+    if k_min is None:
+        k_min = K_full.nstates                  # no truncation meets every requirement
+    # a given order at or above k_min is designed as it is; below it, by continuation
+    order = k_min if order is None or order < k_min else order
     K_start = balred(K_full, order)
     times["start"] = time.perf_counter() - t0
     ev0 = P0.evaluate(K_start)
@@ -122,18 +150,59 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
              f"feasible={ev0['feasible']} ({times['start']:.1f} s)")
 
     t0 = time.perf_counter()
-    res = nonsmooth.tune(prob, order=order, start=K_start, seed=seed, maxiter=maxiter,
-                         block_start=[Ka], max_abscissa=-min_decay if min_decay > 0 else None)
-    times["tune"] = time.perf_counter() - t0
-    progress(f"[tune] {res.status}: {res.message} ({times['tune']:.1f} s)")
-    if res.success and res.values[0] <= ev0["values"][0]:
-        K, Ka_final, source = res.K, res.blocks["Ka"], "nonsmooth.tune"
+    floor = -min_decay if min_decay > 0 else None
+
+    def run(k, K0, Ka0):
+        tk = time.perf_counter()
+        r = nonsmooth.tune(prob, order=k, start=K0, seed=seed, maxiter=maxiter,
+                           block_start=[Ka0], max_abscissa=floor)
+        # usable to continue from: stable and every goal met (the damping floor may still
+        # be violated: the next order's tune starts from it and is held to the floor too)
+        usable = r.success or prob.evaluate(r.K, block_values=[r.blocks["Ka"]])["feasible"]
+        orders.append(_order_record(k, r, time.perf_counter() - tk))
+        return r, usable
+
+    orders = []
+    res, usable = run(order, K_start, Ka)
+    first = res
+    progress(f"[tune] order {order}: {res.status}: {res.message} ({orders[-1]['seconds']:.1f} s)")
+    chain = [(order, res)] if usable else []
+    if search and usable and (target is None or target < order):
+        K_k, Ka_k = res.K, res.blocks["Ka"]
+        for k in range(order - 1, (target or 1) - 1, -1):
+            rk, usable = run(k, K_k, Ka_k)
+            progress(f"[search] order {k}: {rk.status}, feasible={rk.success} "
+                     f"({orders[-1]['seconds']:.1f} s)")
+            if not usable:
+                break
+            chain.append((k, rk))
+            K_k, Ka_k = rk.K, rk.blocks["Ka"]
+    feasible = [(k, r) for k, r in chain if r.success]
+    if target is not None and chain and chain[-1][0] == target:
+        order, res = chain[-1]
+        source = "nonsmooth.tune" + ("" if res.success else " (infeasible at this order)")
+    elif feasible:
+        order, res = feasible[-1]                 # the lowest feasible order
+        source = "nonsmooth.tune"
+    elif chain:
+        order, res = chain[-1]
+        source = "nonsmooth.tune (no order met every requirement)"
     else:
-        K, Ka_final, source = K_start, Ka, "Riccati start (tune did not improve it)"
+        res = None
+        source = "truncated start (the tune ended infeasible)"
+    K, Ka_final = (res.K, res.blocks["Ka"]) if res is not None else (K_start, Ka)
+    res = first if res is None else res
+    times["tune"] = time.perf_counter() - t0
     return {"E": E, "K": K, "Ka": np.asarray(Ka_final), "tune": res, "K_full": K_full,
-            "order": order, "k_min": k_min, "riccati": ric_info, "times": times,
+            "order": order, "k_min": k_min, "orders": orders, "riccati": ric_info, "times": times,
             "start": start, "controller_source": source, "start_values": ev0["values"],
             "min_decay": min_decay}
+
+
+def _order_record(k, res, seconds):
+    return {"order": k, "feasible": bool(res.success), "status": res.status,
+            "values": [float(v) for v in res.values], "Ka": [float(v) for v in res.blocks["Ka"]],
+            "nit": res.nit, "seconds": seconds}
 
 
 #: The Riccati start's channel: the combined cost J = ‖[w_x, w_u, n] → [z_p, z_u]‖₂.
