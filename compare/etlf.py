@@ -15,10 +15,11 @@ Stages (each timed):
    controller of :func:`lmi_problem` where it verifies (with Clarabel it does not
    solve this problem in double precision: ``python -m compare etlf-lmi``), reduced to
    the lowest order whose balanced truncation meets every requirement.
-4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka, every
-   closed-loop pole decaying at ``min_decay`` (0.01 rad/s) or faster.
-5. ``search``: continuation to lower orders — the order-k design truncated by one
-   state starts the order-(k−1) tune — while the tune ends feasible (:func:`design`).
+4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka (with
+   ``min_decay``, every closed-loop pole decaying at that rate or faster).
+5. ``search`` (opt-in, ``search=True``): continuation to lower orders — the order-k
+   design truncated by one state starts the order-(k−1) tune — while the tune ends
+   feasible (:func:`design`).
 6. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
    grid (no closed-loop state-space matrix) — and every requirement checked against
    the *data* (the detailed disturbance x_m, the ET-D-LF DAC curve).
@@ -58,8 +59,8 @@ def _riccati_start(E, Ka):
     return K, info, pl, iw, iz
 
 
-def design(params=ETLFParams(), order=None, seed=0, maxiter=150, data_path=None, progress=print,
-           lmi_options=None, min_decay=0.01, search=True):
+def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
+           lmi_options=None, min_decay=0.0, search=False):
     """The ET-LF design: sizing, a full-order start, reduction, refinement, order search.
 
     Parameters
@@ -74,14 +75,18 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=150, data_path=None,
         not asked for, the start is the H2 Riccati controller, and ``d["start"]`` says
         which and why.
     min_decay : float
-        Damping floor [rad/s]: every closed-loop pole of the design has Re ≤ −min_decay.
+        Damping floor [rad/s]: every closed-loop pole of the design has Re ≤ −min_decay
+        (0, the default: none; 0.01 with ``search``, measured below).
     search : bool
         After tuning at the lowest order whose truncated start meets every requirement
         (``k_min``), continue downwards — the order-k design, truncated by one state,
         starts the order-(k−1) tune — while the tune ends feasible: without ``order``
         the design is the lowest feasible order; with ``order < k_min`` the
         continuation goes down to it (or ends at the first infeasible order, reported
-        as the design).  ``d["orders"]``: each order's outcome.
+        as the design).  ``d["orders"]``: each order's outcome.  Off by default: the
+        outcome depends on the optimisation path, which differs between runs (BLAS
+        rounding): 18 → 16 in 141 s in one venv, 829 s for 18 → 17 in another.
+        Without it a given order is reached by truncation.
 
     Returns
     -------
@@ -140,8 +145,8 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=150, data_path=None,
     target = order
     if k_min is None:
         k_min = K_full.nstates                  # no truncation meets every requirement
-    # a given order at or above k_min is designed as it is; below it, by continuation
-    order = k_min if order is None or order < k_min else order
+    # with the search, an order below k_min is reached by continuation; without, by truncation
+    order = k_min if order is None or (search and order < k_min) else order
     K_start = balred(K_full, order)
     times["start"] = time.perf_counter() - t0
     ev0 = P0.evaluate(K_start)
@@ -152,17 +157,17 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=150, data_path=None,
     t0 = time.perf_counter()
     floor = -min_decay if min_decay > 0 else None
 
+    orders = []
+
     def run(k, K0, Ka0):
         tk = time.perf_counter()
         r = nonsmooth.tune(prob, order=k, start=K0, seed=seed, maxiter=maxiter,
                            block_start=[Ka0], max_abscissa=floor)
+        orders.append(_order_record(k, r, time.perf_counter() - tk))
         # usable to continue from: stable and every goal met (the damping floor may still
         # be violated: the next order's tune starts from it and is held to the floor too)
-        usable = r.success or prob.evaluate(r.K, block_values=[r.blocks["Ka"]])["feasible"]
-        orders.append(_order_record(k, r, time.perf_counter() - tk))
-        return r, usable
+        return r, r.goals_met
 
-    orders = []
     res, usable = run(order, K_start, Ka)
     first = res
     progress(f"[tune] order {order}: {res.status}: {res.message} ({orders[-1]['seconds']:.1f} s)")

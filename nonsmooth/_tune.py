@@ -334,7 +334,8 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     h2hinf.SynthesisResult
         ``K``, ``blocks`` (dict name → values), ``values`` (recomputed with
         ``problem.evaluate``), ``success`` (stable, every constraint met and, with ``max_abscissa``, every
-        closed-loop pole at Re ≤ max_abscissa: ``abscissa`` is then the achieved one),
+        closed-loop pole at Re ≤ max_abscissa: ``abscissa`` is then the achieved one;
+        ``goals_met``: stable and every constraint met, the pole constraint aside),
         ``status``, ``message``, ``starts`` (per start: status, objective,
         violation, iterations, history, time), ``nit``, ``time``.
     """
@@ -419,7 +420,8 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         cl = problem.closed_loop(Kss, block_values=blocks if problem.blocks else None)
         res.abscissa = float(np.max(np.linalg.eigvals(cl.A).real)) if cl.A.size else -np.inf
         abscissa_ok = res.abscissa <= max_abscissa
-    res.success = bool(ev["feasible"]) and abscissa_ok
+    res.goals_met = bool(ev["feasible"])          # stable and every constraint met
+    res.success = res.goals_met and abscissa_ok
     if not ev["stable"]:
         res.status = UNSTABLE
         res.message = "no stabilising controller found: " + best["message"]

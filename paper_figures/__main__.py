@@ -1,7 +1,7 @@
 """``python -m paper_figures --out DIR``: the seed paper's ET-LF case, end to end.
 
 Builds the ET-LF generalized plant, designs a controller (Riccati start,
-non-smooth refinement of K and Ka, continuation to the lowest feasible order), verifies every requirement independently
+non-smooth refinement of K and Ka, optionally an order search), verifies every requirement independently
 (state-space norms and a frequency-domain LFT grid), and writes the paper's
 figures (PNG + PDF), the actuator table (Markdown + CSV) and ``results.json``.
 The data files are read from ``$H2HINF_DATA`` or ``../shared/data``.
@@ -47,13 +47,16 @@ def main(argv=None):
     ap.add_argument("--modulus-margin", type=float, default=0.25)
     ap.add_argument("--dac-noise", type=float, default=1e-8, help="V/√Hz per DAC channel")
     ap.add_argument("--order", type=int, default=None,
-                    help="controller order (default: the lowest feasible order of the search)")
-    ap.add_argument("--maxiter", type=int, default=150, help="non-smooth iterations per order")
-    ap.add_argument("--min-decay", type=float, default=0.01,
-                    help="damping floor: every closed-loop pole at Re <= -min_decay [rad/s]")
-    ap.add_argument("--no-search", action="store_true",
-                    help="stop at the lowest order whose truncated start meets every requirement "
-                         "(no continuation to lower orders)")
+                    help="controller order (default: the lowest order whose truncated start meets "
+                         "every requirement, or with --search the lowest feasible order found)")
+    ap.add_argument("--maxiter", type=int, default=40, help="non-smooth iterations per order")
+    ap.add_argument("--min-decay", type=float, default=0.0,
+                    help="damping floor: every closed-loop pole at Re <= -min_decay [rad/s] "
+                         "(0: none; 0.01 with --search was measured)")
+    ap.add_argument("--search", action="store_true",
+                    help="continue to lower orders (the order-k design truncated by one state "
+                         "starts the order-(k-1) tune) while the tune ends feasible; slow and "
+                         "path-dependent (2-15 min)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", default=None, help="folder with the shared data files")
     ap.add_argument("--lmi-solver", default=None,
@@ -79,7 +82,7 @@ def main(argv=None):
         lmi_options = {"solver": args.lmi_solver, "margin": args.lmi_margin, "retry": False,
                        "solver_options": json.loads(args.lmi_solver_options)}
     d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter,
-               lmi_options=lmi_options, min_decay=args.min_decay, search=not args.no_search)
+               lmi_options=lmi_options, min_decay=args.min_decay, search=args.search)
     t0 = time.perf_counter()
     v = verify(d)
     d["times"]["verify"] = time.perf_counter() - t0

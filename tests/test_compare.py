@@ -53,14 +53,12 @@ def test_sweep_parallel_and_resume(tmp_path, monkeypatch):
     from conftest import data_file
     monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
     from compare.sweep import sweep
-    # maxiter 60 per order: the design must reach the damping floor (0.01 rad/s) to be
-    # feasible, which a 2-iteration tune does not
-    first = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=2, maxiter=60,
+    first = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=2, maxiter=2,
                   progress=lambda *a: None)
     assert [r["cached"] for r in first] == [False, False]
     files = sorted((tmp_path / "points").glob("*.json"))
     mtimes = [f.stat().st_mtime_ns for f in files]
-    again = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=1, maxiter=60,
+    again = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=1, maxiter=2,
                   progress=lambda *a: None)
     assert [r["cached"] for r in again] == [True, True]          # nothing recomputed
     assert [f.stat().st_mtime_ns for f in files] == mtimes
