@@ -155,7 +155,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
              f"feasible={ev0['feasible']} ({times['start']:.1f} s)")
 
     t0 = time.perf_counter()
-    floor = -min_decay if min_decay > 0 else None
+    floor = -min_decay if min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
 
     orders = []
 

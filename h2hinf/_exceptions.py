@@ -21,6 +21,7 @@ __all__ = [
     "SolverError",
     "BackendMissingError",
     "DataMissingError",
+    "UnknownNameError",
     "NumericalWarning",
 ]
 
@@ -75,6 +76,13 @@ class BackendMissingError(H2HinfError, ImportError):
 
 class DataMissingError(H2HinfError, FileNotFoundError):
     """A data file (COMPleib, ET curves) is not where it was looked for."""
+
+
+class UnknownNameError(H2HinfError, KeyError):
+    """A named item (a COMPleib plant, a suspension set) that does not exist."""
+
+    def __str__(self):          # KeyError quotes its message; say it plainly
+        return str(self.args[0]) if self.args else ""
 
 
 class NumericalWarning(UserWarning):

@@ -55,6 +55,23 @@ def _as_index_list(sel, labels, what):
     return np.array(out, dtype=int)
 
 
+def _is_index(s):
+    return isinstance(s, str) or (isinstance(s, numbers.Integral) and not isinstance(s, (bool, np.bool_)))
+
+
+def _check_selection(sel, what):
+    """The types of a channel selection, before any plant is known (ranges: at resolve)."""
+    if sel is None or isinstance(sel, slice) or _is_index(sel):
+        return
+    try:
+        items = list(sel)
+    except TypeError:
+        items = None
+    if items is None or not all(_is_index(s) for s in items):
+        raise DimensionError(f"{what} must be an int, a signal name, a sequence of them, a slice "
+                             f"or None; got {sel!r}")
+
+
 def _weight(wt, size, what):
     if wt is None:
         return np.ones(size)
@@ -112,6 +129,10 @@ class Goal:
             bound = float(bound)
             if not np.isfinite(bound) or bound <= 0:
                 raise GoalError(f"{type(self).__name__} bound must be finite and > 0; got {bound}")
+        for sel, what in ((inputs, "inputs (w)"), (outputs, "outputs (z)")):
+            _check_selection(sel, what)
+        if name is not None and not isinstance(name, str):
+            raise GoalError(f"goal name must be a string; got {name!r}")
         self.inputs, self.outputs, self.bound = inputs, outputs, bound
         self.input_weight, self.output_weight = input_weight, output_weight
         self.name = name

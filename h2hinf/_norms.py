@@ -20,10 +20,10 @@ an infinite H2 norm.  The H2 norm is the two-sided one,
           = \operatorname{tr} B^T Q B,\qquad A^T Q + Q A + C^T C = 0 .
 
 Implementation notes.  The states are first scaled diagonally (powers of two,
-:func:`balance_states`), then ``A`` is brought to complex Schur form
-``A = U T U^*`` once: its diagonal gives the poles (stability test) and every
-frequency-response evaluation ``G(jω) = C U (jωI - T)^{-1} U^* B + D`` is a
-triangular solve, O(n² m) instead of O(n³).  The level-set iteration then
+:func:`balance_states`), then ``A`` is brought to Hessenberg form
+``A = Q H Q^T`` once (:class:`PreparedSystem`): every frequency-response
+evaluation ``G(jω) = C Q (jωI - H)^{-1} Q^T B + D`` is a banded solve,
+O(n² m) instead of O(n³).  The level-set iteration then
 needs only eigenvalues of the 2n×2n Hamiltonian, typically 2–4 of them.
 The H2 norm uses the *observability* Gramian, solved in the real Schur basis
 (one Schur decomposition, one triangular Sylvester solve): the
@@ -38,8 +38,10 @@ import scipy.linalg as sla
 from scipy.linalg import lapack
 from scipy.optimize import minimize_scalar
 
+from ._exceptions import DimensionError
 from ._stability import is_hurwitz
 from ._statespace import as_abcd, balance_states
+from ._validate import check_choice, check_float
 
 __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfInfo",
            "H2Info", "freqresp", "is_stable"]
@@ -487,9 +489,16 @@ def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
     -------
     HinfInfo
     """
+    tol = _check_tol(tol)
+    active_rtol = check_float(active_rtol, "active_rtol", low=0.0, high=1.0, high_open=True)
     A, B, C, D = as_abcd(sys)
     prep = _Prepared(A, B, C, D)
     return _hinf_info(prep, tol, active_rtol)
+
+
+def _check_tol(tol):
+    """The norms' relative tolerance: a real number in (0, 0.1]."""
+    return check_float(tol, "tol", low=0.0, low_open=True, high=0.1)
 
 
 def _level_decision(prep, level, margin=1e-7, known_stable=False):
@@ -616,6 +625,7 @@ def hinfnorm(sys, tol=1e-10):
     >>> round(gamma, 7), round(omega, 6)
     (1.1547005, 7.071068)
     """
+    tol = _check_tol(tol)
     prep = _Prepared(*as_abcd(sys))
     trivial = _hinf_trivial(prep)
     if trivial is not None:
@@ -718,6 +728,7 @@ def h2_gramians(sys, gramians="Q", known_stable=False):
     H2Info
         ``value`` is ``inf`` for an unstable system or a non-zero ``D``.
     """
+    check_choice(gramians, "gramians", {"", "P", "Q", "PQ", "QP"})
     A, B, C, D = as_abcd(sys)
     n = A.shape[0]
     if B.shape[1] == 0 or C.shape[0] == 0:
@@ -768,11 +779,40 @@ def h2norm(sys):
     return float(h2_gramians(sys, gramians="").value)
 
 
+def as_frequencies(omega, name="omega"):
+    """A 1-D array of real, non-NaN frequencies [rad/s] (``inf`` = the feedthrough)."""
+    try:
+        w = np.atleast_1d(np.asarray(omega, dtype=float))
+    except (TypeError, ValueError):
+        raise DimensionError(f"{name} must be a real number or a 1-D sequence of them [rad/s]; "
+                             f"got {omega!r}") from None
+    if w.ndim != 1:
+        raise DimensionError(f"{name} must be 1-D; got shape {w.shape}")
+    if np.isnan(w).any():
+        raise DimensionError(f"{name} contains NaN")
+    return w
+
+
 def freqresp(sys, omega):
-    """Frequency response ``G(jω)`` on a grid, shape ``(len(omega), p, m)``."""
+    """Frequency response ``G(jω)`` on a grid, shape ``(len(omega), p, m)``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction, (A, B, C, D) or array
+    omega : float or 1-D array_like
+        Frequencies [rad/s]; ``inf`` gives ``D``.
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> G = freqresp(ct.tf([1], [1, 1]), [0.0, 1.0])
+    >>> G.shape, complex(G[1, 0, 0])
+    ((2, 1, 1), (0.5-0.5j))
+    """
+    w = as_frequencies(omega)
     A, B, C, D = as_abcd(sys)
     prep = _Prepared(A, B, C, D)
-    return np.array([prep.G(w) for w in np.atleast_1d(omega)])
+    return np.array([prep.G(x) for x in w]).reshape(w.size, *D.shape)
 
 
 def is_stable(sys):

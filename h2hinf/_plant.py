@@ -24,6 +24,7 @@ import numpy as np
 from ._exceptions import (DimensionError, IllPosedError, NotDetectableError,
                           NotStabilizableError)
 from ._statespace import as_abcd
+from ._validate import check_float
 
 __all__ = ["Plant", "lft_matrices"]
 
@@ -103,6 +104,10 @@ class Plant:
         plant's control names, so that ``control.interconnect`` connects it
         by name (``u = K y``).
         """
+        Ak, Bk, Ck, Dk = as_abcd((Ak, Bk, Ck, Dk), name)
+        if Dk.shape != (self.nu, self.ny):
+            raise DimensionError(f"{name} must be {self.nu}×{self.ny} (ncon × nmeas); "
+                                 f"got {Dk.shape[0]}×{Dk.shape[1]}")
         return ct.StateSpace(Ak, Bk, Ck, Dk, remove_useless_states=False, name=name,
                              inputs=list(self.y_labels), outputs=list(self.u_labels))
 
@@ -132,6 +137,7 @@ class Plant:
             Naming the unstable modes that the controls cannot reach or the
             measurements cannot see.
         """
+        tol = check_float(tol, "tol", low=0.0, low_open=True, high=1.0)
         bad = self._uncontrollable_modes(self.A, self.B2, tol)
         if bad:
             raise NotStabilizableError(
@@ -231,6 +237,7 @@ def lft_matrices(plant, Ak, Bk, Ck, Dk):
     """
     P = plant
     nu, ny = P.nu, P.ny
+    Ak, Bk, Ck, Dk = as_abcd((Ak, Bk, Ck, Dk), "K")
     if Dk.shape != (nu, ny):
         raise DimensionError(f"K must be {nu}×{ny} (ncon × nmeas); got {Dk.shape[0]}×{Dk.shape[1]}")
     if np.any(P.D22):

@@ -11,6 +11,7 @@ from ._goals import Goal
 from ._norms import h2norm, hinfnorm, is_stable
 from ._plant import Plant, lft_matrices
 from ._statespace import as_abcd
+from ._validate import check_float, check_int
 
 __all__ = ["Problem", "controller_matrices"]
 
@@ -64,7 +65,7 @@ class Problem:
     """
 
     def __init__(self, P, nmeas, ncon, objective, constraints=(), blocks=()):
-        self.blocks = list(blocks)
+        self.blocks = [blocks] if isinstance(blocks, TunableGain) else list(blocks)
         for b in self.blocks:
             if not isinstance(b, TunableGain):
                 raise GoalError(f"blocks must be TunableGain objects; got {type(b).__name__}")
@@ -152,6 +153,9 @@ class Problem:
     def with_blocks(self, values):
         """A plain :class:`Problem` (no tunable blocks) with the blocks fixed at ``values``."""
         if not self.blocks:
+            if values is not None and len(values):
+                raise DimensionError(f"block values: {len(values)} given, the problem has no "
+                                     "tunable blocks")
             return self
         pl = self._closed_blocks_plant(values)
         return Problem(pl.sys, pl.ny, pl.nu, self.objective, self.constraints)
@@ -162,6 +166,7 @@ class Problem:
         Tunable blocks are fixed at their initial values; the channel is goal
         ``j``'s, weights included.
         """
+        j = check_int(j, "goal index j", low=0, high=len(self.goals) - 1, exc=DimensionError)
         g = self.goals[j]
         solo_goal = type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
                             output_weight=g.output_weight, name=g.name)
@@ -227,10 +232,10 @@ class Problem:
 
         Returns a list (one per goal) of arrays of shape ``(len(omega), nz_j, nw_j)``.
         """
-        from ._norms import freqresp
+        from ._norms import as_frequencies, freqresp
+        omega = as_frequencies(omega)
         pl = self._plant_at(block_values)
         Ak, Bk, Ck, Dk = controller_matrices(K, self.ncon, self.nmeas)
-        omega = np.atleast_1d(np.asarray(omega, float))
         Pj = freqresp((pl.A, pl.B, pl.C, pl.D), omega)
         Kj = freqresp((Ak, Bk, Ck, Dk), omega)
         nw, nz = pl.nw, pl.nz
@@ -272,8 +277,10 @@ class Problem:
         dict
             ``stable`` (bool), ``values`` (list, goal order; ``inf`` when unstable),
             ``feasible`` (stable and every constraint within its bound),
-            ``violations`` (list of goal indices over their bound).
+            ``violations`` (list of goal indices over their bound),
+            ``abscissa`` (the closed loop's spectral abscissa max Re λ, ``-inf`` without states).
         """
+        tol = check_float(tol, "tol", low=0.0, low_open=True, high=0.1)
         Ak, Bk, Ck, Dk = controller_matrices(K, self.ncon, self.nmeas)
         plant = self._plant_at(block_values)
         cl = lft_matrices(plant, Ak, Bk, Ck, Dk)
@@ -288,8 +295,9 @@ class Problem:
             else:
                 values.append(hinfnorm(sysm, tol=tol)[0])
         viol = [i for i, g in enumerate(self.goals) if i > 0 and not values[i] <= g.bound]
+        abscissa = float(np.max(np.linalg.eigvals(cl[0]).real)) if cl[0].size else -np.inf
         return {"stable": stable, "values": values, "feasible": stable and not viol,
-                "violations": viol}
+                "violations": viol, "abscissa": abscissa}
 
     def __repr__(self):
         cons = ", ".join(repr(c) for c in self.constraints)

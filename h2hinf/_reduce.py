@@ -12,6 +12,7 @@ import scipy.linalg as sla
 from ._exceptions import DimensionError, UnsupportedSystemError
 from ._stability import is_hurwitz
 from ._statespace import as_abcd, as_statespace
+from ._validate import check_choice, check_int
 
 __all__ = ["balred", "stable_unstable_split", "hankel_singular_values"]
 
@@ -19,8 +20,16 @@ __all__ = ["balred", "stable_unstable_split", "hankel_singular_values"]
 _HSV_RTOL = 1e-12
 
 
-def stable_unstable_split(A, B, C):
-    """``A = T diag(As, Au) T^{-1}``; returns ``(As, Bs, Cs), (Au, Bu, Cu)``."""
+def stable_unstable_split(A, B=None, C=None):
+    """``A = T diag(As, Au) T^{-1}``; returns ``(As, Bs, Cs), (Au, Bu, Cu)``.
+
+    ``As`` holds the eigenvalues with negative real part (as LAPACK orders them), ``Au`` the rest.
+    """
+    if B is None:
+        B = np.zeros((np.shape(A)[0], 0))
+    if C is None:
+        C = np.zeros((0, np.shape(A)[0]))
+    A, B, C, _ = as_abcd((A, B, C, np.zeros((np.shape(C)[0], np.shape(B)[1]))), "system")
     n = A.shape[0]
     T, Z, ns = sla.schur(A, output="real", sort="lhp")
     A11, A12, A22 = T[:ns, :ns], T[:ns, ns:], T[ns:, ns:]
@@ -75,8 +84,8 @@ def balred(sys, order, method="truncate"):
     """
     A, B, C, D = as_abcd(sys, "sys")
     n = A.shape[0]
-    if order < 0 or int(order) != order:
-        raise DimensionError(f"order must be a non-negative integer; got {order!r}")
+    order = check_int(order, "order", low=0, exc=DimensionError)
+    check_choice(method, "method", {"truncate", "matchdc"})
     if order >= n:
         return as_statespace(A, B, C, D)
     (As, Bs, Cs), (Au, Bu, Cu) = stable_unstable_split(A, B, C)
@@ -117,8 +126,6 @@ def balred(sys, order, method="truncate"):
             Br = Br - A12 @ X[:, ks:]
             Cr = Cr - C2 @ X[:, :ks]
             Dr = Dr - C2 @ X[:, ks:]
-    elif method not in ("truncate", "matchdc"):
-        raise ValueError(f"method must be 'truncate' or 'matchdc'; got {method!r}")
     # balanced truncation keeps a stable part stable in exact arithmetic when σ_k > σ_{k+1};
     # where rounding breaks it, drop the weakest kept state until it holds
     while ks > 0 and not is_hurwitz(Ar):

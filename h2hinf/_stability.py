@@ -26,7 +26,7 @@ import warnings
 import numpy as np
 import scipy.linalg as sla
 
-from ._exceptions import NumericalWarning
+from ._exceptions import DimensionError, NonFiniteError, NumericalWarning, UnsupportedSystemError
 from ._statespace import balance_states
 
 __all__ = ["is_hurwitz"]
@@ -91,6 +91,20 @@ def _lyapunov_certificate(A):
     return bool(np.linalg.eigvalsh(P)[0] > 4 * n * eps * nP)
 
 
+def _square(A, name="A"):
+    """``A`` as a finite, real, square float array (named errors otherwise)."""
+    try:
+        A = np.asarray(A)
+        if np.iscomplexobj(A):
+            raise UnsupportedSystemError(f"{name} is complex; h2hinf handles real systems only")
+        A = A.astype(float)
+    except (TypeError, ValueError):
+        raise DimensionError(f"{name} must be a real square matrix; got {type(A).__name__}") from None
+    if A.ndim != 2 or A.shape[0] != A.shape[1]:
+        raise DimensionError(f"{name} must be a square matrix; got shape {A.shape}")
+    return A
+
+
 def is_hurwitz(A, balanced=False):
     """True when every eigenvalue of ``A`` has a strictly negative real part.
 
@@ -103,11 +117,13 @@ def is_hurwitz(A, balanced=False):
     balanced : bool
         ``A`` is already diagonally balanced (skip the scaling).
     """
-    A = np.asarray(A, float)
+    A = _square(A)
     n = A.shape[0]
     if n == 0:
         return True
     if not balanced:
+        if not np.all(np.isfinite(A)):
+            raise NonFiniteError("A contains NaN or Inf; check the model data")
         d = balance_states(A, np.zeros((n, 0)), np.zeros((0, n)))
         A = A * d[None, :] / d[:, None]
     if not np.all(np.isfinite(A)):

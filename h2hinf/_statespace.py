@@ -115,6 +115,16 @@ def balance_states(A, B, C, iters=40):
     comparable 1-norm.  Powers of two, so the scaling itself is exact.  The
     input/output scaling (and so every norm) is unchanged.
     """
+    if not all(isinstance(M, np.ndarray) for M in (A, B, C)):
+        try:
+            A, B, C = (np.asarray(M, dtype=float) for M in (A, B, C))
+        except (TypeError, ValueError):
+            raise DimensionError("balance_states takes real arrays A (n, n), B (n, m), "
+                                 "C (p, n)") from None
+    if A.ndim != 2 or B.ndim != 2 or C.ndim != 2 or A.shape[0] != A.shape[1] or \
+            B.shape[0] != A.shape[0] or C.shape[1] != A.shape[0]:
+        raise DimensionError(f"balance_states: shapes A {A.shape}, B {B.shape}, C {C.shape} do "
+                             "not fit; expected A (n, n), B (n, m), C (p, n)")
     n = A.shape[0]
     d = np.ones(n)
     if n == 0:

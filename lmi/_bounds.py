@@ -38,7 +38,7 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
-from h2hinf import balance_states
+from h2hinf import ArgumentError, Plant, Problem, balance_states
 
 
 def _kernel(M, rtol=1e-10):
@@ -91,6 +91,11 @@ def hinf_lower_bound(plant, solver="CLARABEL"):
     infimum — COMPleib ROC4, D12 = D21 = 0: γ_FC 20.48 against a full-order
     controller achieving 17.92 — and is then no lower bound at all).
     """
+    if isinstance(plant, Problem):
+        plant = plant.plant
+    if not isinstance(plant, Plant):
+        raise ArgumentError(f"hinf_lower_bound takes an h2hinf.Plant or Problem; got "
+                            f"{type(plant).__name__}")
     P = plant
     d = balance_states(P.A, P.B, P.C)               # exact (powers of two) state scaling
     A = P.A * d[None, :] / d[:, None]

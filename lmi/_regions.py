@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
-from h2hinf import GoalError
+from h2hinf import GoalError, check_float
 
 __all__ = ["DecayRate", "Disk", "Sector"]
 
@@ -28,6 +28,9 @@ class DecayRate:
     """All closed-loop poles with Re λ < -alpha."""
 
     alpha: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "alpha", check_float(self.alpha, "DecayRate alpha", low=0.0))
 
     def lmi(self, AA, XX):
         return AA + AA.T + 2.0 * self.alpha * XX
@@ -44,8 +47,13 @@ class Disk:
     radius: float
 
     def __post_init__(self):
-        if self.radius <= 0:
-            raise GoalError(f"Disk radius must be > 0; got {self.radius}")
+        object.__setattr__(self, "center", check_float(self.center, "Disk center"))
+        object.__setattr__(self, "radius", check_float(self.radius, "Disk radius", low=0.0,
+                                                       low_open=True))
+        if self.center < self.radius:
+            raise GoalError(f"Disk |λ + {self.center:g}| < {self.radius:g} reaches into the right "
+                            "half-plane, where closed-loop poles cannot be allowed; choose "
+                            "center ≥ radius (the disk centred at -center)")
 
     def lmi(self, AA, XX):
         q, r = self.center, self.radius
@@ -62,6 +70,7 @@ class Sector:
     theta: float
 
     def __post_init__(self):
+        object.__setattr__(self, "theta", check_float(self.theta, "Sector theta"))
         if not 0 < self.theta < np.pi / 2:
             raise GoalError(f"Sector half-angle must be in (0, π/2); got {self.theta}")
 

@@ -567,6 +567,9 @@ def _solve(prob, solver, options, verbose):
             prob.solve(solver=solver, verbose=verbose, **options)
         status = _STATUS.get(prob.status, NUMERICAL_ERROR)
         raw = prob.status
+    except TypeError as exc:          # an option the solver does not know
+        raise ArgumentError(f"solver_options {sorted(options)} rejected by {solver}: {exc}; "
+                            "see the solver's settings") from None
     except cp.error.SolverError as exc:
         status, raw = NUMERICAL_ERROR, f"SolverError: {exc}"
     return status, raw, time.perf_counter() - t0
@@ -602,6 +605,9 @@ def riccati_state_scaling(problem, iw, iz):
     Returns the factors for ``synthesize(..., scale=s)``.
     """
     from h2hinf import riccati_h2 as h2syn
+    if not isinstance(problem, Problem):
+        raise ArgumentError(f"riccati_state_scaling takes an h2hinf.Problem; got "
+                            f"{type(problem).__name__}")
     P = problem.plant
     A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
     d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
@@ -705,7 +711,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     γ-bisection, in a median of 2 solves.
     """
     if not isinstance(problem, Problem):
-        raise TypeError(f"synthesize takes an h2hinf.Problem; got {type(problem).__name__}")
+        raise ArgumentError(f"synthesize takes an h2hinf.Problem; got {type(problem).__name__}")
     if np.ndim(margin) == 0:
         check_float(margin, "margin", low=0.0)
     else:

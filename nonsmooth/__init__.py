@@ -4,6 +4,6 @@
 """
 
 from ._closedloop import Structure
-from ._tune import tune
+from ._tune import DEFAULT_MIN_DECAY, tune
 
-__all__ = ["tune", "Structure"]
+__all__ = ["tune", "Structure", "DEFAULT_MIN_DECAY"]

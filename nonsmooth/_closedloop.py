@@ -45,7 +45,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from h2hinf import DimensionError, h2_gramians
+from h2hinf import ArgumentError, DimensionError, h2_gramians
 from h2hinf import hinf_peaks_reusing as _hinf_peaks_known
 from h2hinf import Problem
 
@@ -81,9 +81,24 @@ class Structure:
         self.k, self.nu, self.ny = int(order), nu, ny
         shapes = {"A": (self.k, self.k), "B": (self.k, ny), "C": (nu, self.k), "D": (nu, ny)}
         self.masks = {}
-        free = free or {}
+        free = {} if free is None else free
+        if not isinstance(free, dict):
+            raise ArgumentError(f"structure must be a dict of masks keyed 'A', 'B', 'C', 'D'; "
+                                f"got {type(free).__name__}")
+        unknown = sorted(map(str, set(free) - set(shapes)))
+        if unknown:
+            raise ArgumentError(f"structure has unknown key(s) {unknown}; the masks are keyed "
+                                "'A', 'B', 'C', 'D'")
         for key, shp in shapes.items():
-            m = np.ones(shp, bool) if key not in free else np.asarray(free[key], bool)
+            if key not in free:
+                m = np.ones(shp, bool)
+            else:
+                raw = np.asarray(free[key])
+                if raw.dtype != bool and not (np.issubdtype(raw.dtype, np.number)
+                                              and np.all(np.isin(raw, (0, 1)))):
+                    raise ArgumentError(f"structure mask {key} must be boolean (True = tunable) "
+                                        f"or 0/1; got {raw.dtype} values {np.unique(raw)[:4]}")
+                m = raw.astype(bool)
             if m.shape != shp:
                 raise DimensionError(f"structure mask {key} has shape {m.shape}; expected {shp}")
             self.masks[key] = m

@@ -8,7 +8,7 @@ import numpy as np
 
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, DimensionError, MAXITER, STALLED, UNSTABLE,
                     Problem, SynthesisResult, balred)
-from h2hinf import (ArgumentError, H2HinfError, UnsupportedSystemError, check_float, check_int,
+from h2hinf import (ArgumentError, GoalError, H2HinfError, UnsupportedSystemError, check_float, check_int,
                     controller_matrices)
 from h2hinf import PreparedSystem as _Prepared, hinf_level_decision as _level_decision, stable_eigs
 
@@ -162,9 +162,13 @@ class _Objective:
         if self.max_abscissa is not None:
             ref = abs(self.max_abscissa)
             c.append((a - self.max_abscissa) / ref)
-            if pieces:
+            # far inside (c < -1) the pieces are never within the activity threshold (≤ 0.5)
+            # of the top: skip the left/right eigenvectors
+            if pieces and c[-1] >= -1.0:
                 _, ap = m.abscissa_pieces(cl, aux, active_abs=eps_rel * ref)
                 cp.append([((p.value - self.max_abscissa) / ref, p.grad / ref) for p in ap])
+            elif pieces:
+                cp.append([])
         return Evaluation(True, f, c, fpieces, cp)
 
 
@@ -177,6 +181,18 @@ def _abscissa_eval(cmap):
             return Evaluation(True, a, [], [(p.value, p.grad) for p in ap], [])
         return Evaluation(True, float(np.max(np.linalg.eigvals(cl[0]).real)), [])
     return ev
+
+
+def _inadmissible(cmap, x):
+    """Why a stabilised point is still not admissible: marginal poles, or an infinite goal."""
+    cl, _ = cmap.closed_loop(x)
+    a = float(np.max(np.linalg.eigvals(cl[0]).real)) if cl[0].size else -np.inf
+    if a >= 0 or not stable_eigs(np.linalg.eigvals(cl[0])):
+        return f"stabilisation reached the stability boundary only (spectral abscissa {a:.3g})"
+    bad = [cmap.prob.goal_label(j) for j in range(len(cmap.prob.goals))
+           if not np.isfinite(cmap.goal_value(j, cl))]
+    return (f"the loop is stable but {', '.join(bad) or 'a goal'} is infinite (an H2 goal "
+            "with a closed-loop feedthrough D11 + D12·Dk·D21 ≠ 0)")
 
 
 def _stabilise(cmap, x, maxiter=200):
@@ -244,10 +260,10 @@ def _run_start(problem, structure, K0, blocks0, label, opts):
                                f"(spectral abscissa {stab_info['E'].f:.3g})",
                     "nit": stab_info["nit"], "history": [], "seconds": time.perf_counter() - t0,
                     "cmap": cmap}
-        # the stabilised point may still be marginal: require admissibility
+        # the stabilised point may still be marginal, or a goal infinite: require admissibility
         if not obj(x, False).ok:
             return {"start": label, "status": UNSTABLE, "success": False, "x": x,
-                    "message": "stabilisation reached the boundary only", "nit": 0,
+                    "message": _inadmissible(cmap, x), "nit": 0,
                     "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
     out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=opts["maxiter"],
                            tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0))
@@ -259,12 +275,12 @@ def _run_start(problem, structure, K0, blocks0, label, opts):
 
 
 def _h2_feedthrough_mask(problem):
-    """Fix the entries of D_K that would give an H2 goal a feedthrough (H2 = ∞).
+    """The entries of D_K that would give an H2 goal a feedthrough (H2 = ∞).
 
     On an H2 channel with ``D12 ≠ 0`` and ``D21 ≠ 0`` the closed loop has the
-    feedthrough ``D11 + D12 D_K D21``; the tuner keeps those entries of ``D_K``
-    at their start value (0 from a strictly proper start) instead of letting
-    them drift by rounding.  Returns ``None`` when nothing needs fixing.
+    feedthrough ``D11 + D12 D_K D21``; the tuner holds those entries of ``D_K``
+    at zero (whatever the structure or the start says) instead of letting a
+    step make the objective infinite.  Returns ``None`` when nothing needs fixing.
     """
     pl = problem.plant
     free = np.ones((pl.nu, pl.ny), bool)
@@ -285,8 +301,14 @@ def _run_start_packed(args):
 DEFAULT_STARTS = 8
 
 
+#: default ``max_abscissa = -DEFAULT_MIN_DECAY`` [rad/s]: systune's default minimum decay rate
+#: of the closed-loop poles (systuneOptions ``MinDecay``); without it an H2 objective that an
+#: integrator does not help drove the integrator gain to 2e-11, a closed-loop pole to -8e-12
+DEFAULT_MIN_DECAY = 1e-7
+
+
 def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=None,
-         max_abscissa=None, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
+         max_abscissa=-DEFAULT_MIN_DECAY, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
          ftol=0.0):
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
@@ -316,8 +338,10 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     structure : dict, optional
         Masks of tunable entries ``{"A", "B", "C", "D"}`` (see
         :class:`nonsmooth._closedloop.Structure`); fixed entries keep the start's values.
-    max_abscissa : float, optional
-        Constraint on the closed-loop spectral abscissa (``< 0``).
+    max_abscissa : float or None, optional
+        Every closed-loop pole at ``Re λ ≤ max_abscissa < 0``, a hard constraint (a
+        minimum decay rate).  Default ``-1e-7`` rad/s, systune's ``MinDecay``: a loop
+        "stable" with a pole at ``-1e-12`` is not, in practice.  ``None``: stability only.
     maxiter, tol, eps : optional
         Iteration limit per start, stationarity tolerance, activity threshold.
     ftol : float
@@ -333,14 +357,18 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     -------
     h2hinf.SynthesisResult
         ``K``, ``blocks`` (dict name → values), ``values`` (recomputed with
-        ``problem.evaluate``), ``success`` (stable, every constraint met and, with ``max_abscissa``, every
-        closed-loop pole at Re ≤ max_abscissa: ``abscissa`` is then the achieved one;
-        ``goals_met``: stable and every constraint met, the pole constraint aside),
+        ``problem.evaluate``), ``success`` (stable, a finite objective, every constraint
+        met and every closed-loop pole at Re ≤ max_abscissa), ``abscissa`` (the achieved
+        max Re λ), ``goals_met`` (stable, finite objective and every constraint met, the
+        pole constraint aside),
         ``status``, ``message``, ``starts`` (per start: status, objective,
         violation, iterations, history, time), ``nit``, ``time``.
     """
     if not isinstance(problem, Problem):
-        raise TypeError(f"tune takes an h2hinf.Problem; got {type(problem).__name__}")
+        raise ArgumentError(f"tune takes an h2hinf.Problem; got {type(problem).__name__}")
+    if isinstance(order, (ct.StateSpace, ct.TransferFunction, SynthesisResult, tuple)):
+        raise DimensionError(f"order must be an integer; got a {type(order).__name__}: pass a "
+                             "warm-start controller as start=...")
     order = check_int(order, "order", low=0, allow_none=True, exc=DimensionError)
     starts = check_int(starts, "starts", low=0, allow_none=True)
     seed = check_int(seed, "seed", low=0, allow_none=True)
@@ -351,14 +379,6 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     ftol = check_float(ftol, "ftol", low=0.0)
     max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
                                allow_none=True)
-    if structure is not None:
-        if not isinstance(structure, dict):
-            raise ArgumentError(f"structure must be a dict of masks keyed 'A', 'B', 'C', 'D'; "
-                                f"got {type(structure).__name__}")
-        unknown = sorted(set(structure) - {"A", "B", "C", "D"})
-        if unknown:
-            raise ArgumentError(f"structure has unknown key(s) {unknown}; the masks are keyed "
-                                "'A', 'B', 'C', 'D'")
     if block_start is not None:
         if len(block_start) != len(problem.blocks):
             raise DimensionError(f"block_start has {len(block_start)} entries; the problem has "
@@ -378,13 +398,25 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         if start is None:
             raise DimensionError("give order=... (or a start controller to take it from)")
         order = controller_matrices(start, nu, ny)[0].shape[0]
-    if structure is None:
-        structure = _h2_feedthrough_mask(problem)
+    for j, (g, (iw, iz, wi, wo)) in enumerate(zip(problem.goals, problem.channels)):
+        if g.kind == "H2" and np.any(problem.plant.D11[np.ix_(iz, iw)]):
+            raise GoalError(
+                f"{problem.goal_label(j)}: the channel has a direct term D11 ≠ 0; the tuner holds "
+                "the controller feedthrough Dk at zero on H2 channels, so this H2 norm would be "
+                "infinite: remove the direct term, use an Hinf goal, or lmi.synthesize (which "
+                "can cancel D11 with Dk)")
     st = Structure(order, nu, ny, free=structure)
+    h2_free = _h2_feedthrough_mask(problem)
+    if h2_free is not None:      # never free (always zero): they would make an H2 goal infinite
+        st = Structure(order, nu, ny, free={**st.masks, "D": st.masks["D"] & h2_free["D"]})
     rng = np.random.default_rng(seed)
     jobs = []
     if start is not None:
         K0 = _reduced_start(start, order, nu, ny)
+        if h2_free is not None:
+            Dk = np.array(K0[3], float)
+            Dk[~h2_free["D"]] = 0.0       # a feedthrough there makes an H2 goal infinite
+            K0 = (K0[0], K0[1], K0[2], Dk)
         jobs.append((problem, st, K0, block_start, "warm"))
     nrand = (0 if start is not None else DEFAULT_STARTS) if starts is None else \
         (starts if (starts or start is not None) else 1)
@@ -415,16 +447,17 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
                           nit=sum(r["nit"] for r in runs), time=time.perf_counter() - t0,
                           starts=[{k: v for k, v in r.items() if k not in ("x", "cmap")} for r in runs],
                           best_start=best["start"], order=order)
-    abscissa_ok = True
-    if max_abscissa is not None and ev["stable"]:
-        cl = problem.closed_loop(Kss, block_values=blocks if problem.blocks else None)
-        res.abscissa = float(np.max(np.linalg.eigvals(cl.A).real)) if cl.A.size else -np.inf
-        abscissa_ok = res.abscissa <= max_abscissa
-    res.goals_met = bool(ev["feasible"])          # stable and every constraint met
+    res.abscissa = ev["abscissa"]
+    abscissa_ok = max_abscissa is None or res.abscissa <= max_abscissa
+    finite = bool(np.isfinite(ev["values"][0]))
+    res.goals_met = bool(ev["feasible"]) and finite       # stable, f finite, constraints met
     res.success = res.goals_met and abscissa_ok
     if not ev["stable"]:
         res.status = UNSTABLE
         res.message = "no stabilising controller found: " + best["message"]
+    elif not finite:
+        res.status = UNSTABLE if "f" not in best else best["status"]
+        res.message = f"the objective is infinite at the best point: {best['message']}"
     elif ev["violations"]:
         res.status = CONSTRAINTS_VIOLATED
         names = ", ".join(problem.goal_label(i) for i in ev["violations"])

@@ -6,6 +6,7 @@ Each case here was a silent wrong answer or a raw traceback before (issue 15).
 import control as ct
 import numpy as np
 import pytest
+from scipy.linalg import solve_continuous_lyapunov
 
 import lmi
 import nonsmooth
@@ -110,7 +111,8 @@ def test_controllers_carry_the_plants_signal_names_and_reconnect_by_name():
 
 @pytest.mark.parametrize("goal", [lambda: Hinf(inputs=0.0), lambda: Hinf(output_weight=ct.tf([1], [1, 1])),
                                   lambda: Hinf(input_weight="a"), lambda: Hinf(bound="x"),
-                                  lambda: Hinf(input_weight=1j)])
+                                  lambda: Hinf(input_weight=1j), lambda: Hinf(outputs=[0.0]),
+                                  lambda: Hinf(inputs=True), lambda: Hinf(name=3)])
 def test_goal_arguments_get_named_errors(goal):
     P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [0.0], [1.0]], [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]])
     with pytest.raises(H2HinfError):
@@ -149,3 +151,144 @@ def test_partition_by_names_reorders_a_plant_whose_controls_are_not_last():
     from h2hinf import DimensionError
     with pytest.raises(DimensionError, match="not among"):
         Problem(P, nmeas=["nope"], ncon=["force"], objective=Hinf())
+
+
+# -- marginal poles and H2 feedthroughs in the tuner ------------------------------------------
+
+def _pi_problem():
+    """1/(s+1) with a disturbance at its input; z = [y, 0.1 u], y measured with noise.
+
+    An integrator does not help this H2 objective: its infimum, 1/√2 = ‖1/(s+1)‖₂, is
+    approached as the integral gain goes to zero, which pushes a closed-loop pole to s = 0.
+    """
+    P = ct.ss([[-1.0]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+              [[0, 0, 0], [0, 0, 0.1], [0, 0.1, 0]])
+    from h2hinf import H2
+    return P, Problem(P, 1, 1, H2())
+
+
+def _poles_by_python_control(P, K):
+    """Closed-loop poles of u = K y from python-control's own LFT (StateSpace.lft, u = K y)."""
+    return ct.poles(P.lft(K, nu=1, ny=1))
+
+
+def test_tune_keeps_closed_loop_poles_off_the_axis_by_default():
+    # an I controller K = ki/s (A fixed at 0): the integral gain went to ~1e-9 and a
+    # closed-loop pole to -1.3e-9, reported success=True; now systune's default minimum
+    # decay 1e-7 rad/s holds, and max_abscissa=None reproduces the marginal loop
+    P, prob = _pi_problem()
+    K0 = ct.ss([[0.0]], [[1.0]], [[-1.0]], [[0.0]])
+    mask = {"A": np.array([[False]]), "D": np.array([[False]])}
+    r = nonsmooth.tune(prob, start=K0, structure=mask, seed=0)
+    poles = _poles_by_python_control(P, r.K)
+    assert r.success and poles.real.max() <= -nonsmooth.DEFAULT_MIN_DECAY * (1 - 1e-6)
+    assert r.abscissa == pytest.approx(poles.real.max(), rel=1e-6)
+    assert r.values[0] == pytest.approx(2 ** -0.5, rel=1e-6)          # the infimum, 1/√2
+    loose = nonsmooth.tune(prob, start=K0, structure=mask, seed=0, max_abscissa=None)
+    assert _poles_by_python_control(P, loose.K).real.max() > -nonsmooth.DEFAULT_MIN_DECAY
+
+
+def test_tune_holds_h2_feedthrough_entries_of_dk_at_zero_whatever_the_structure_and_start():
+    # a structure freeing D (and a start with D = -1) on an H2 channel with D12 D_K D21 ≠ 0:
+    # every step in D made the H2 norm infinite, the line search stalled at the start (0.714),
+    # and the D = -1 start "succeeded" with an infinite objective
+    P, prob = _pi_problem()
+    for D0 in (0.0, -1.0):
+        K0 = ct.ss([[0.0]], [[1.0]], [[-1.0]], [[D0]])
+        r = nonsmooth.tune(prob, start=K0, structure={"A": np.array([[False]])}, seed=0)
+        assert r.success and np.all(r.K.D == 0)
+        cl = P.lft(r.K, nu=1, ny=1)                             # python-control's LFT
+        Q = solve_continuous_lyapunov(cl.A.T, -cl.C.T @ cl.C)
+        assert r.values[0] == pytest.approx(np.sqrt(np.trace(cl.B.T @ Q @ cl.B)), rel=1e-6)
+        assert r.values[0] == pytest.approx(2 ** -0.5, rel=1e-5)
+
+
+def test_tune_refuses_an_h2_goal_with_a_direct_term():
+    P, _ = _pi_problem()
+    from h2hinf import H2
+    P2 = ct.ss(P.A, P.B, P.C, P.D + np.array([[0.1, 0, 0], [0, 0, 0], [0, 0, 0]]))
+    with pytest.raises(GoalError, match="direct term D11"):
+        nonsmooth.tune(Problem(P2, 1, 1, H2()), order=1, seed=0)
+
+
+def test_evaluate_reports_the_spectral_abscissa():
+    P, prob = _pi_problem()
+    K = ct.ss([[0.0]], [[1.0]], [[-0.5]], [[0.0]])
+    assert prob.evaluate(K)["abscissa"] == pytest.approx(
+        _poles_by_python_control(P, K).real.max(), rel=1e-9)
+
+
+# -- every public argument: a named library error -------------------------------------------
+
+def _bad_calls():
+    import h2hinf
+    from h2hinf import models
+    P, p1 = _pi_problem()
+    K1 = ct.ss([[-2.0]], [[1.0]], [[-1.0]], [[0.0]])
+    G = ct.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]])
+    return {
+        "hinfnorm tol str": lambda: hinfnorm(G, tol="a"),
+        "hinfnorm tol -1": lambda: hinfnorm(G, tol=-1),
+        "hinfnorm tol nan": lambda: hinfnorm(G, tol=np.nan),
+        "hinf_peaks tol str": lambda: h2hinf.hinf_peaks(G, tol="x"),
+        "hinf_peaks active_rtol -1": lambda: h2hinf.hinf_peaks(G, active_rtol=-1),
+        "h2_gramians gramians Z": lambda: h2hinf.h2_gramians(G, gramians="Z"),
+        "freqresp omega str": lambda: h2hinf.freqresp(G, "abc"),
+        "freqresp omega 2-D": lambda: h2hinf.freqresp(G, np.ones((2, 2))),
+        "freqresp omega nan": lambda: h2hinf.freqresp(G, [np.nan]),
+        "is_hurwitz non-square": lambda: h2hinf.is_hurwitz(np.ones((2, 3))),
+        "is_hurwitz nan": lambda: h2hinf.is_hurwitz(np.array([[np.nan]])),
+        "balred method": lambda: h2hinf.balred(ct.rss(4, 1, 1), 2, method="foo"),
+        "balance_states str": lambda: h2hinf.balance_states("x", None, None),
+        "stable_unstable_split non-square": lambda: h2hinf.stable_unstable_split(
+            np.ones((2, 3)), np.ones((2, 1)), np.ones((1, 2))),
+        "goal_responses omega str": lambda: p1.goal_responses(K1, "x"),
+        "goal_alone 5": lambda: p1.goal_alone(5),
+        "goal_alone str": lambda: p1.goal_alone("a"),
+        "evaluate tol -1": lambda: p1.evaluate(K1, tol=-1),
+        "with_blocks without blocks": lambda: p1.with_blocks([1.0]),
+        "check_assumptions tol str": lambda: p1.plant.check_assumptions(tol="x"),
+        "Plant.controller shapes": lambda: p1.plant.controller(np.eye(2), np.ones((1, 1)),
+                                                               np.ones((1, 1)), np.ones((1, 1))),
+        "lft_matrices shapes": lambda: h2hinf.lft_matrices(p1.plant, np.eye(2), np.ones((1, 1)),
+                                                           np.ones((1, 1)), np.ones((1, 1))),
+        "synthesize a str": lambda: lmi.synthesize("x"),
+        "synthesize solver_options key": lambda: lmi.synthesize(p1, solver_options={"nope": 1}),
+        "DecayRate -1": lambda: lmi.DecayRate(-1),
+        "DecayRate str": lambda: lmi.DecayRate("a"),
+        "Disk radius -1": lambda: lmi.Disk(1, -1),
+        "Disk nan": lambda: lmi.Disk(np.nan, 1),
+        "Disk in the RHP": lambda: lmi.Disk(-1, 1),
+        "Sector str": lambda: lmi.Sector("a"),
+        "hinf_lower_bound str": lambda: lmi.hinf_lower_bound("x"),
+        "riccati_state_scaling str": lambda: lmi.riccati_state_scaling("x", 0, 0),
+        "tune a str": lambda: nonsmooth.tune("x", order=1),
+        "tune order given a StateSpace": lambda: nonsmooth.tune(p1, K1),
+        "tune structure mask 0.5": lambda: nonsmooth.tune(p1, order=1,
+                                                          structure={"A": np.array([[0.5]])}),
+        "Structure unknown key": lambda: nonsmooth.Structure(1, 1, 1, free={"Q": 1}),
+        "load_compleib int": lambda: models.load_compleib(3),
+        "ETLFParams suspension": lambda: models.ETLFParams(suspension="Z"),
+        "ETLFParams eps -1": lambda: models.ETLFParams(eps=-1),
+        "ETLFParams band": lambda: models.ETLFParams(band=(10.0, 1.0)),
+        "ETLFParams Ka_start": lambda: models.ETLFParams(Ka_start=(1.0, -1.0, 1.0)),
+        "etlf_problem str": lambda: models.etlf_problem("x"),
+        "pendulum int": lambda: models.pendulum(-1),
+        "wdac str": lambda: models.wdac("x"),
+        "platform_asd f str": lambda: models.platform_asd("x"),
+        "dac_limited_gains str": lambda: models.dac_limited_gains("x"),
+        "modes_hz str": lambda: models.modes_hz("x"),
+        "fit_wdac str": lambda: models.fit_wdac("x"),
+        "fit_platform_filter str": lambda: models.fit_platform_filter("x"),
+    }
+
+
+@pytest.mark.parametrize("case", sorted(_bad_calls()))
+def test_bad_arguments_get_named_library_errors(case):
+    # each was a raw TypeError/ValueError/AttributeError/LinAlgError from deep inside, or
+    # was accepted (issue 15's hostile pass, re-run): now a library error that says what is wrong
+    from h2hinf import DataMissingError
+    with pytest.raises(H2HinfError) as exc:
+        _bad_calls()[case]()
+    assert len(str(exc.value)) > 15
+    assert not isinstance(exc.value, DataMissingError)     # the argument, not missing data

@@ -13,7 +13,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from .._exceptions import DataMissingError
+from .._exceptions import DataMissingError, UnknownNameError
 
 __all__ = ["load_compleib", "compleib_names", "default_data_dir"]
 
@@ -53,9 +53,11 @@ def load_compleib(name, path=None):
     info : dict
         ``nmeas``, ``ncon`` and the file's flags (``D12_full_column_rank``, ...).
     """
+    if not isinstance(name, str):
+        raise UnknownNameError(f"COMPleib plant names are strings (e.g. 'AC1'); got {name!r}")
     d = _read(_path(path))
     if name not in d or name.startswith("_"):
-        raise KeyError(f"no COMPleib plant {name!r}; see compleib_names()")
+        raise UnknownNameError(f"no COMPleib plant {name!r}; see compleib_names()")
     c = d[name]
     nx, nw, nu, nz, ny = (c[k] for k in ("nx", "nw", "nu", "nz", "ny"))
 

@@ -58,7 +58,8 @@ import numpy as np
 import scipy.signal as sig
 
 from .._blocks import TunableGain
-from .._exceptions import DataMissingError
+from .._exceptions import ArgumentError, DataMissingError, UnknownNameError
+from .._validate import check_float
 from .._goals import H2, Hinf
 from .._problem import Problem
 from ._compleib import default_data_dir
@@ -106,9 +107,51 @@ class ETLFParams:
     band: tuple = (0.0116, 100.0)         # Hz, RMS band
     wdac: dict = field(default_factory=lambda: dict(WDAC_FIT))
 
+    def __post_init__(self):
+        if self.suspension not in SUSPENSION_SETS:
+            raise UnknownNameError(f"suspension {self.suspension!r} is not a known set; choose one "
+                                   f"of {sorted(SUSPENSION_SETS)}")
+        check_float(self.zeta, "ETLFParams.zeta", low=0.0, high=1.0)
+        for name, hi in (("Vu", None), ("eps", None), ("Wp", None), ("Wrob", 1.0),
+                         ("u_max_rms", None), ("safety", None), ("L", None)):
+            check_float(getattr(self, name), f"ETLFParams.{name}", low=0.0, high=hi, low_open=True)
+        check_float(self.Ka_range, "ETLFParams.Ka_range", low=1.0)
+        try:
+            lo, hi = (float(b) for b in self.band)
+        except (TypeError, ValueError):
+            raise ArgumentError(f"ETLFParams.band must be (f_low, f_high) in Hz; got "
+                                f"{self.band!r}") from None
+        if not 0 < lo < hi < np.inf:
+            raise ArgumentError(f"ETLFParams.band must have 0 < f_low < f_high; got {self.band!r}")
+        for name in ("Ka_nominal", "Ka_start"):
+            v = getattr(self, name)
+            if v is None and name == "Ka_start":
+                continue
+            a = np.asarray(v, dtype=float) if np.ndim(v) == 1 else None
+            if a is None or a.size != 3 or not np.all(np.isfinite(a) & (a > 0)):
+                raise ArgumentError(f"ETLFParams.{name} must be three positive gains [N/V] "
+                                    f"(top, middle, bottom); got {v!r}")
+
     def masses_lengths(self):
         s = SUSPENSION_SETS[self.suspension]
         return np.array(s["m"]), np.array(s["l"])
+
+
+def _params(params):
+    if not isinstance(params, ETLFParams):
+        raise ArgumentError(f"params must be an h2hinf.models.ETLFParams; got "
+                            f"{type(params).__name__}")
+    return params
+
+
+def _hz(f):
+    try:
+        f = np.asarray(f, dtype=float)
+    except (TypeError, ValueError):
+        raise ArgumentError(f"f must be frequencies in Hz (a number or an array); got {f!r}") from None
+    if np.isnan(f).any():
+        raise ArgumentError("f contains NaN")
+    return f
 
 
 def _stiffness(m, l):
@@ -124,6 +167,7 @@ def pendulum(params=ETLFParams()):
 
     States ``[p; v]`` with :math:`v = \dot p - M^{-1} D \mathbf 1 x_0` (module notes).
     """
+    params = _params(params)
     m, l = params.masses_lengths()
     M = np.diag(m)
     K, _ = _stiffness(m, l)
@@ -142,6 +186,8 @@ def pendulum(params=ETLFParams()):
 
 
 def modes_hz(params=ETLFParams()):
+    """The pendulum's normal-mode frequencies [Hz]."""
+    params = _params(params)
     m, l = params.masses_lengths()
     K, _ = _stiffness(m, l)
     return np.sort(np.sqrt(np.linalg.eigvals(np.diag(1 / m) @ K).real)) / (2 * np.pi)
@@ -159,6 +205,7 @@ def _seismic_tables(path=None):
 
 def platform_asd(f, path=None):
     """pygwinc's ``seismic_BSC_ISI_6D`` translational platform ASD [m/√Hz]."""
+    f = _hz(f)
     from scipy.interpolate import PchipInterpolator
     d = _seismic_tables(path)
     f = np.asarray(f, float)
@@ -179,6 +226,7 @@ def _mag(sys, f):
 
 def detailed_disturbance_asd(f, params=ETLFParams(), path=None):
     """x_m(f) = |T_pend(f)| · ISI_6D(f): mirror motion from the platform [m/√Hz]."""
+    params = _params(params)
     T = pendulum(params)[2, 0]
     return _mag(T, f) * platform_asd(f, path)
 
@@ -196,6 +244,7 @@ def fit_platform_filter(params=ETLFParams(), path=None, npole=9, nzero=8):
     Returns ``(k, fz, fp, max_error_dB)`` (corner frequencies in Hz) with ``k``
     scaled so that the mirror RMS over ``params.band`` equals that of x_m.
     """
+    params = _params(params)
     key = (repr(params), str(path), npole, nzero)
     if key in _FIT_CACHE:
         return _FIT_CACHE[key]
@@ -260,6 +309,7 @@ def _platform_ss(k, fz, fp):
 
 def wdac(params=ETLFParams()):
     r"""W_dac(s): W_dac^{-1} ≈ h_LF·L/safety (our fit; module notes)."""
+    params = _params(params)
     c = params.wdac
     w0, w1 = 2 * np.pi * c["f0"], 2 * np.pi * c["f1"]
     notch = ct.ss(ct.tf([1, 0, 0], [1, np.sqrt(2) * w0, w0 ** 2]))
@@ -293,6 +343,7 @@ def dac_requirement_asd(f, params=ETLFParams(), path=None):
     ``path`` (a file or its folder) or the data folder.  Returns ``inf`` outside
     the curve's frequency range (no requirement there).
     """
+    params = _params(params)
     p = Path(path) if path is not None else default_data_dir()
     if p.is_dir():
         p = p / "ET_D_strain_ASD_LF_HF_sum.txt"
@@ -316,6 +367,7 @@ def fit_wdac(params=ETLFParams(), path=None, fit_band=(1.5, 30.0), check_band=(1
     at the reference safety factor 6 (the form of ``ETLFParams.wdac``: :func:`wdac`
     applies ``params.safety / 6`` itself).
     """
+    params = _params(params)
     from scipy.optimize import minimize
     f = np.logspace(np.log10(check_band[0]), np.log10(check_band[1]), 3000)
     c = dac_requirement_asd(f, params, path)
@@ -342,6 +394,7 @@ def dac_limited_gains(params=ETLFParams()):
     actuator in proportion to what its noise allows, nothing taken from the
     paper's result.  Returns ``(Ka_max, Ka_start)``.
     """
+    params = _params(params)
     from .._norms import hinfnorm
     G = pendulum(params)[2, 1:]
     W = wdac(params)
@@ -376,6 +429,7 @@ def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
     motion, x_rms / 1e-13 m);
     constraints H∞(w_u → z_dac) ≤ 1, H∞(d → z_rob) ≤ 1, H2(w → z_u,i) ≤ 1 each.
     """
+    params = _params(params)
     if platform_fit is None:
         platform_fit = fit_platform_filter(params, path)
     k, fz, fp = platform_fit[:3]
