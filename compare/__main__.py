@@ -4,6 +4,8 @@ import argparse
 import importlib
 import sys
 
+from h2hinf import H2HinfError
+
 
 def build_parser():
     p = argparse.ArgumentParser(prog="python -m compare", description=__doc__)
@@ -86,8 +88,12 @@ MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
-    importlib.import_module(f".{MODULES[args.study]}", __package__).main(args)
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        importlib.import_module(f".{MODULES[args.study]}", __package__).main(args)
+    except H2HinfError as exc:          # bad values reach the library's checks: say it as argparse does
+        parser.exit(2, f"{parser.prog}: error: {exc}\n")
     return 0
 
 

@@ -31,7 +31,7 @@ import control as ct
 import numpy as np
 
 import nonsmooth
-from h2hinf import H2, Problem, balred, freqresp, hinfnorm
+from h2hinf import H2, Problem, balred, check_float, freqresp, hinfnorm
 from h2hinf import riccati_h2 as h2syn
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
@@ -94,6 +94,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         ``E``, ``K``, ``Ka``, ``order``, ``k_min`` (lowest order by truncation alone),
         ``orders``, ``tune`` (the chosen order's result), ``start``, ``times``, ...
     """
+    min_decay = check_float(min_decay, "min_decay", low=0.0)
     times = {}
     t0 = time.perf_counter()
     E = etlf_problem(params, path=data_path)

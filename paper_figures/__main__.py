@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
+from h2hinf import H2HinfError
 from h2hinf.models import ETLFParams
 
 
@@ -66,6 +67,13 @@ def main(argv=None):
     ap.add_argument("--lmi-solver-options", default="{}", help="JSON dict of solver options")
     ap.add_argument("--lmi-margin", type=float, default=1e-6, help="LMI strictness margin")
     args = ap.parse_args(argv)
+    try:
+        return _run(args)
+    except H2HinfError as exc:          # bad values reach the library's checks: say it as argparse does
+        ap.exit(2, f"{ap.prog}: error: {exc}\n")
+
+
+def _run(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     if args.data:

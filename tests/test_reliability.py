@@ -292,3 +292,22 @@ def test_bad_arguments_get_named_library_errors(case):
         _bad_calls()[case]()
     assert len(str(exc.value)) > 15
     assert not isinstance(exc.value, DataMissingError)     # the argument, not missing data
+
+
+@pytest.mark.parametrize("argv", [["--safety", "-1"], ["--modulus-margin", "2"],
+                                  ["--dac-noise", "-1e-8"], ["--seed", "-1"]])
+def test_paper_figures_cli_says_what_is_wrong_as_argparse_does(argv, tmp_path, capsys):
+    from paper_figures.__main__ import main
+    with pytest.raises(SystemExit) as exc:
+        main(["--out", str(tmp_path)] + argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "python -m paper_figures: error:" in err and "Traceback" not in err
+
+
+def test_compare_cli_says_what_is_wrong_as_argparse_does(tmp_path, capsys):
+    from compare.__main__ import main
+    with pytest.raises(SystemExit) as exc:
+        main(["compleib", "--plants", "NOPE", "--out", str(tmp_path)])
+    assert exc.value.code == 2
+    assert "python -m compare: error: no COMPleib plant 'NOPE'" in capsys.readouterr().err
