@@ -24,7 +24,7 @@ import lmi
 import nonsmooth
 from h2hinf import OPTIMAL, H2, Hinf, Problem, balred
 from h2hinf import H2HinfError
-from h2hinf import riccati_h2 as h2syn
+from h2hinf import riccati_h2
 
 from .plotting import pyplot, save
 
@@ -65,7 +65,7 @@ def lower_bounds(problem):
             iw, iz, wi, wo = problem.channels[0]
             t0 = time.perf_counter()
             try:
-                K, _ = h2syn(problem.plant, iw, iz) if np.all(wi == 1) and np.all(wo == 1) else (None, None)
+                K, _ = riccati_h2(problem.plant, iw, iz) if np.all(wi == 1) and np.all(wo == 1) else (None, None)
             except H2HinfError:
                 K = None
             if K is not None:
@@ -93,7 +93,7 @@ def _riccati_start(problem):
     iz_all = sorted({int(i) for c in chans for i in c[1]})
     for iw, iz in ((list(chans[0][0]), list(chans[0][1])), (iw_all, iz_all)):
         try:
-            K, _ = h2syn(problem.plant, iw, iz)
+            K, _ = riccati_h2(problem.plant, iw, iz)
         except H2HinfError:
             continue
         if problem.evaluate(K)["stable"]:

@@ -32,7 +32,7 @@ import numpy as np
 
 import nonsmooth
 from h2hinf import H2, Problem, balred, check_float, freqresp, hinfnorm
-from h2hinf import riccati_h2 as h2syn
+from h2hinf import riccati_h2
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
 
@@ -55,7 +55,7 @@ def _riccati_start(E, Ka):
     pl = E.problem.with_blocks([np.asarray(Ka, float)]).plant
     iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
     iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
-    K, info = h2syn(pl, iw, iz)
+    K, info = riccati_h2(pl, iw, iz)
     return K, info, pl, iw, iz
 
 

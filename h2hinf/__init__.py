@@ -6,37 +6,51 @@ The convex baseline lives in :mod:`lmi`, the non-smooth refinement in
 :mod:`nonsmooth`.
 """
 
-from ._exceptions import *  # noqa: F401,F403
-from ._exceptions import __all__ as _exc_all
-from ._norms import (H2Info, HinfInfo, HinfPeak, freqresp, h2_gramians, h2norm,
-                     hinf_peaks, hinfnorm, is_stable)
-from ._results import *  # noqa: F401,F403
-from ._results import __all__ as _res_all
+from ._blocks import TunableGain
+from ._exceptions import (ArgumentError, AssumptionError, BackendMissingError, DataMissingError,
+                          DimensionError, GoalError, H2HinfError, IllPosedError,
+                          NonFiniteError, NotDetectableError, NotStabilizableError,
+                          NumericalWarning, SolverError, UnknownNameError,
+                          UnsupportedSystemError)
+from ._goals import H2, Goal, Hinf
+from ._norms import (H2Info, HinfInfo, HinfPeak, PreparedSystem, freqresp, h2_gramians, h2norm,
+                     hinf_level_decision, hinf_peaks, hinf_peaks_reusing, hinfnorm, is_stable)
+from ._lft import augment, channel_matrices, lft_matrices, static_lft
+from ._plant import Plant
+from ._problem import Problem, controller_matrices
+from ._reduce import balred, hankel_singular_values, stable_unstable_split
+from ._results import (CONSTRAINTS_VIOLATED, CONVERGED, INFEASIBLE, INFEASIBLE_INACCURATE,
+                       MAXITER, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE, SOLUTION_PRESENT,
+                       SOLVER_ERROR, STALLED, UNBOUNDED, UNSTABLE, UNVERIFIED, SynthesisResult)
+from ._riccati import h2_riccati_solutions, riccati_h2
+from ._stability import is_hurwitz, stable_eigs
+from ._statespace import as_abcd, balance_states, scale_states
+from ._validate import check_float, check_int
 
 __version__ = "0.1.0"
 
-__all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfInfo",
-           "H2Info", "freqresp", "is_stable"] + list(_exc_all) + list(_res_all)
-from ._blocks import TunableGain  # noqa: E402
-from ._goals import H2, Goal, Hinf  # noqa: E402
-from ._plant import Plant, lft_matrices  # noqa: E402
-from ._problem import Problem, controller_matrices  # noqa: E402
-from ._statespace import as_abcd, balance_states  # noqa: E402
-
-__all__ += ["TunableGain", "H2", "Hinf", "Goal", "Plant", "Problem", "lft_matrices", "controller_matrices",
-            "as_abcd", "balance_states"]
-from ._reduce import balred, hankel_singular_values, stable_unstable_split  # noqa: E402
-from ._riccati import h2_riccati_solutions  # noqa: E402
-from ._riccati import h2syn as riccati_h2  # noqa: E402
-from ._stability import is_hurwitz  # noqa: E402
-from ._validate import check_float, check_int  # noqa: E402
-# the prepared system and the decisions the tuner's inner loop uses (no stability test repeated)
-from ._norms import _Prepared as PreparedSystem  # noqa: E402
-from ._norms import _hinf_peaks_known as hinf_peaks_reusing  # noqa: E402
-from ._norms import _level_decision as hinf_level_decision  # noqa: E402
-from ._norms import stable_eigs  # noqa: E402
-
-__all__ += ["balred", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
-            "h2_riccati_solutions", "is_hurwitz",
-            "check_float", "check_int", "PreparedSystem", "hinf_peaks_reusing",
-            "hinf_level_decision", "stable_eigs"]
+__all__ = [
+    # problems and goals
+    "Plant", "Problem", "H2", "Hinf", "Goal", "TunableGain",
+    # norms and frequency responses
+    "hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "freqresp", "HinfPeak", "HinfInfo",
+    "H2Info", "PreparedSystem", "hinf_peaks_reusing", "hinf_level_decision",
+    # stability
+    "is_stable", "is_hurwitz", "stable_eigs",
+    # state space, closed loops, reduction, Riccati designs
+    "as_abcd", "balance_states", "scale_states", "lft_matrices", "static_lft", "augment", "channel_matrices",
+    "controller_matrices",
+    "balred", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
+    "h2_riccati_solutions",
+    # results and their status constants
+    "SynthesisResult", "OPTIMAL", "OPTIMAL_INACCURATE", "INFEASIBLE", "INFEASIBLE_INACCURATE",
+    "UNBOUNDED", "NUMERICAL_ERROR", "SOLVER_ERROR", "CONVERGED", "MAXITER", "STALLED",
+    "UNSTABLE", "CONSTRAINTS_VIOLATED", "UNVERIFIED", "SOLUTION_PRESENT",
+    # exceptions
+    "H2HinfError", "ArgumentError", "DimensionError", "NonFiniteError",
+    "UnsupportedSystemError", "AssumptionError", "NotStabilizableError", "NotDetectableError",
+    "IllPosedError", "GoalError", "SolverError", "BackendMissingError", "DataMissingError",
+    "UnknownNameError", "NumericalWarning",
+    # argument checks shared by the packages
+    "check_float", "check_int",
+]

@@ -40,7 +40,7 @@ from scipy.optimize import minimize_scalar
 
 from ._exceptions import DimensionError
 from ._stability import is_hurwitz
-from ._statespace import as_abcd, balance_states
+from ._statespace import as_abcd, balance_states, scale_states
 from ._validate import check_choice, check_float
 
 __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfInfo",
@@ -49,22 +49,6 @@ __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfI
 #: Up to this order a dense LU of (jωI - H) beats the banded solver's call overhead.
 _DENSE_N = 24
 _zgesv, _zgesdd, _dgeev, _dggev = lapack.zgesv, lapack.zgesdd, lapack.dgeev, lapack.dggev
-
-#: Relative margin under which a pole counts as on the imaginary axis.
-_STAB_RTOL = 1e-13
-
-
-def stable_eigs(ev, norm_a=0.0):
-    """True when every eigenvalue satisfies Re λ < -1e-13·|λ| - 1e-15·‖A‖.
-
-    The margin is relative to each eigenvalue (not to the spectral radius: a
-    high-gain loop with poles from 1e-2 to 1e14 rad/s has slow poles that a
-    radius-relative margin would call unstable), plus a floor at rounding level
-    of the (balanced) matrix for poles at the origin.
-    """
-    if ev.size == 0:
-        return True
-    return bool(np.all(ev.real < -_STAB_RTOL * np.abs(ev) - 1e-15 * norm_a))
 
 
 @dataclass
@@ -128,7 +112,7 @@ class H2Info:
     stable: bool = True
 
 
-class _Prepared:
+class PreparedSystem:
     """A system scaled and in Hessenberg form, for repeated G(jω).
 
     ``A = Q H Q^T`` with ``H`` upper Hessenberg: ``(jωI - H) X = Q^T B`` is a
@@ -145,23 +129,26 @@ class _Prepared:
         n = A.shape[0]
         self.n, self.m, self.p = n, B.shape[1], C.shape[0]
         d = balance_states(A, B, C)
-        self.A = A * d[None, :] / d[:, None]
-        self.B = B / d[:, None]
-        self.C = C * d[None, :]
+        self.A, self.B, self.C = scale_states(d, A, B, C)
         self.D = D
 
     def __getattr__(self, name):
-        if name not in _Prepared._LAZY:
+        if name not in PreparedSystem._LAZY:
             raise AttributeError(name)
-        self._build()
+        if "_H" not in self.__dict__:
+            self._build()
+        if name in ("poles", "_modal") and "poles" not in self.__dict__:
+            self._eig()
         return self.__dict__[name]
 
     def _build(self):
-        """Hessenberg form, its banded storage (large n), poles and modal form."""
+        """Hessenberg form and its banded storage (large n); poles and the modal form are
+        computed on first use (:meth:`_eig`)."""
         n = self.n
-        self._modal = None
         if not n:
+            self._H = np.zeros((0, 0))
             self.poles = np.zeros(0, complex)
+            self._modal = None
             return
         H, Q = sla.hessenberg(self.A, calc_q=True, check_finite=False)
         H = np.triu(H, -1)
@@ -178,11 +165,11 @@ class _Prepared:
             ab[u + i - j, j] = -H[i, j]
             self._ab = ab
             self._lu = (1, u)
-        self._eig()
 
     def _eig(self):
         """Poles, and a modal form for cheap screening when it is well conditioned."""
         n = self.n
+        self._modal = None
         if n > _DENSE_N:
             lam, V = np.linalg.eig(self._H)
             self.poles = lam
@@ -451,7 +438,7 @@ def _level_set(prep, tol, maxiter=50):
     return lb, wpk, it
 
 
-def _hinf_peaks_known(sys, tol, active_rtol, known=None, value_only=False, known_stable=False):
+def hinf_peaks_reusing(sys, tol, active_rtol, known=None, value_only=False, known_stable=False):
     """:func:`hinf_peaks`, and the level-set result ``(γ, ω, its)`` to pass back as ``known``.
 
     With ``known`` from an earlier call on the same matrices (bitwise), the
@@ -461,7 +448,7 @@ def _hinf_peaks_known(sys, tol, active_rtol, known=None, value_only=False, known
     ``known_stable``: the caller has decided stability (the tuner).
     """
     A, B, C, D = as_abcd(sys)
-    prep = _Prepared(A, B, C, D)
+    prep = PreparedSystem(A, B, C, D)
     trivial = _hinf_trivial(prep, known_stable)
     if trivial is not None:
         return trivial, None
@@ -492,7 +479,7 @@ def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
     tol = _check_tol(tol)
     active_rtol = check_float(active_rtol, "active_rtol", low=0.0, high=1.0, high_open=True)
     A, B, C, D = as_abcd(sys)
-    prep = _Prepared(A, B, C, D)
+    prep = PreparedSystem(A, B, C, D)
     return _hinf_info(prep, tol, active_rtol)
 
 
@@ -501,7 +488,7 @@ def _check_tol(tol):
     return check_float(tol, "tol", low=0.0, low_open=True, high=0.1)
 
 
-def _level_decision(prep, level, margin=1e-7, known_stable=False):
+def hinf_level_decision(prep, level, margin=1e-7, known_stable=False):
     """Decide ``‖G‖∞`` against ``level`` with one Hamiltonian eigenproblem.
 
     Returns ``-1`` when ``‖G‖∞ < level`` is proved (``σ_max(D) < level`` and no
@@ -626,7 +613,7 @@ def hinfnorm(sys, tol=1e-10):
     (1.1547005, 7.071068)
     """
     tol = _check_tol(tol)
-    prep = _Prepared(*as_abcd(sys))
+    prep = PreparedSystem(*as_abcd(sys))
     trivial = _hinf_trivial(prep)
     if trivial is not None:
         return trivial.gamma, trivial.omega
@@ -736,7 +723,7 @@ def h2_gramians(sys, gramians="Q", known_stable=False):
     if n == 0:
         return H2Info(np.inf if np.any(D) else 0.0, np.zeros((0, 0)), np.zeros((0, 0)), True)
     d = balance_states(A, B, C)
-    As, Bs, Cs = A * d[None, :] / d[:, None], B / d[:, None], C * d[None, :]
+    As, Bs, Cs = scale_states(d, A, B, C)
     if not known_stable and not is_hurwitz(As, balanced=True):
         return H2Info(np.inf, None, None, False)
     Qs, T = _lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
@@ -811,7 +798,7 @@ def freqresp(sys, omega):
     """
     w = as_frequencies(omega)
     A, B, C, D = as_abcd(sys)
-    prep = _Prepared(A, B, C, D)
+    prep = PreparedSystem(A, B, C, D)
     return np.array([prep.G(x) for x in w]).reshape(w.size, *D.shape)
 
 
@@ -833,4 +820,4 @@ def is_stable(sys):
     if A.shape[0] == 0:
         return True
     d = balance_states(A, B, C)
-    return is_hurwitz(A * d[None, :] / d[:, None], balanced=True)
+    return is_hurwitz(scale_states(d, A)[0], balanced=True)

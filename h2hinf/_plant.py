@@ -21,12 +21,11 @@ import numbers
 import control as ct
 import numpy as np
 
-from ._exceptions import (DimensionError, IllPosedError, NotDetectableError,
-                          NotStabilizableError)
+from ._exceptions import DimensionError, NotDetectableError, NotStabilizableError
 from ._statespace import as_abcd
 from ._validate import check_float
 
-__all__ = ["Plant", "lft_matrices"]
+__all__ = ["Plant"]
 
 
 def _count(value, name, upper, what):
@@ -212,48 +211,3 @@ def _partition_by_names(P, nmeas, ncon):
 
 def _fmt(lams):
     return ", ".join(f"{z.real:.4g}{z.imag:+.4g}j" for z in lams)
-
-
-def lft_matrices(plant, Ak, Bk, Ck, Dk):
-    r"""Closed-loop matrices of ``F_l(P, K)`` for ``u = K y``.
-
-    With :math:`F = (I - D_{22} D_k)^{-1}` and :math:`E = (I - D_k D_{22})^{-1}`,
-
-    .. math::
-        A_{cl} = \begin{bmatrix} A + B_2 D_k F C_2 & B_2 E C_k \\
-                                 B_k F C_2 & A_k + B_k F D_{22} C_k \end{bmatrix},\;
-        B_{cl} = \begin{bmatrix} B_1 + B_2 D_k F D_{21} \\ B_k F D_{21} \end{bmatrix},
-
-    .. math::
-        C_{cl} = \begin{bmatrix} C_1 + D_{12} D_k F C_2 & D_{12} E C_k \end{bmatrix},\;
-        D_{cl} = D_{11} + D_{12} D_k F D_{21}.
-
-    States are ordered ``[x; x_K]``.
-
-    Raises
-    ------
-    IllPosedError
-        When ``I - D22 Dk`` is singular.
-    """
-    P = plant
-    nu, ny = P.nu, P.ny
-    Ak, Bk, Ck, Dk = as_abcd((Ak, Bk, Ck, Dk), "K")
-    if Dk.shape != (nu, ny):
-        raise DimensionError(f"K must be {nu}×{ny} (ncon × nmeas); got {Dk.shape[0]}×{Dk.shape[1]}")
-    if np.any(P.D22):
-        Mf = np.eye(ny) - P.D22 @ Dk
-        if np.linalg.cond(Mf) > 1e12:
-            raise IllPosedError(
-                "the loop u = K y is not well posed: I - D22·Dk is singular "
-                f"(cond {np.linalg.cond(Mf):.2e}); change K's feedthrough Dk")
-        F = np.linalg.inv(Mf)
-        E = np.eye(nu) + Dk @ F @ P.D22
-    else:
-        F, E = np.eye(ny), np.eye(nu)
-    DkF = Dk @ F
-    Acl = np.block([[P.A + P.B2 @ DkF @ P.C2, P.B2 @ E @ Ck],
-                    [Bk @ F @ P.C2, Ak + Bk @ F @ P.D22 @ Ck]])
-    Bcl = np.vstack([P.B1 + P.B2 @ DkF @ P.D21, Bk @ F @ P.D21])
-    Ccl = np.hstack([P.C1 + P.D12 @ DkF @ P.C2, P.D12 @ E @ Ck])
-    Dcl = P.D11 + P.D12 @ DkF @ P.D21
-    return Acl, Bcl, Ccl, Dcl

@@ -5,11 +5,12 @@ import numbers
 import control as ct
 import numpy as np
 
-from ._exceptions import DimensionError, GoalError, IllPosedError
+from ._exceptions import DimensionError, GoalError
 from ._blocks import TunableGain
 from ._goals import Goal
 from ._norms import h2norm, hinfnorm, is_stable
-from ._plant import Plant, lft_matrices
+from ._lft import channel_matrices, check_well_posed, lft_matrices, static_lft
+from ._plant import Plant
 from ._statespace import as_abcd
 from ._validate import check_float, check_int
 
@@ -124,27 +125,18 @@ class Problem:
         F = self.full
         nw, nb, nu = F.nw, self.nblock, F.nu - self.nblock
         nz, ny = F.nz, F.ny - self.nblock
-        D = self.block_matrix(values)
-        # loop v = D r with r = Cr x + Drw w + Drv v + Dru u
-        A, B, C, Dm = F.A, F.B, F.C, F.D
-        iv = slice(nw, nw + nb)
-        ir = slice(nz, nz + nb)
-        Drv = Dm[ir, iv]
-        Mloop = np.eye(nb) - D @ Drv
-        if np.linalg.cond(Mloop) > 1e12:
-            raise IllPosedError(
-                "the block loop v = Δ r is not well posed at these block values: I - Δ·D_rv is "
-                f"singular (cond {np.linalg.cond(Mloop):.2e}); change the block values or bounds")
-        Mi = np.linalg.inv(Mloop)
+        Delta = self.block_matrix(values)
+        # the block loop v = Δ r as a lower LFT, (w, u) → (z, y) left open
+        B, C, Dm = F.B, F.C, F.D
+        iv, ir = slice(nw, nw + nb), slice(nz, nz + nb)
         keep_in = np.r_[0:nw, nw + nb:nw + nb + nu]
         keep_out = np.r_[0:nz, nz + nb:nz + nb + ny]
-        # v = Mi D (Cr x + Dr,keep in)
-        Vx = Mi @ D @ C[ir]
-        Vi = Mi @ D @ Dm[ir][:, keep_in]
-        A2 = A + B[:, iv] @ Vx
-        B2 = B[:, keep_in] + B[:, iv] @ Vi
-        C2 = C[keep_out] + Dm[keep_out][:, iv] @ Vx
-        D2 = Dm[np.ix_(keep_out, keep_in)] + Dm[keep_out][:, iv] @ Vi
+        Drv = Dm[ir, iv]
+        what = "v = Δ r (the block loop) at these block values"
+        check_well_posed(Drv, Delta, what)
+        (A2, B2, C2, D2), _ = static_lft(
+            F.A, B[:, keep_in], B[:, iv], C[keep_out], C[ir], Dm[np.ix_(keep_out, keep_in)],
+            Dm[keep_out][:, iv], Dm[ir][:, keep_in], Drv, Delta, what=what, gain_first=True)
         P2 = Plant((A2, B2, C2, D2), ny, nu)
         P2.w_labels, P2.z_labels = F.w_labels, F.z_labels
         P2.u_labels, P2.y_labels = F.u_labels[nb:], F.y_labels[nb:]
@@ -209,10 +201,7 @@ class Problem:
 
     def channel_matrices(self, i, cl):
         """(A, B, C, D) of goal ``i``'s weighted channel from closed-loop matrices ``cl``."""
-        Acl, Bcl, Ccl, Dcl = cl
-        iw, iz, wi, wo = self.channels[i]
-        return (Acl, Bcl[:, iw] * wi[None, :], wo[:, None] * Ccl[iz, :],
-                wo[:, None] * Dcl[np.ix_(iz, iw)] * wi[None, :])
+        return channel_matrices(cl, self.channels[i])
 
     def goal_channels(self, K, block_values=None):
         """Each goal's weighted closed-loop channel, as ``control.StateSpace``."""
@@ -248,27 +237,6 @@ class Problem:
                 out[j][k] = wo[:, None] * T[np.ix_(iz, iw)] * wi[None, :]
         return out
 
-    def _h2_channel(self, i, sysm, P, Dk):
-        """Goal ``i``'s channel with a rounding-level feedthrough set to zero.
-
-        ``D_cl = D11 + D12 Dk F D21`` computed in floating point is not exactly
-        zero even when ``Dk`` cancels ``D11`` exactly (and the inverse in ``F``
-        fills structural zeros); entries below ``1e3·eps`` times the largest
-        term that builds ``D_cl`` are zero to working precision.  Anything
-        larger is a real feedthrough and gives an infinite H2 norm.
-        """
-        A, B, C, D = sysm
-        if not np.any(D):
-            return sysm
-        iw, iz, wi, wo = self.channels[i]
-        mag = np.abs(P.D11) + np.abs(P.D12) @ np.abs(Dk) @ np.abs(P.D21)
-        if np.any(P.D22):
-            mag = mag + np.abs(P.D12) @ np.abs(Dk) @ np.abs(P.D22) @ np.abs(Dk) @ np.abs(P.D21)
-        mag = np.abs(wo)[:, None] * mag[np.ix_(iz, iw)] * np.abs(wi)[None, :]
-        if np.all(np.abs(D) <= 1e3 * np.finfo(float).eps * np.max(mag, initial=0.0)):
-            return A, B, C, np.zeros_like(D)
-        return sysm
-
     def evaluate(self, K, tol=1e-10, block_values=None):
         """Closed-loop stability and every goal's value, with the library's norms.
 
@@ -291,7 +259,7 @@ class Problem:
             if not stable:
                 values.append(np.inf)
             elif g.kind == "H2":
-                values.append(h2norm(self._h2_channel(i, sysm, plant, Dk)))
+                values.append(h2norm(sysm))
             else:
                 values.append(hinfnorm(sysm, tol=tol)[0])
         viol = [i for i, g in enumerate(self.goals) if i > 0 and not values[i] <= g.bound]

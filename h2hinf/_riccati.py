@@ -20,9 +20,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._exceptions import AssumptionError, SolverError
-from ._statespace import balance_states, as_statespace
+from ._statespace import as_statespace, balance_states, scale_states
 
-__all__ = ["h2syn", "h2_riccati_solutions"]
+__all__ = ["riccati_h2", "h2_riccati_solutions"]
 
 
 def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
@@ -30,7 +30,7 @@ def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
 
     ``R1 = D12ᵀD12``, ``R2 = D21D21ᵀ``, each plus ``reg·max(tr R, 1)·I``
     (``reg > 0`` regularises singular problems, as the LMI's anchor does;
-    ``0`` is the regular problem of :func:`h2syn`).  Raises ``LinAlgError`` or
+    ``0`` is the regular problem of :func:`riccati_h2`).  Raises ``LinAlgError`` or
     ``ValueError`` where a Riccati equation has no stabilising solution.
     """
     R1, R2 = D12.T @ D12, D21 @ D21.T
@@ -43,7 +43,7 @@ def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
     return X, Y, R1, R2
 
 
-def h2syn(plant, inputs=None, outputs=None):
+def riccati_h2(plant, inputs=None, outputs=None):
     """H2-optimal controller for ``plant`` (an :class:`h2hinf.Plant`) on a w/z sub-channel.
 
     Returns ``(K, info)`` with ``K`` a ``control.StateSpace`` and ``info`` the
@@ -59,7 +59,7 @@ def h2syn(plant, inputs=None, outputs=None):
     R1, R2 = D12.T @ D12, D21 @ D21.T
     for M, what in ((R1, "D12 full column rank"), (R2, "D21 full row rank")):
         if M.size and np.linalg.matrix_rank(M) < M.shape[0]:
-            raise AssumptionError(f"h2syn needs {what} on the chosen channel")
+            raise AssumptionError(f"riccati_h2 needs {what} on the chosen channel")
     # controls and measurements normalised (R1 = R2 = I): the design is invariant under
     # u = Su·u_s, y_s = Sy·y, and SciPy's Riccati solver is not — a measurement in metres
     # with a 1e-17 m/√Hz noise (R2 = 5e-35) returns a non-stabilising Y without a word
@@ -69,9 +69,7 @@ def h2syn(plant, inputs=None, outputs=None):
     C2, D21 = sy[:, None] * C2, sy[:, None] * D21
     D22 = sy[:, None] * P.D22 * su[None, :]
     d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
-    As = A * d[None, :] / d[:, None]
-    B1s, B2s = B1 / d[:, None], B2 / d[:, None]
-    C1s, C2s = C1 * d[None, :], C2 * d[None, :]
+    As, (B1s, B2s), (C1s, C2s) = scale_states(d, A, (B1, B2), (C1, C2))
     try:
         X, Y, R1, R2 = h2_riccati_solutions(As, B1s, B2s, C1s, C2s, D12, D21)
     except (np.linalg.LinAlgError, ValueError) as exc:

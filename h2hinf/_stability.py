@@ -27,9 +27,9 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._exceptions import DimensionError, NonFiniteError, NumericalWarning, UnsupportedSystemError
-from ._statespace import balance_states
+from ._statespace import balance_states, scale_states
 
-__all__ = ["is_hurwitz"]
+__all__ = ["is_hurwitz", "stable_eigs"]
 
 #: safety factor on the first-order eigenvalue error bound
 _C = 10.0
@@ -91,6 +91,27 @@ def _lyapunov_certificate(A):
     return bool(np.linalg.eigvalsh(P)[0] > 4 * n * eps * nP)
 
 
+#: Relative margin under which a pole counts as on the imaginary axis.
+_STAB_RTOL = 1e-13
+
+
+def stable_eigs(ev, norm_a=0.0):
+    """True when every eigenvalue satisfies Re λ < -1e-13·|λ| - 1e-15·‖A‖.
+
+    The tuner's inner-loop admissibility test on eigenvalues it has computed
+    anyway: conservative (a margin, no certificate), so an iterate it accepts is
+    inside the stable set; :func:`is_hurwitz` is the library's stability decision.
+
+    The margin is relative to each eigenvalue (not to the spectral radius: a
+    high-gain loop with poles from 1e-2 to 1e14 rad/s has slow poles that a
+    radius-relative margin would call unstable), plus a floor at rounding level
+    of the (balanced) matrix for poles at the origin.
+    """
+    if ev.size == 0:
+        return True
+    return bool(np.all(ev.real < -_STAB_RTOL * np.abs(ev) - 1e-15 * norm_a))
+
+
 def _square(A, name="A"):
     """``A`` as a finite, real, square float array (named errors otherwise)."""
     try:
@@ -125,7 +146,7 @@ def is_hurwitz(A, balanced=False):
         if not np.all(np.isfinite(A)):
             raise NonFiniteError("A contains NaN or Inf; check the model data")
         d = balance_states(A, np.zeros((n, 0)), np.zeros((0, n)))
-        A = A * d[None, :] / d[:, None]
+        A, _, _ = scale_states(d, A)
     if not np.all(np.isfinite(A)):
         return False
     ev, kappa = _condition_numbers(A)

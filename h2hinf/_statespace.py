@@ -7,7 +7,7 @@ import numpy as np
 
 from ._exceptions import DimensionError, NonFiniteError, UnsupportedSystemError
 
-__all__ = ["as_abcd", "as_statespace", "balance_states"]
+__all__ = ["as_abcd", "as_statespace", "balance_states", "scale_states"]
 
 
 def _reject_complex(M, name):
@@ -105,6 +105,23 @@ def as_abcd(sys, name="sys"):
 def as_statespace(A, B, C, D):
     """Build a continuous-time ``control.StateSpace`` (keeping empty shapes and all states)."""
     return ct.StateSpace(A, B, C, D, remove_useless_states=False)
+
+
+def scale_states(d, A, B=(), C=()):
+    r"""The state similarity :math:`x = D\tilde x`, :math:`D = \operatorname{diag}(d)`.
+
+    Returns ``(D⁻¹ A D, D⁻¹ B, C D)``; ``B`` and ``C`` may each be one array or a
+    tuple of arrays (returned as a tuple); ``A=None`` gives ``None`` in its place.  With ``d`` from :func:`balance_states`
+    (powers of two) the scaling is exact.
+    """
+    def rows(M):
+        return M / d[:, None]
+
+    def cols(M):
+        return M * d[None, :]
+    Bs = tuple(map(rows, B)) if isinstance(B, (tuple, list)) else rows(B)
+    Cs = tuple(map(cols, C)) if isinstance(C, (tuple, list)) else cols(C)
+    return (None if A is None else A * d[None, :] / d[:, None]), Bs, Cs
 
 
 def balance_states(A, B, C, iters=40):

@@ -38,7 +38,7 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
-from h2hinf import ArgumentError, Plant, Problem, balance_states
+from h2hinf import ArgumentError, Plant, Problem, balance_states, scale_states
 
 
 def _kernel(M, rtol=1e-10):
@@ -98,9 +98,7 @@ def hinf_lower_bound(plant, solver="CLARABEL"):
                             f"{type(plant).__name__}")
     P = plant
     d = balance_states(P.A, P.B, P.C)               # exact (powers of two) state scaling
-    A = P.A * d[None, :] / d[:, None]
-    B1, B2 = P.B1 / d[:, None], P.B2 / d[:, None]
-    C1, C2 = P.C1 * d[None, :], P.C2 * d[None, :]
+    A, (B1, B2), (C1, C2) = scale_states(d, P.A, (P.B1, P.B2), (P.C1, P.C2))
     D11, D12, D21 = P.D11, P.D12, P.D21
     # full information: kernel of [B2ᵀ D12ᵀ] in the (x, z) space, L = R
     N12 = _kernel(np.hstack([B2.T, D12.T]))

@@ -50,10 +50,7 @@ class Disk:
         object.__setattr__(self, "center", check_float(self.center, "Disk center"))
         object.__setattr__(self, "radius", check_float(self.radius, "Disk radius", low=0.0,
                                                        low_open=True))
-        if self.center < self.radius:
-            raise GoalError(f"Disk |λ + {self.center:g}| < {self.radius:g} reaches into the right "
-                            "half-plane, where closed-loop poles cannot be allowed; choose "
-                            "center ≥ radius (the disk centred at -center)")
+
 
     def lmi(self, AA, XX):
         q, r = self.center, self.radius

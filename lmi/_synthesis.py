@@ -69,7 +69,7 @@ import scipy.linalg as sla
 from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
                     OPTIMAL, OPTIMAL_INACCURATE, UNBOUNDED, UNSTABLE, UNVERIFIED, ArgumentError,
                     BackendMissingError, DimensionError, GoalError, Problem, SynthesisResult,
-                    UnsupportedSystemError, balance_states, check_float, check_int,
+                    UnsupportedSystemError, balance_states, check_float, check_int, scale_states,
                     controller_matrices, h2_riccati_solutions, hinfnorm, lft_matrices)
 
 
@@ -158,10 +158,9 @@ class _Scaled:
                 d = d * extra
         else:
             d = np.ones(n)
-        A = A * d[None, :] / d[:, None]
-        B2, C2 = B2 / d[:, None], C2 * d[None, :]
+        A, B2, C2 = scale_states(d, A, B2, C2)
         for c in ch:
-            c["Bj"], c["Cj"] = c["Bj"] / d[:, None], c["Cj"] * d[None, :]
+            _, c["Bj"], c["Cj"] = scale_states(d, None, c["Bj"], c["Cj"])
         if scale:
             su = np.linalg.norm(np.vstack([B2] + ([c["Ej"] for c in ch] if split else [D12])), axis=0)
             sy = np.linalg.norm(np.hstack([C2] + ([c["Fj"] for c in ch] if split else [D21])), axis=1)
@@ -282,7 +281,7 @@ def _closed_loop_anchor(problem, K, goal_scales):
     try:
         with np.errstate(all="ignore"):
             d = balance_states(Acl, Bw, np.eye(Acl.shape[0])[:1])
-            As, Bs = Acl * d[None, :] / d[:, None], Bw / d[:, None]
+            As, Bs, _ = scale_states(d, Acl, Bw)
             Ps = sla.solve_continuous_lyapunov(As, -Bs @ Bs.T)
         Ps = _sym(Ps)
         w, V = np.linalg.eigh(Ps)
@@ -312,9 +311,8 @@ def _objective_estimate(problem, reg=1e-8):
     if P.nx == 0:
         return 1.0
     d = balance_states(P.A, P.B, P.C)
-    A = P.A * d[None, :] / d[:, None]
-    B1, B2 = P.B1[:, iw] * wi[None, :] / d[:, None], P.B2 / d[:, None]
-    C1, C2 = wo[:, None] * P.C1[iz] * d[None, :], P.C2 * d[None, :]
+    A, (B1, B2), (C1, C2) = scale_states(d, P.A, (P.B1[:, iw] * wi[None, :], P.B2),
+                                         (wo[:, None] * P.C1[iz], P.C2))
     D12, D21 = wo[:, None] * P.D12[iz], P.D21[:, iw] * wi[None, :]
     su = np.linalg.norm(np.vstack([B2, D12]), axis=0)
     sy = np.linalg.norm(np.hstack([C2, D21]), axis=1)
@@ -604,14 +602,14 @@ def riccati_state_scaling(problem, iw, iz):
     Riccati-based congruence scaling, exact (no eigenvalue clipping).
     Returns the factors for ``synthesize(..., scale=s)``.
     """
-    from h2hinf import riccati_h2 as h2syn
+    from h2hinf import riccati_h2
     if not isinstance(problem, Problem):
         raise ArgumentError(f"riccati_state_scaling takes an h2hinf.Problem; got "
                             f"{type(problem).__name__}")
     P = problem.plant
     A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
     d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
-    _, info = h2syn(P, iw, iz)
+    _, info = riccati_h2(P, iw, iz)
     X = info["X"] * d[:, None] * d[None, :]          # x = D x̃:  X̃ = D X D,  Ỹ = D⁻¹ Y D⁻¹
     Y = info["Y"] / d[:, None] / d[None, :]
     x, y = np.abs(np.diag(X)), np.abs(np.diag(Y))

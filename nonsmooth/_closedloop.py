@@ -45,8 +45,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from h2hinf import ArgumentError, DimensionError, h2_gramians
-from h2hinf import hinf_peaks_reusing as _hinf_peaks_known
+from h2hinf import ArgumentError, DimensionError, augment, channel_matrices, h2_gramians, static_lft
+from h2hinf import hinf_peaks_reusing
 from h2hinf import Problem
 
 __all__ = ["Structure", "ClosedLoopMap", "Piece"]
@@ -120,23 +120,11 @@ class ClosedLoopMap:
         F = problem.full if problem.blocks else problem.plant
         nb = problem.nblock
         self.nb = nb
-        nw, nz = F.nw, F.nz
-        n = F.nx
-        self.n, self.k = n, k
-        # augmented plant (controller states absorbed): inputs [w; xk_dot, v, u], outputs [z; xk, r, y]
-        Bv_u = F.B2  # columns: [v, u]
-        Cr_y = F.C2  # rows:    [r, y]
-        self.Abar = np.block([[F.A, np.zeros((n, k))], [np.zeros((k, n)), np.zeros((k, k))]])
-        self.B1 = np.vstack([F.B1, np.zeros((k, nw))])
-        self.B2 = np.block([[np.zeros((n, k)), Bv_u], [np.eye(k), np.zeros((k, nb + nu))]])
-        self.C1 = np.hstack([F.C1, np.zeros((nz, k))])
-        self.C2 = np.block([[np.zeros((k, n)), np.eye(k)], [Cr_y, np.zeros((nb + ny, k))]])
-        self.D11 = F.D11
-        self.D12 = np.hstack([np.zeros((nz, k)), F.D12])
-        self.D21 = np.vstack([np.zeros((k, nw)), F.D21])
-        self.D22 = np.zeros((k + nb + ny, k + nb + nu))
-        self.D22[k:, k:] = F.D22
-        self.has_D22 = bool(np.any(F.D22))
+        self.n, self.k = F.nx, k
+        # augmented plant (controller states absorbed): inputs [w; xk_dot, v, u], outputs
+        # [z; xk, r, y]; the controller and the blocks are then one static gain K̂ (Khat)
+        (self.Abar, self.B1, self.B2, self.C1, self.C2, self.D11, self.D12, self.D21,
+         self.D22) = augment(F.A, F.B1, F.B2, F.C1, F.C2, F.D11, F.D12, F.D21, F.D22, k)
         # parameters
         Ak, Bk, Ck, Dk = K0
         self.K0 = {"A": np.array(Ak, float).reshape(k, k), "B": np.array(Bk, float).reshape(k, ny),
@@ -195,28 +183,9 @@ class ClosedLoopMap:
     def closed_loop(self, x):
         K, blocks = self.unpack(x)
         Kh = self.Khat(K, blocks)
-        if self.has_D22:
-            N = self.D22 @ Kh
-            if not np.any(N @ N):
-                # nilpotent loop (e.g. Ka in series with the controller): the inverse
-                # is I + N exactly, with no rounding fill of structural zeros
-                R = np.eye(N.shape[0]) + N
-                L = np.eye(Kh.shape[0]) + Kh @ self.D22
-            else:
-                L = np.linalg.inv(np.eye(Kh.shape[0]) - Kh @ self.D22)
-                R = np.linalg.inv(np.eye(Kh.shape[1]) - N)
-            Kt = Kh @ R
-        else:
-            L = R = None
-            Kt = Kh
-        Acl = self.Abar + self.B2 @ Kt @ self.C2
-        Bcl = self.B1 + self.B2 @ Kt @ self.D21
-        Ccl = self.C1 + self.D12 @ Kt @ self.C2
-        Dcl = self.D11 + self.D12 @ Kt @ self.D21
-        # D_cl entries below 100·eps of the terms that build them are rounding
-        Dmag = np.abs(self.D11) + np.abs(self.D12) @ np.abs(Kt) @ np.abs(self.D21)
-        Dcl = np.where(np.abs(Dcl) <= 100 * np.finfo(float).eps * Dmag, 0.0, Dcl)
-        return (Acl, Bcl, Ccl, Dcl), (L, R, K, blocks)
+        cl, (L, R, _) = static_lft(self.Abar, self.B1, self.B2, self.C1, self.C2, self.D11,
+                                   self.D12, self.D21, self.D22, Kh)
+        return cl, (L, R, K, blocks)
 
     def grad_x(self, GA, GB, GC, GD, aux):
         """Chain rule from closed-loop partials to x."""
@@ -240,10 +209,7 @@ class ClosedLoopMap:
         return np.concatenate(g) if g else np.zeros(0)
 
     def channel(self, j, cl):
-        Acl, Bcl, Ccl, Dcl = cl
-        iw, iz, wi, wo = self.prob.channels[j]
-        return (Acl, Bcl[:, iw] * wi[None, :], wo[:, None] * Ccl[iz, :],
-                wo[:, None] * Dcl[np.ix_(iz, iw)] * wi[None, :])
+        return channel_matrices(cl, self.prob.channels[j])
 
     def _lift(self, j, GB, GC, GD, cl):
         """Channel partials → full closed-loop partials (selection and weights)."""
@@ -267,7 +233,7 @@ class ClosedLoopMap:
         A, B, C, D = self.channel(j, cl)
         if self.prob.goals[j].kind == "H2":
             return h2_gramians((A, B, C, D), gramians="", known_stable=True).value
-        info, known = _hinf_peaks_known((A, B, C, D), tol, 0.0, value_only=True,
+        info, known = hinf_peaks_reusing((A, B, C, D), tol, 0.0, value_only=True,
                                         known_stable=True)
         if level is not None:
             level[j] = known
@@ -292,7 +258,7 @@ class ClosedLoopMap:
             GC = C @ P / nu_
             FB, FC, _ = self._lift(j, GB, GC, None, cl)
             return nu_, [Piece(nu_, self.grad_x(GA, FB, FC, None, aux), j)]
-        info, _ = _hinf_peaks_known((A, B, C, D), tol, active_rtol, known, known_stable=True)
+        info, _ = hinf_peaks_reusing((A, B, C, D), tol, active_rtol, known, known_stable=True)
         if not np.isfinite(info.gamma):
             return np.inf, []
         pieces = []

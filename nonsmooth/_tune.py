@@ -6,11 +6,10 @@ from concurrent.futures import ProcessPoolExecutor
 import control as ct
 import numpy as np
 
-from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, DimensionError, MAXITER, STALLED, UNSTABLE,
-                    Problem, SynthesisResult, balred)
-from h2hinf import (ArgumentError, GoalError, H2HinfError, UnsupportedSystemError, check_float, check_int,
-                    controller_matrices)
-from h2hinf import PreparedSystem as _Prepared, hinf_level_decision as _level_decision, stable_eigs
+from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE, ArgumentError,
+                    DimensionError, GoalError, H2HinfError, IllPosedError, PreparedSystem, Problem,
+                    SynthesisResult, UnsupportedSystemError, balred, check_float, check_int,
+                    controller_matrices, hinf_level_decision, stable_eigs)
 
 from ._closedloop import ClosedLoopMap, Structure
 from ._optimizer import Evaluation, progress_descent
@@ -65,14 +64,7 @@ class _Objective:
             A, B, C, D = self.m.channel(j, cl)
             if D.size == 0:
                 continue
-            n = A.shape[0]
-            w = np.asarray(om, float)
-            fin = np.isfinite(w) & (n > 0)
-            G = np.broadcast_to(D.astype(complex), (w.size,) + D.shape).copy()
-            if np.any(fin):
-                M = (1j * w[fin])[:, None, None] * np.eye(n) - A
-                G[fin] += C @ np.linalg.solve(M, B)
-            if np.linalg.svd(G, compute_uv=False)[:, 0].max() > (1 + 1e-7) * limit:
+            if PreparedSystem(A, B, C, D).smax_many(om).max() > (1 + 1e-7) * limit:
                 return True
         return False
 
@@ -82,7 +74,7 @@ class _Objective:
         above, None when an H∞ goal is undecided (then the values are computed).
 
         An H∞ goal costs one Hamiltonian eigenproblem at its limit
-        (:func:`h2hinf._norms._level_decision`): below the limit ⇔ no imaginary
+        (:func:`h2hinf.hinf_level_decision`): below the limit ⇔ no imaginary
         eigenvalue, above it proved by σ_max > (1 + 1e-7)·limit at a sampled
         frequency — where the level-set value ``γ ≥ ‖G‖∞ / (1 + 2 tol)`` is above
         the limit too, so the decision is the one the values would give.  H2 goals
@@ -93,7 +85,7 @@ class _Objective:
             if g.kind != "Hinf":
                 continue
             limit = _value_limit(j, g, f_max, c_max)
-            d = _level_decision(_Prepared(*m.channel(j, cl)), limit, known_stable=True)
+            d = hinf_level_decision(PreparedSystem(*m.channel(j, cl)), limit, known_stable=True)
             if d > 0:
                 return False
             if d == 0:
@@ -116,13 +108,13 @@ class _Objective:
         eps_rel = self.eps_rel if eps is None else eps
         try:
             cl, aux = m.closed_loop(x)
-        except np.linalg.LinAlgError:
+        except (np.linalg.LinAlgError, IllPosedError):
             return Evaluation(False)
         if reject is not None and not pieces:
             try:
                 if self._lower_bound_exceeds(cl, reject):
                     return Evaluation(True, rejected=True)
-            except np.linalg.LinAlgError:
+            except (np.linalg.LinAlgError, IllPosedError):
                 pass                                  # (jωI - A) singular: the full path decides
         a, ok = self.stable_abscissa(cl)
         if not ok:

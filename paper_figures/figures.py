@@ -6,6 +6,7 @@ import control as ct
 import numpy as np
 
 from compare.plotting import pyplot, save
+from h2hinf import freqresp
 
 L_ARM = 1.0e4
 
@@ -29,7 +30,8 @@ def _cumrms(asd, f):
 
 
 def _mag(sys, w):
-    return np.abs(np.squeeze(ct.frequency_response(sys, w).complex))
+    """|G(jω)| of a SISO system (the library's frequency response)."""
+    return np.abs(freqresp(sys, w)[:, 0, 0])
 
 
 def fig_cumulative_rms(d, v, out):

@@ -162,7 +162,7 @@ def test_level_decision_agrees_with_ab13dd(params):
     (spurious near-imaginary Hamiltonian eigenvalues), not 1e-3 away from a
     norm on a plant with ζ ≥ 1e-2 (at 1.001·‖G‖ a ζ = 1e-4 peak leaves Hamiltonian
     eigenvalues 5e-6 off the axis, inside the crossing tolerance)."""
-    from h2hinf._norms import _level_decision, _Prepared
+    from h2hinf import PreparedSystem, hinf_level_decision
     seed, n, m, p, zmin, mag, ft = params
     A, B, C, D = random_stable(np.random.default_rng(seed), n, m, p, zmin, mag, ft)
     ref, wref = ab13dd(A, B, C, D, tol=1e-10)
@@ -171,7 +171,7 @@ def test_level_decision_agrees_with_ab13dd(params):
     for r in (-1e-3, -1e-5, -1e-7, 1e-7, 1e-5, 1e-3):
         if abs(r) <= band:
             continue
-        d = _level_decision(_Prepared(A, B, C, D), ref * (1 + r))
+        d = hinf_level_decision(PreparedSystem(A, B, C, D), ref * (1 + r))
         assert d != (-1 if r < 0 else 1), (r, d)               # never the wrong verdict
         if abs(r) >= 1e-3 and zmin >= 1e-2:
             assert d == (1 if r < 0 else -1), (r, d)

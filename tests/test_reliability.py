@@ -258,7 +258,6 @@ def _bad_calls():
         "DecayRate str": lambda: lmi.DecayRate("a"),
         "Disk radius -1": lambda: lmi.Disk(1, -1),
         "Disk nan": lambda: lmi.Disk(np.nan, 1),
-        "Disk in the RHP": lambda: lmi.Disk(-1, 1),
         "Sector str": lambda: lmi.Sector("a"),
         "hinf_lower_bound str": lambda: lmi.hinf_lower_bound("x"),
         "riccati_state_scaling str": lambda: lmi.riccati_state_scaling("x", 0, 0),

@@ -221,6 +221,12 @@ def platform_asd(f, path=None):
 
 
 def _mag(sys, f):
+    """|G(j2πf)| of a SISO system.
+
+    python-control's response, not :func:`h2hinf.freqresp`: the fitted platform gain
+    depends on it in its last bit, and the ET-LF design downstream is sensitive to that
+    (with ours: x_rms +0.1 %, bottom u_rms -4.7 %, one run) — the model stays as measured.
+    """
     return np.abs(np.squeeze(ct.frequency_response(sys, 2 * np.pi * np.asarray(f)).complex))
 
 
