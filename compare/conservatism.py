@@ -45,9 +45,7 @@ def lower_bounds(problem):
     """Each goal minimised alone (full order): values no constrained design beats."""
     rows = []
     for i, g in enumerate(problem.goals):
-        solo = Problem(problem.plant.sys, problem.nmeas, problem.ncon,
-                       objective=type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
-                                         output_weight=g.output_weight))
+        solo = problem.goal_alone(i)
         t0 = time.perf_counter()
         r = lmi.synthesize(solo)
         if r.success:

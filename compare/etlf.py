@@ -29,10 +29,10 @@ import time
 
 import control as ct
 import numpy as np
+from scipy.optimize import OptimizeResult
 
 import nonsmooth
-from h2hinf import H2, Problem, balred, check_float, freqresp, hinfnorm
-from h2hinf import riccati_h2
+from h2hinf import H2, Problem, balred, check_float, freqresp, hinfnorm, riccati_h2
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
 
@@ -53,8 +53,7 @@ def _riccati_start(E, Ka):
     """``(K, info, plant, iw, iz)``: the full-order H2 Riccati controller of ``E`` at gains
     ``Ka`` on the channel [w_x, w_u, n] → [z_p, z_u], with that plant and channel."""
     pl = E.problem.with_blocks([np.asarray(Ka, float)]).plant
-    iw = [pl.w_labels.index(s) for s in RICCATI_INPUTS]
-    iz = [pl.z_labels.index(s) for s in RICCATI_OUTPUTS]
+    iw, iz = E.riccati_channel(pl)
     K, info = riccati_h2(pl, iw, iz)
     return K, info, pl, iw, iz
 
@@ -199,10 +198,30 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     K, Ka_final = (res.K, res.blocks["Ka"]) if res is not None else (K_start, Ka)
     res = first if res is None else res
     times["tune"] = time.perf_counter() - t0
-    return {"E": E, "K": K, "Ka": np.asarray(Ka_final), "tune": res, "K_full": K_full,
-            "order": order, "k_min": k_min, "orders": orders, "riccati": ric_info, "times": times,
-            "start": start, "controller_source": source, "start_values": ev0["values"],
-            "min_decay": min_decay}
+    return Design(E=E, K=K, Ka=np.asarray(Ka_final), tune=res, K_full=K_full, order=order,
+                  k_min=k_min, orders=orders, riccati=ric_info, times=times, start=start,
+                  controller_source=source, start_values=ev0["values"], min_decay=min_decay)
+
+
+class Design(OptimizeResult):
+    """The ET-LF design (a dict with attribute access, as SciPy's ``OptimizeResult``).
+
+    Attributes
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    K : control.StateSpace
+        The controller (``u = K y``).
+    Ka : ndarray
+        The actuator gains [N/V].
+    tune : h2hinf.SynthesisResult
+        The refinement's result at the chosen order.
+    K_full, order, k_min, orders, riccati, start, controller_source, start_values,
+    min_decay, times
+        The full-order start, the order chosen and the lowest by truncation, the
+        per-order records, the Riccati start's information, where the start came
+        from, the start's goal values, the damping floor, the stage times [s].
+    """
 
 
 def _order_record(k, res, seconds):
@@ -211,29 +230,9 @@ def _order_record(k, res, seconds):
             "nit": res.nit, "seconds": seconds}
 
 
-#: The Riccati start's channel: the combined cost J = ‖[w_x, w_u, n] → [z_p, z_u]‖₂.
-RICCATI_INPUTS = ("wx", "wu1", "wu2", "wu3", "n")
-RICCATI_OUTPUTS = ("zp", "zu1", "zu2", "zu3")
-
-
 def lmi_problem(E, Ka):
-    """The ET-LF problem for the LMI: Ka fixed, the loop-only plant.
-
-    The open-loop DAC channel and its states (G copy and W_dac) are
-    uncontrollable from u and independent of K: left out.  Objective
-    ``H2(w_x, n → z_p)``, constraints ``‖W_rob S‖∞ ≤ 1`` and each ``u_rms ≤ 10 V``
-    (the DAC goal is K-independent and checked with Ka).
-    """
-    from h2hinf import Problem
-    P0 = E.problem.with_blocks([np.asarray(Ka, float)])
-    pl = P0.plant
-    n_loop = 6 + E.V0.nstates
-    keep = np.arange(n_loop)
-    P = ct.ss(pl.A[np.ix_(keep, keep)], pl.B[keep], pl.C[:, keep], pl.D,
-              inputs=list(pl.w_labels) + [f"u{i + 1}" for i in range(P0.ncon)],
-              outputs=list(pl.z_labels) + ["y"])
-    goals = E.problem.goals
-    return Problem(P, P0.nmeas, P0.ncon, objective=goals[0], constraints=[goals[2]] + goals[3:])
+    """The ET-LF problem for the LMI: :meth:`h2hinf.models.ETLF.loop_problem`."""
+    return E.loop_problem(Ka)
 
 
 def riccati_bound(E, K, Ka):
@@ -244,7 +243,7 @@ def riccati_bound(E, K, Ka):
     design trades ``J`` for the constraints.
     """
     K_opt, _, pl, iw, iz = _riccati_start(E, Ka)
-    prob = Problem(pl.sys, pl.ny, pl.nu, objective=H2(iw, iz))
+    prob = Problem(pl, pl.ny, pl.nu, objective=H2(iw, iz))
     return float(prob.evaluate(K)["values"][0]), float(prob.evaluate(K_opt)["values"][0])
 
 
@@ -253,14 +252,14 @@ def _band_rms(asd, f, lo, hi):
     return float(np.sqrt(np.trapezoid(asd[sel] ** 2, f[sel])))
 
 
-def loop_spectra(d, f):
+def loop_spectra(E, K, Ka, f):
     """Closed-loop mirror-motion ASDs [m/√Hz] on the grid ``f`` [Hz], by source.
 
     With the paper's sign (u = −K_paper y), L = G·Ka·K_paper, S = 1/(1 + L),
     T = L/(1 + L): seismic |S|·x_m (the detailed disturbance, data), DAC channel i
     |S G_i Ka_i| V_u, sensing |T| ε.  Returns a dict with ``L``, ``S`` and the ASDs.
     """
-    E, K, Ka = d["E"], d["K"], np.asarray(d["Ka"], float)
+    Ka = np.asarray(Ka, float)
     p = E.params
     w = 2 * np.pi * f
     Gj = freqresp(E.G, w)[:, 0, :]                                       # (nf, 3)
@@ -286,14 +285,15 @@ def _dac_against_curve(E, Ka, data_path=None):
     return float(r[i]), float(f[i]), {"f": f, "dac": dac, "requirement": req}
 
 
-def verify(d, f=None, data_path=None):
-    """Independent checks of the design on a grid and in state space.
+def verify(E, K, Ka, f=None, data_path=None, min_decay=0.0):
+    """Independent checks of a controller ``K`` with gains ``Ka`` on the model ``E``,
+    on a grid and in state space.
 
     Every requirement is checked against the data: x_rms of the whole mirror motion
     (seismic from x_m, DAC, sensing) over the band, and the open-loop DAC noise
     against ET-D-LF·L/safety itself; the fitted weights are only the optimisation's.
     """
-    E, K, Ka = d["E"], d["K"], np.asarray(d["Ka"], float)
+    Ka = np.asarray(Ka, float)
     p = E.params
     prob = E.problem
     f = frequency_grid() if f is None else f
@@ -307,7 +307,7 @@ def verify(d, f=None, data_path=None):
             grid.append(float(np.sqrt(2 * np.trapezoid(Sg, f))))
         else:
             grid.append(float(max(np.linalg.norm(r, 2) for r in resp[j])))
-    ls = loop_spectra(d, f)
+    ls = loop_spectra(E, K, Ka, f)
     L, S = ls["L"], ls["S"]
     lo, hi = p.band
     by_source = {k: _band_rms(a, f, lo, hi) for k, a in ls["sources"].items()}
@@ -322,7 +322,6 @@ def verify(d, f=None, data_path=None):
     g_curve, f_curve, _ = _dac_against_curve(E, Ka, data_path)
     Acl = prob.closed_loop(K, block_values=[Ka]).A
     decay = -float(np.max(np.linalg.eigvals(Acl).real))
-    min_decay = d.get("min_decay", 0.0)
     active = [prob.goal_label(j) for j, g in enumerate(prob.goals)
               if j > 0 and ev["values"][j] >= 0.97 * g.bound]
     if g_curve >= 0.97:
@@ -338,7 +337,7 @@ def verify(d, f=None, data_path=None):
         "phase_margin": pm, "crossovers_hz": xover,
         "u_rms": [v * p.u_max_rms for v in ev["values"][3:6]],
         "Ka": [float(x) for x in Ka],
-        "sizing": [float(Ka[i] * ct.evalfr(E.G[0, i], 0j).real) for i in range(3)],
+        "sizing": [float(Ka[i] * freqresp(E.G[0, i], 0.0)[0, 0, 0].real) for i in range(3)],
         "Ka_within_bounds": bool(np.all(Ka >= E.Ka.lower * (1 - 1e-12)) and
                                  np.all(Ka <= E.Ka.upper * (1 + 1e-12))),
         "closed_loop_max_real_pole": -decay, "active_constraints": active,

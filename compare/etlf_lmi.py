@@ -34,8 +34,8 @@ import numpy as np
 import lmi
 from h2hinf import H2, Problem
 from h2hinf import riccati_h2
+from h2hinf.models import ETLF
 
-from .etlf import RICCATI_INPUTS as W_IN, RICCATI_OUTPUTS as Z_OUT
 
 from ._io import write_rows
 from .conservatism import problem_by_name
@@ -44,8 +44,7 @@ from .conservatism import problem_by_name
 def _pure_h2_problem():
     P = problem_by_name("etlf")
     pl = P.plant
-    wi = [pl.w_labels.index(s) for s in W_IN]
-    zi = [pl.z_labels.index(s) for s in Z_OUT]
+    wi, zi = ETLF.riccati_channel(pl)
     sysr = ct.ss(pl.A, np.hstack([pl.B1[:, wi], pl.B2]), np.vstack([pl.C1[zi], pl.C2]),
                  np.block([[pl.D11[np.ix_(zi, wi)], pl.D12[zi]], [pl.D21[:, wi], pl.D22]]))
     return P, Problem(sysr, 1, 3, objective=H2(list(range(len(wi))), list(range(len(zi)))))
@@ -90,7 +89,7 @@ def _physical(K):
     from h2hinf.models import etlf_problem
     from .etlf import verify
     E = etlf_problem()
-    v = verify({"E": E, "K": K, "Ka": np.asarray(E.Ka.initial, float)})
+    v = verify(E, K, E.Ka.initial)
     return {"x_rms_m": v["x_rms_m"], "gamma_dac": v["gamma_dac"], "gamma_rob": v["gamma_rob"],
             "modulus_margin": v["modulus_margin"], "u_rms": v["u_rms"],
             "requirements_met": all(v["requirements"].values()),

@@ -94,7 +94,7 @@ def run_point(param, value, seed, maxiter, out):
     try:
         d = design(ETLFParams(**kw), order=value if field is None else None, seed=seed,
                    maxiter=maxiter, progress=lambda *a: None)
-        v = verify(d)
+        v = verify(d.E, d.K, d.Ka, min_decay=d.min_decay)
         J, J_opt = riccati_bound(d["E"], d["K"], d["Ka"])
         rec.update({"x_rms_m": v["x_rms_m"], "x_rms_model": v["x_rms_model"],
                     "gamma_dac": v["gamma_dac"], "modulus_margin": v["modulus_margin"],

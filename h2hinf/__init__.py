@@ -16,6 +16,7 @@ from ._goals import H2, Goal, Hinf
 from ._norms import (H2Info, HinfInfo, HinfPeak, PreparedSystem, freqresp, h2_gramians, h2norm,
                      hinf_level_decision, hinf_peaks, hinf_peaks_reusing, hinfnorm, is_stable)
 from ._lft import augment, channel_matrices, lft_matrices, static_lft
+from ._lyapunov import lyap
 from ._plant import Plant
 from ._problem import Problem, controller_matrices
 from ._reduce import balred, hankel_singular_values, stable_unstable_split
@@ -40,7 +41,7 @@ __all__ = [
     # state space, closed loops, reduction, Riccati designs
     "as_abcd", "balance_states", "scale_states", "lft_matrices", "static_lft", "augment", "channel_matrices",
     "controller_matrices",
-    "balred", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
+    "lyap", "balred", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
     "h2_riccati_solutions",
     # results and their status constants
     "SynthesisResult", "OPTIMAL", "OPTIMAL_INACCURATE", "INFEASIBLE", "INFEASIBLE_INACCURATE",

@@ -32,8 +32,9 @@ class Problem:
 
     Parameters
     ----------
-    P : control.StateSpace or (A, B, C, D)
-        Generalized plant, inputs ``[w; u]``, outputs ``[z; y]``.
+    P : control.StateSpace, (A, B, C, D) or Plant
+        Generalized plant, inputs ``[w; u]``, outputs ``[z; y]`` (a :class:`Plant` is
+        used as it is: ``nmeas``/``ncon`` must be its own).
     nmeas, ncon : int or sequence of str
         Number of measurements (last outputs) and controls (last inputs), or
         their signal names (the plant is reordered so that they come last).
@@ -80,10 +81,18 @@ class Problem:
         if nbl and not all(isinstance(x, numbers.Integral) for x in (nmeas, ncon)):
             raise DimensionError("with tunable blocks give nmeas and ncon as counts (the plant's "
                                  "inputs are [w, v, u] and outputs [z, r, y] by position)")
-        if nbl:
+        if isinstance(P, Plant):
+            # an already partitioned plant (derived problems): used as it is, no round trip
+            if nbl:
+                raise DimensionError("tunable blocks need the plant as a system with the block "
+                                     "channels [w, v, u] → [z, r, y], not a Plant")
+            if (nmeas, ncon) != (P.ny, P.nu):
+                raise DimensionError(f"nmeas, ncon = {nmeas}, {ncon} do not match the Plant's "
+                                     f"{P.ny}, {P.nu}")
+            self.full, self.plant = None, P
+        elif nbl:
             # the full feedback partition: controls [v; u], measurements [r; y]
             self.full = Plant(P, nmeas + nbl, ncon + nbl)
-            self._P = P
             self.plant = self._closed_blocks_plant([b.initial for b in self.blocks])
         else:
             self.full = None
@@ -150,7 +159,7 @@ class Problem:
                                      "tunable blocks")
             return self
         pl = self._closed_blocks_plant(values)
-        return Problem(pl.sys, pl.ny, pl.nu, self.objective, self.constraints)
+        return Problem(pl, pl.ny, pl.nu, self.objective, self.constraints)
 
     def goal_alone(self, j):
         """The problem with goal ``j`` as its only goal (objective, no constraints).
@@ -163,7 +172,7 @@ class Problem:
         solo_goal = type(g)(g.inputs, g.outputs, input_weight=g.input_weight,
                             output_weight=g.output_weight, name=g.name)
         pl = self.plant
-        return Problem(pl.sys, pl.ny, pl.nu, objective=solo_goal)
+        return Problem(pl, pl.ny, pl.nu, objective=solo_goal)
 
     @property
     def nmeas(self):

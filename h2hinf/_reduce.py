@@ -10,6 +10,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._exceptions import DimensionError, UnsupportedSystemError
+from ._lyapunov import lyap
 from ._stability import is_hurwitz
 from ._statespace import as_abcd, as_statespace
 from ._validate import check_choice, check_int
@@ -56,8 +57,7 @@ def hankel_singular_values(sys):
     (As, Bs, Cs), (Au, _, _) = stable_unstable_split(A, B, C)
     if As.shape[0] == 0:
         return np.zeros(0), Au.shape[0]
-    P = sla.solve_continuous_lyapunov(As, -Bs @ Bs.T)
-    Q = sla.solve_continuous_lyapunov(As.T, -Cs.T @ Cs)
+    P, Q = lyap(As, Bs)[0], lyap(As.T, Cs.T)[0]
     s = np.linalg.svd(_psd_sqrt(Q).T @ _psd_sqrt(P), compute_uv=False)
     return s, Au.shape[0]
 
@@ -95,8 +95,7 @@ def balred(sys, order, method="truncate"):
             f"the system has {nu} unstable poles; it cannot be reduced to {order} states "
             "without losing them (choose order >= the number of unstable poles)")
     ks = order - nu
-    P = sla.solve_continuous_lyapunov(As, -Bs @ Bs.T)
-    Q = sla.solve_continuous_lyapunov(As.T, -Cs.T @ Cs)
+    P, Q = lyap(As, Bs)[0], lyap(As.T, Cs.T)[0]
     Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
     U, s, Vt = np.linalg.svd(Lq.T @ Lp)
     # Hankel singular values at rounding level are not states of the system: their balancing

@@ -27,6 +27,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._exceptions import DimensionError, NonFiniteError, NumericalWarning, UnsupportedSystemError
+from ._lyapunov import lyap
 from ._statespace import balance_states, scale_states
 
 __all__ = ["is_hurwitz", "stable_eigs"]
@@ -76,8 +77,8 @@ def _lyapunov_certificate(A):
     n = A.shape[0]
     try:
         with np.errstate(all="ignore"):
-            P = sla.solve_continuous_lyapunov(A.T, -np.eye(n))
-    except (np.linalg.LinAlgError, ValueError):
+            P, _ = lyap(A.T, np.eye(n))
+    except (np.linalg.LinAlgError, ValueError, RuntimeError):
         return False
     if not np.all(np.isfinite(P)):
         return False

@@ -64,13 +64,12 @@ import warnings
 import control as ct
 import cvxpy as cp
 import numpy as np
-import scipy.linalg as sla
 
 from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
                     OPTIMAL, OPTIMAL_INACCURATE, UNBOUNDED, UNSTABLE, UNVERIFIED, ArgumentError,
                     BackendMissingError, DimensionError, GoalError, Problem, SynthesisResult,
                     UnsupportedSystemError, balance_states, check_float, check_int, scale_states,
-                    controller_matrices, h2_riccati_solutions, hinfnorm, lft_matrices)
+                    controller_matrices, h2_riccati_solutions, hinfnorm, lft_matrices, lyap)
 
 
 __all__ = ["synthesize"]
@@ -282,7 +281,7 @@ def _closed_loop_anchor(problem, K, goal_scales):
         with np.errstate(all="ignore"):
             d = balance_states(Acl, Bw, np.eye(Acl.shape[0])[:1])
             As, Bs, _ = scale_states(d, Acl, Bw)
-            Ps = sla.solve_continuous_lyapunov(As, -Bs @ Bs.T)
+            Ps, _ = lyap(As, Bs)
         Ps = _sym(Ps)
         w, V = np.linalg.eigh(Ps)
         if not np.all(np.isfinite(w)) or w[-1] <= 0:

@@ -92,7 +92,7 @@ def _run(args):
     d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter,
                lmi_options=lmi_options, min_decay=args.min_decay, search=args.search)
     t0 = time.perf_counter()
-    v = verify(d)
+    v = verify(d.E, d.K, d.Ka, min_decay=d.min_decay)
     d["times"]["verify"] = time.perf_counter() - t0
     print("[verify] " + ", ".join(f"{k}: {'ok' if ok else 'FAILED'}" for k, ok in v["requirements"].items()))
     t0 = time.perf_counter()

@@ -145,11 +145,12 @@ def _fake_pipeline(monkeypatch, calls):
         calls.append((params.Wrob, seed, maxiter))
         if params.Wrob > 0.7:
             raise ValueError("no controller meets the modulus margin")
-        return {"E": None, "K": None, "Ka": None, "order": 10, "controller_source": "fake",
-                "x": params.Wrob * 1e-15 * (1 + seed) / maxiter}
+        # the x_rms this point "achieves" rides in K, which the stand-in verify reads
+        return pp.Design(E=None, K=params.Wrob * 1e-15 * (1 + seed) / maxiter, Ka=None, order=10,
+                         controller_source="fake", min_decay=0.0)
 
-    def verify(d):
-        return {"x_rms_m": d["x"], "x_rms_model": d["x"], "gamma_dac": 0.5, "modulus_margin": 0.5,
+    def verify(E, K, Ka, **kw):
+        return {"x_rms_m": K, "x_rms_model": K, "gamma_dac": 0.5, "modulus_margin": 0.5,
                 "u_rms": [1.0, 2.0, 3.0], "requirements": {"x": True}, "stable": True}
 
     monkeypatch.setattr(pp, "design", design)

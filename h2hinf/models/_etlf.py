@@ -423,6 +423,37 @@ class ETLF:
     V0: ct.StateSpace          # platform filter (includes 1/√2)
     Wdac: ct.StateSpace
     signals: dict
+    #: states of the feedback loop (pendulum, platform filter) come first; the rest (the
+    #: open-loop DAC copy, W_dac) are unreachable from u and independent of K
+    loop_states: int = 0
+
+    #: the channel of the Riccati start: J = ‖[w_x, w_u, n] → [z_p, z_u]‖₂ (signal names)
+    RICCATI_INPUTS = ("wx", "wu1", "wu2", "wu3", "n")
+    RICCATI_OUTPUTS = ("zp", "zu1", "zu2", "zu3")
+
+    @classmethod
+    def riccati_channel(cls, plant):
+        """``(iw, iz)`` of :attr:`RICCATI_INPUTS` → :attr:`RICCATI_OUTPUTS` in ``plant``."""
+        return ([plant.w_labels.index(s) for s in cls.RICCATI_INPUTS],
+                [plant.z_labels.index(s) for s in cls.RICCATI_OUTPUTS])
+
+    def loop_problem(self, Ka):
+        """The problem with Ka fixed on the loop-only plant (for the LMI).
+
+        The open-loop DAC channel and its states (the G copy and W_dac) are uncontrollable
+        from u and independent of K: left out.  Objective ``H2(w_x, w_u, n → z_p)``,
+        constraints ``‖W_rob S‖∞ ≤ 1`` and each ``u_rms ≤ 10 V`` (the DAC goal is
+        K-independent and checked with Ka).
+        """
+        P0 = self.problem.with_blocks([np.asarray(Ka, float)])
+        pl = P0.plant
+        keep = np.arange(self.loop_states)
+        P = ct.ss(pl.A[np.ix_(keep, keep)], pl.B[keep], pl.C[:, keep], pl.D,
+                  inputs=list(pl.w_labels) + list(pl.u_labels),
+                  outputs=list(pl.z_labels) + list(pl.y_labels))
+        goals = self.problem.goals
+        return Problem(P, P0.nmeas, P0.ncon, objective=goals[0],
+                       constraints=[goals[2]] + goals[3:])
 
 
 def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
@@ -505,4 +536,4 @@ def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
               name=f"u{i + 1}_rms / {p.u_max_rms:g} V") for i in range(3)])
     prob = Problem(plant, nmeas=1, ncon=3, blocks=[Ka], **goals)
     return ETLF(params=p, problem=prob, plant=plant, Ka=Ka, G=G, V0=V0, Wdac=W,
-                signals={"inputs": names_in, "outputs": names_out})
+                signals={"inputs": names_in, "outputs": names_out}, loop_states=n1 + n0)
