@@ -83,7 +83,7 @@ def build_parser():
 
 #: study → module of this package whose ``main(args)`` runs it (imported on demand)
 MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_growth",
-           "etlf-lmi": "etlf_lmi", "conservatism": "conservatism", "compleib": "sof",
+           "etlf-lmi": "etlf_lmi", "conservatism": "conservatism", "compleib": "compleib_study",
            "lmi-compleib": "lmi_studies", "lmi-hard": "lmi_hard", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies"}
 
 

@@ -63,7 +63,7 @@ def lower_bounds(problem):
             iw, iz, wi, wo = problem.channels[0]
             t0 = time.perf_counter()
             try:
-                K, _ = riccati_h2(problem.plant, iw, iz) if np.all(wi == 1) and np.all(wo == 1) else (None, None)
+                K = riccati_h2(problem.plant, iw, iz).K if np.all(wi == 1) and np.all(wo == 1) else None
             except H2HinfError:
                 K = None
             if K is not None:
@@ -91,7 +91,7 @@ def _riccati_start(problem):
     iz_all = sorted({int(i) for c in chans for i in c[1]})
     for iw, iz in ((list(chans[0][0]), list(chans[0][1])), (iw_all, iz_all)):
         try:
-            K, _ = riccati_h2(problem.plant, iw, iz)
+            K = riccati_h2(problem.plant, iw, iz).K
         except H2HinfError:
             continue
         if problem.evaluate(K)["stable"]:

@@ -54,7 +54,8 @@ def _riccati_start(E, Ka):
     ``Ka`` on the channel [w_x, w_u, n] → [z_p, z_u], with that plant and channel."""
     pl = E.problem.with_blocks([np.asarray(Ka, float)]).plant
     iw, iz = E.riccati_channel(pl)
-    K, info = riccati_h2(pl, iw, iz)
+    info = riccati_h2(pl, iw, iz)
+    K = info.K
     return K, info, pl, iw, iz
 
 

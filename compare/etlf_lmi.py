@@ -52,7 +52,7 @@ def _pure_h2_problem():
 
 def riccati_invariants(prob):
     """Spread of λ(XY) and the conditioning of the Riccati solutions."""
-    _, info = riccati_h2(prob.plant, prob.channels[0][0], prob.channels[0][1])
+    info = riccati_h2(prob.plant, prob.channels[0][0], prob.channels[0][1])
     X, Y = info["X"], info["Y"]
     lam = np.sort(np.abs(np.linalg.eigvals(X @ Y)))
     return {"lambda_XY_max": float(lam[-1]), "lambda_XY_min": float(lam[0]),
@@ -98,7 +98,7 @@ def _physical(K):
 
 def run(solver=None, solver_options=None, margin=1e-6, mixed=False, progress=print):
     P_mixed, pure = _pure_h2_problem()
-    K, _ = riccati_h2(pure.plant, pure.channels[0][0], pure.channels[0][1])
+    K = riccati_h2(pure.plant, pure.channels[0][0], pure.channels[0][1]).K
     ref = float(pure.evaluate(K)["values"][0])
     inv = riccati_invariants(pure)
     progress(f"Riccati H2 optimum {ref:.6g}; λ(XY) spread {inv['lambda_XY_spread']:.2e}, "

@@ -17,7 +17,7 @@ import numpy as np
 
 from ._exceptions import DimensionError, GoalError
 
-__all__ = ["Goal", "H2", "Hinf"]
+__all__ = ["Goal", "H2", "Hinf", "Poles"]
 
 
 def _as_index_list(sel, labels, what):
@@ -173,3 +173,65 @@ class Hinf(Goal):
     r"""H∞ goal: :math:`\|W_o T_{zw} W_i\|_\infty \le` ``bound``."""
 
     kind = "Hinf"
+
+
+class Poles:
+    r"""A region for every closed-loop pole (systune's ``TuningGoal.Poles``).
+
+    .. math:: \operatorname{Re}\lambda \le -\alpha,\qquad
+              -\operatorname{Re}\lambda \ge \zeta_{\min} |\lambda|,\qquad
+              |\lambda| \le \omega_{\max}
+
+    Given to :class:`Problem` (``poles=``), it is read by both methods:
+    :func:`lmi.synthesize` imposes it as LMI regions (Chilali & Gahinet 1996:
+    a decay rate, a sector of half-angle ``arccos ζ_min``, a disk of radius
+    ``ω_max`` at the origin) and :func:`nonsmooth.tune` as hard constraints on
+    the closed-loop spectrum; :meth:`Problem.evaluate` checks it.
+
+    Parameters
+    ----------
+    min_decay : float
+        ``α ≥ 0`` [rad/s] (0: stability only).
+    min_damping : float
+        ``ζ_min`` in ``[0, 1)`` (0: none).
+    max_frequency : float
+        ``ω_max > 0`` [rad/s] (``inf``: none).
+    """
+
+    def __init__(self, min_decay=0.0, min_damping=0.0, max_frequency=np.inf):
+        from ._validate import check_float
+        self.min_decay = check_float(min_decay, "min_decay", low=0.0)
+        self.min_damping = check_float(min_damping, "min_damping", low=0.0, high=1.0,
+                                       high_open=True)
+        self.max_frequency = check_float(max_frequency, "max_frequency", low=0.0, low_open=True,
+                                         allow_inf=True)
+
+    def margins(self, poles):
+        """Per requirement, the largest normalised violation over ``poles`` (≤ 0: met).
+
+        ``{"decay": (max Re λ + α)/max(α, 1e-300)`` if α > 0, ``"damping": max(ζ_min − ζ(λ))``,
+        ``"frequency": max |λ|/ω_max − 1}``; a requirement not asked is absent.
+        """
+        poles = np.asarray(poles, complex)
+        out = {}
+        if not poles.size:
+            return out
+        if self.min_decay > 0:
+            out["decay"] = float((np.max(poles.real) + self.min_decay) / self.min_decay)
+        if self.min_damping > 0:
+            mag = np.abs(poles)
+            zeta = np.where(mag > 0, -poles.real / np.where(mag > 0, mag, 1.0), 1.0)
+            out["damping"] = float(np.max(self.min_damping - zeta))
+        if np.isfinite(self.max_frequency):
+            out["frequency"] = float(np.max(np.abs(poles)) / self.max_frequency - 1.0)
+        return out
+
+    def contains(self, poles):
+        """True when every pole is in the region (without tolerance)."""
+        return all(v <= 0 for v in self.margins(poles).values())
+
+    def __repr__(self):
+        parts = [f"min_decay={self.min_decay:g}"] if self.min_decay else []
+        parts += [f"min_damping={self.min_damping:g}"] if self.min_damping else []
+        parts += [f"max_frequency={self.max_frequency:g}"] if np.isfinite(self.max_frequency) else []
+        return f"Poles({', '.join(parts)})"

@@ -7,7 +7,7 @@ import numpy as np
 
 from ._exceptions import DimensionError, GoalError
 from ._blocks import TunableGain
-from ._goals import Goal
+from ._goals import Goal, Poles
 from ._norms import h2norm, hinfnorm, is_stable
 from ._lft import channel_matrices, check_well_posed, lft_matrices, static_lft
 from ._plant import Plant
@@ -46,10 +46,17 @@ class Problem:
         Tunable static plant blocks.  With blocks, ``P``'s inputs are
         ``[w, v, u]`` and outputs ``[z, r, y]``, closed by ``v = Δ r`` (see
         :mod:`h2hinf._blocks`); ``nmeas``/``ncon`` still count y and u only.
+    poles : Poles, optional
+        A region for every closed-loop pole, read by :func:`lmi.synthesize` and
+        :func:`nonsmooth.tune` alike.
 
     Attributes
     ----------
     plant : Plant
+        The plant ``[w, u] → [z, y]`` (with tunable blocks: closed at their initial values).
+    block_plant : Plant or None
+        With tunable blocks, the plant ``[w, v, u] → [z, r, y]`` with the blocks' channels
+        open (controls ``[v; u]``, measurements ``[r; y]``); ``None`` without blocks.
     goals : list of Goal
         ``[objective, *constraints]``; ``values`` and ``bounds`` of results
         follow this order.
@@ -66,7 +73,7 @@ class Problem:
     [0.5]
     """
 
-    def __init__(self, P, nmeas, ncon, objective, constraints=(), blocks=()):
+    def __init__(self, P, nmeas, ncon, objective, constraints=(), blocks=(), poles=None):
         self.blocks = [blocks] if isinstance(blocks, TunableGain) else list(blocks)
         for b in self.blocks:
             if not isinstance(b, TunableGain):
@@ -89,13 +96,13 @@ class Problem:
             if (nmeas, ncon) != (P.ny, P.nu):
                 raise DimensionError(f"nmeas, ncon = {nmeas}, {ncon} do not match the Plant's "
                                      f"{P.ny}, {P.nu}")
-            self.full, self.plant = None, P
+            self.block_plant, self.plant = None, P
         elif nbl:
             # the full feedback partition: controls [v; u], measurements [r; y]
-            self.full = Plant(P, nmeas + nbl, ncon + nbl)
+            self.block_plant = Plant(P, nmeas + nbl, ncon + nbl)
             self.plant = self._closed_blocks_plant([b.initial for b in self.blocks])
         else:
-            self.full = None
+            self.block_plant = None
             self.plant = Plant(P, nmeas, ncon)
         if not isinstance(objective, Goal):
             raise GoalError(f"objective must be an H2 or Hinf goal; got {type(objective).__name__}")
@@ -108,6 +115,9 @@ class Problem:
                 raise GoalError(f"constraint {i} must be an H2 or Hinf goal; got {type(c).__name__}")
             if c.bound is None:
                 raise GoalError(f"constraint {i} ({c.label()}) has no bound; give bound=...")
+        if poles is not None and not isinstance(poles, Poles):
+            raise GoalError(f"poles must be an h2hinf.Poles region; got {type(poles).__name__}")
+        self.poles = poles
         self.objective = objective
         self.constraints = constraints
         self.goals = [objective] + constraints
@@ -131,7 +141,7 @@ class Problem:
 
     def _closed_blocks_plant(self, values):
         """The plant ``[w, u] → [z, y]`` with every block closed at ``values``."""
-        F = self.full
+        F = self.block_plant
         nw, nb, nu = F.nw, self.nblock, F.nu - self.nblock
         nz, ny = F.nz, F.ny - self.nblock
         Delta = self.block_matrix(values)
@@ -159,7 +169,7 @@ class Problem:
                                      "tunable blocks")
             return self
         pl = self._closed_blocks_plant(values)
-        return Problem(pl, pl.ny, pl.nu, self.objective, self.constraints)
+        return Problem(pl, pl.ny, pl.nu, self.objective, self.constraints, poles=self.poles)
 
     def goal_alone(self, j):
         """The problem with goal ``j`` as its only goal (objective, no constraints).
@@ -255,7 +265,8 @@ class Problem:
             ``stable`` (bool), ``values`` (list, goal order; ``inf`` when unstable),
             ``feasible`` (stable and every constraint within its bound),
             ``violations`` (list of goal indices over their bound),
-            ``abscissa`` (the closed loop's spectral abscissa max Re λ, ``-inf`` without states).
+            ``abscissa`` (the closed loop's spectral abscissa max Re λ, ``-inf`` without states),
+            ``poles_ok`` (every pole in ``poles``; True without a region; part of ``feasible``).
         """
         tol = check_float(tol, "tol", low=0.0, low_open=True, high=0.1)
         Ak, Bk, Ck, Dk = controller_matrices(K, self.ncon, self.nmeas)
@@ -272,9 +283,11 @@ class Problem:
             else:
                 values.append(hinfnorm(sysm, tol=tol)[0])
         viol = [i for i, g in enumerate(self.goals) if i > 0 and not values[i] <= g.bound]
-        abscissa = float(np.max(np.linalg.eigvals(cl[0]).real)) if cl[0].size else -np.inf
-        return {"stable": stable, "values": values, "feasible": stable and not viol,
-                "violations": viol, "abscissa": abscissa}
+        lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0, complex)
+        abscissa = float(np.max(lam.real)) if lam.size else -np.inf
+        poles_ok = self.poles is None or self.poles.contains(lam)
+        return {"stable": stable, "values": values, "feasible": stable and not viol and poles_ok,
+                "violations": viol, "abscissa": abscissa, "poles_ok": poles_ok}
 
     def __repr__(self):
         cons = ", ".join(repr(c) for c in self.constraints)

@@ -20,6 +20,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ._exceptions import AssumptionError, SolverError
+from ._results import OPTIMAL, SynthesisResult
 from ._statespace import as_statespace, balance_states, scale_states
 
 __all__ = ["riccati_h2", "h2_riccati_solutions"]
@@ -46,9 +47,21 @@ def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
 def riccati_h2(plant, inputs=None, outputs=None):
     """H2-optimal controller for ``plant`` (an :class:`h2hinf.Plant`) on a w/z sub-channel.
 
-    Returns ``(K, info)`` with ``K`` a ``control.StateSpace`` and ``info`` the
-    Riccati solutions ``X``, ``Y`` (original state coordinates) and their
-    condition numbers.
+    The state-space formulas of Zhou, Doyle & Glover, Thm. 14.7, with the controls
+    and measurements normalised (``R1 = R2 = I``) and the states balanced first.
+
+    Returns
+    -------
+    SynthesisResult
+        ``K`` (``control.StateSpace``, ``u = K y``), the Riccati solutions ``X``, ``Y``
+        (original state coordinates), ``cond_X``, ``cond_Y``; ``success`` True (both
+        solutions stabilising, else :class:`SolverError`).  Its goal values are the
+        caller's to compute (``Problem.evaluate``).
+
+    Raises
+    ------
+    SolverError
+        When a Riccati solution fails or is not stabilising.
     """
     P = plant
     iw = np.arange(P.nw) if inputs is None else np.asarray(inputs)
@@ -86,6 +99,7 @@ def riccati_h2(plant, inputs=None, outputs=None):
     # back to the original state coordinates of the controller (x̂ = D^-1 x̂_s) and to the
     # physical controls and measurements
     K = as_statespace(Ak, -L * sy[None, :], su[:, None] * F, np.zeros((P.nu, P.ny)))
-    info = {"cond_X": float(np.linalg.cond(X)), "cond_Y": float(np.linalg.cond(Y)),
-            "X": X / d[:, None] / d[None, :], "Y": d[:, None] * Y * d[None, :]}
-    return K, info
+    return SynthesisResult(
+        K=K, success=True, status=OPTIMAL, message="H2 Riccati controller (both solutions "
+        "stabilising)", cond_X=float(np.linalg.cond(X)), cond_Y=float(np.linalg.cond(Y)),
+        X=X / d[:, None] / d[None, :], Y=d[:, None] * Y * d[None, :])

@@ -20,7 +20,7 @@ import numpy as np
 
 from h2hinf import GoalError, check_float
 
-__all__ = ["DecayRate", "Disk", "Sector"]
+__all__ = ["DecayRate", "Disk", "Sector", "regions_of"]
 
 
 @dataclass(frozen=True)
@@ -77,3 +77,21 @@ class Sector:
 
     def contains(self, poles):
         return bool(np.all(np.abs(np.angle(-poles)) < self.theta))
+
+
+def regions_of(poles):
+    """The LMI regions of an :class:`h2hinf.Poles` (empty for ``None``).
+
+    ``min_decay`` → :class:`DecayRate`, ``min_damping`` → :class:`Sector` of half-angle
+    ``arccos ζ_min``, ``max_frequency`` → :class:`Disk` of that radius at the origin.
+    """
+    if poles is None:
+        return ()
+    out = []
+    if poles.min_decay > 0:
+        out.append(DecayRate(poles.min_decay))
+    if poles.min_damping > 0:
+        out.append(Sector(float(np.arccos(poles.min_damping))))
+    if np.isfinite(poles.max_frequency):
+        out.append(Disk(0.0, poles.max_frequency))
+    return tuple(out)

@@ -71,6 +71,8 @@ from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUM
                     UnsupportedSystemError, balance_states, check_float, check_int, scale_states,
                     controller_matrices, h2_riccati_solutions, hinfnorm, lft_matrices, lyap)
 
+from ._regions import regions_of
+
 
 __all__ = ["synthesize"]
 
@@ -608,7 +610,7 @@ def riccati_state_scaling(problem, iw, iz):
     P = problem.plant
     A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
     d = balance_states(A, np.hstack([B1, B2]), np.vstack([C1, C2]))
-    _, info = riccati_h2(P, iw, iz)
+    info = riccati_h2(P, iw, iz)
     X = info["X"] * d[:, None] * d[None, :]          # x = D x̃:  X̃ = D X D,  Ỹ = D⁻¹ Y D⁻¹
     Y = info["Y"] / d[:, None] / d[None, :]
     x, y = np.abs(np.diag(X)), np.abs(np.diag(Y))
@@ -635,7 +637,9 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     ----------
     problem : h2hinf.Problem
     regions : sequence of DecayRate, Disk or Sector
-        Closed-loop pole regions (Chilali & Gahinet 1996).
+        Closed-loop pole regions (Chilali & Gahinet 1996), besides the problem's own
+        ``poles`` (an :class:`h2hinf.Poles`, imposed through :func:`regions_of`); the
+        returned loop's poles are checked against every region.
     margin : float or (float, float)
         Strictness: ``≺ 0`` is imposed as ``≼ -margin·I`` in the normalised
         units of the SDP (every goal near 1).  A pair sets the goal LMIs' and
@@ -720,10 +724,15 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     slack = check_float(slack, "slack", low=0.0)
     max_norm = check_float(max_norm, "max_norm", low=0.0, low_open=True, allow_none=True)
     max_refine = check_int(max_refine, "max_refine", low=0)
+    if isinstance(regions, (str, bytes)) or not hasattr(regions, "__iter__"):
+        raise ArgumentError(f"regions must be a sequence of lmi.DecayRate, lmi.Disk or lmi.Sector; "
+                            f"got {regions!r}")
     for r in regions:
         if not hasattr(r, "lmi") or not hasattr(r, "contains"):
             raise ArgumentError(f"regions must hold lmi.DecayRate, lmi.Disk or lmi.Sector objects; "
                                 f"got {r!r}")
+    # the problem's own pole region (h2hinf.Poles), as LMI regions, beside any given here
+    regions = tuple(regions) + regions_of(problem.poles)
     if not isinstance(solver, str) or solver.upper() not in cp.installed_solvers():
         raise BackendMissingError(
             f"solver {solver!r} is not an installed CVXPY solver; installed: "
@@ -936,12 +945,19 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
     res.K = problem.plant.controller(Ak, Bk, Ck, Dk)
     ev = problem.evaluate(res.K)
     res.values, res.stable = ev["values"], ev["stable"]
+    lam = np.linalg.eigvals(problem.closed_loop(res.K).A) if regions else None
+    outside = [r for r in regions if not r.contains(lam)]
     # a certificate: every achieved value at or below its bound, without tolerance
     within = all(val <= b for val, b in zip(res.values, bounds))
     if not ev["stable"]:
         res.status = UNSTABLE
         res.message = (f"LMI {raw} but the reconstructed controller does not stabilise "
                        f"the loop (cond(I - XY) = {cond:.1e})")
+    elif outside:
+        res.status = CONSTRAINTS_VIOLATED
+        res.message = (f"LMI {raw} but closed-loop poles of the reconstructed controller lie "
+                       f"outside {', '.join(map(repr, outside))} (reconstruction error; "
+                       f"cond(I - XY) = {cond:.1e})")
     elif ev["violations"]:
         res.status = CONSTRAINTS_VIOLATED
         names = ", ".join(f"{problem.goal_label(i)} ({res.values[i]:.6g} > {bounds[i]:.6g})"

@@ -35,10 +35,12 @@ Derivatives of the goals (in closed-loop matrices):
   :math:`G_A = \mathrm{Re}(R B v u^* C R)^T,\ G_B = \mathrm{Re}(v u^* C R)^T,\
   G_C = \mathrm{Re}(R B v u^*)^T,\ G_D = \mathrm{Re}(v u^*)^T` — one such
   "piece" per active peak and per singular value within the activity
-  tolerance (a diagonal inner approximation of the Clarke subdifferential
-  where singular values coalesce);
-* spectral abscissa, rightmost eigenvalue λ with right/left vectors v, w:
-  :math:`G_A = \mathrm{Re}(v w^* / (w^* v))^T`.
+  tolerance, and where two singular values nearly coalesce also the pieces of
+  their combinations ``(e_a ± e_b)/√2``, ``(e_a ± i e_b)/√2`` (a polyhedral inner
+  approximation of the Clarke subdifferential, :func:`_directions`);
+* a function φ(λ) of the closed-loop poles (spectral abscissa φ = Re λ, damping,
+  modulus; :meth:`ClosedLoopMap.pole_pieces`), at a simple eigenvalue λ with
+  right/left vectors v, w: :math:`G_A = \mathrm{Re}((\varphi_x - i\varphi_y)\, v w^* / (w^* v))^T`.
 """
 
 from dataclasses import dataclass
@@ -117,14 +119,14 @@ class ClosedLoopMap:
             raise TypeError("ClosedLoopMap needs an h2hinf.Problem")
         self.prob, self.st = problem, structure
         k, nu, ny = structure.k, structure.nu, structure.ny
-        F = problem.full if problem.blocks else problem.plant
+        pl = problem.block_plant if problem.blocks else problem.plant
         nb = problem.nblock
         self.nb = nb
-        self.n, self.k = F.nx, k
+        self.n, self.k = pl.nx, k
         # augmented plant (controller states absorbed): inputs [w; xk_dot, v, u], outputs
         # [z; xk, r, y]; the controller and the blocks are then one static gain K̂ (Khat)
         (self.Abar, self.B1, self.B2, self.C1, self.C2, self.D11, self.D12, self.D21,
-         self.D22) = augment(F.A, F.B1, F.B2, F.C1, F.C2, F.D11, F.D12, F.D21, F.D22, k)
+         self.D22) = augment(pl.A, pl.B1, pl.B2, pl.C1, pl.C2, pl.D11, pl.D12, pl.D21, pl.D22, k)
         # parameters
         Ak, Bk, Ck, Dk = K0
         self.K0 = {"A": np.array(Ak, float).reshape(k, k), "B": np.array(Bk, float).reshape(k, ny),
@@ -289,19 +291,30 @@ class ClosedLoopMap:
                 pieces.append(Piece(float(sval), self.grad_x(GA, FB, FC, FD, aux), j, pk.omega))
         return info.gamma, pieces
 
-    def abscissa_pieces(self, cl, aux, active_abs=0.0):
-        Acl = cl[0]
-        lam, W, V = _eig_lr(Acl)
-        a = float(np.max(lam.real))
+    def pole_pieces(self, cl, aux, phi, active_abs=0.0):
+        r"""``max_i φ(λ_i)`` over the closed-loop poles and its pieces (x-gradients).
+
+        ``phi(lam) -> (φ, ∂φ/∂Re λ, ∂φ/∂Im λ)`` elementwise.  With
+        :math:`d\lambda = w^* dA\, v / (w^* v)` (simple eigenvalue, left/right vectors),
+        :math:`d\varphi = \operatorname{Re}((\varphi_x - i\varphi_y)\, d\lambda)`.
+        """
+        lam, W, V = _eig_lr(cl[0])
+        val, fx, fy = phi(lam)
+        top = float(np.max(val))
         pieces = []
-        for i in np.nonzero(lam.real >= a - active_abs)[0]:
+        for i in np.nonzero(val >= top - active_abs)[0]:
             v, w = V[:, i], W[:, i]
             den = np.vdot(w, v)
             if abs(den) < 1e-300:
                 continue
-            GA = np.real(np.outer(v, w.conj()) / den).T
-            pieces.append(Piece(float(lam[i].real), self.grad_x(GA, None, None, None, aux), -1))
-        return a, pieces
+            GA = np.real((fx[i] - 1j * fy[i]) * np.outer(v, w.conj()) / den).T
+            pieces.append(Piece(float(val[i]), self.grad_x(GA, None, None, None, aux), -1))
+        return top, pieces
+
+    def abscissa_pieces(self, cl, aux, active_abs=0.0):
+        """The spectral abscissa ``max Re λ`` and its pieces."""
+        return self.pole_pieces(cl, aux, lambda lam: (lam.real, np.ones(lam.size),
+                                                       np.zeros(lam.size)), active_abs)
 
 
 def _directions(sig, gap):

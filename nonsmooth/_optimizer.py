@@ -24,9 +24,11 @@ solved in its dual over the simplex (an exact active-set method);
 :math:`B^{-1}` is a BFGS approximation updated with the aggregate
 subgradients (as in Lewis & Overton's non-smooth BFGS); the step is accepted
 by an Armijo test on :math:`F` along :math:`d` with backtracking.  Deviation
-from ANR08: where singular values coalesce the Clarke subdifferential is
-approximated from inside by one piece per singular value (no semidefinite
-multipliers).
+from ANR08: where singular values coalesce the Clarke subdifferential (a set
+of PSD multipliers) is approximated from inside by a polyhedron — one piece per
+singular value and, for each nearly coalescing pair, the four combinations
+``(e_a ± e_b)/√2``, ``(e_a ± i e_b)/√2`` (:func:`nonsmooth._closedloop._directions`)
+— instead of a semidefinite tangent program.
 """
 
 from dataclasses import dataclass, field

@@ -33,17 +33,52 @@ def _value_limit(j, goal, f_max, c_max):
     return f_max if j == 0 else goal.bound * (1 - _CMARGIN) * (1.0 + c_max)
 
 
-class _Objective:
+def _damping_phi(zmin):
+    """``φ = ζ_min − ζ(λ) = ζ_min + Re λ/|λ|`` and its partials (``ζ = 1`` at λ = 0)."""
+    def phi(lam):
+        x, y = lam.real, lam.imag
+        r = np.abs(lam)
+        ok = r > 0
+        rs = np.where(ok, r, 1.0)
+        val = np.where(ok, zmin + x / rs, zmin - 1.0)
+        return val, np.where(ok, y * y / rs ** 3, 0.0), np.where(ok, -x * y / rs ** 3, 0.0)
+    return phi
+
+
+def _frequency_phi(wmax):
+    """``φ = |λ|/ω_max − 1`` and its partials."""
+    def phi(lam):
+        r = np.abs(lam)
+        rs = np.where(r > 0, r, 1.0)
+        return (r / wmax - 1.0, np.where(r > 0, lam.real / (rs * wmax), 0.0),
+                np.where(r > 0, lam.imag / (rs * wmax), 0.0))
+    return phi
+
+
+def _pole_constraints(poles):
+    """The damping and frequency parts of an :class:`h2hinf.Poles` as ``[(name, φ)]``
+    (its decay rate is the abscissa constraint)."""
+    out = []
+    if poles is not None and poles.min_damping > 0:
+        out.append(("min_damping", _damping_phi(poles.min_damping)))
+    if poles is not None and np.isfinite(poles.max_frequency):
+        out.append(("max_frequency", _frequency_phi(poles.max_frequency)))
+    return out
+
+
+class _GoalEvaluator:
     """Evaluation of the problem's goals as the optimiser's f and c_j."""
 
     def __init__(self, cmap, eps_rel, max_abscissa):
         self.m, self.eps_rel, self.max_abscissa = cmap, eps_rel, max_abscissa
         self.goals = cmap.prob.goals
+        self.pole_constraints = _pole_constraints(cmap.prob.poles)
         self.omegas = {}          # peak frequencies of each H∞ goal at the last pieces evaluation
         self._level = None        # (x bytes, {goal: level-set result}) of the last value-only call
 
     def stable_abscissa(self, cl):
         lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0)
+        self._lam = lam
         if lam.size == 0:
             return -np.inf, True
         return float(np.max(lam.real)), stable_eigs(lam)
@@ -100,6 +135,9 @@ class _Objective:
                 return False
         if self.max_abscissa is not None:
             if (a - self.max_abscissa) / abs(self.max_abscissa) > c_max:
+                return False
+        for _, phi in self.pole_constraints:
+            if self._lam.size and float(np.max(phi(self._lam)[0])) > c_max:
                 return False
         return True
 
@@ -161,6 +199,15 @@ class _Objective:
                 cp.append([((p.value - self.max_abscissa) / ref, p.grad / ref) for p in ap])
             elif pieces:
                 cp.append([])
+        for _, phi in self.pole_constraints:
+            if not self._lam.size:
+                continue
+            if pieces:
+                v, pp = m.pole_pieces(cl, aux, phi, active_abs=eps_rel)
+                cp.append([(p.value, p.grad) for p in pp])
+            else:
+                v = float(np.max(phi(self._lam)[0]))
+            c.append(v)
         return Evaluation(True, f, c, fpieces, cp)
 
 
@@ -242,7 +289,7 @@ def _run_start(problem, structure, K0, blocks0, label, opts):
     t0 = time.perf_counter()
     cmap = ClosedLoopMap(problem, structure, K0, blocks0)
     x = cmap.x0()
-    obj = _Objective(cmap, opts["eps"], opts["max_abscissa"])
+    obj = _GoalEvaluator(cmap, opts["eps"], opts["max_abscissa"])
     stab_info = None
     if not obj(x, False).ok:
         x, ok, stab_info = _stabilise(cmap, x)
@@ -334,6 +381,9 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         Every closed-loop pole at ``Re λ ≤ max_abscissa < 0``, a hard constraint (a
         minimum decay rate).  Default ``-1e-7`` rad/s, systune's ``MinDecay``: a loop
         "stable" with a pole at ``-1e-12`` is not, in practice.  ``None``: stability only.
+        The problem's own region (``Problem(poles=h2hinf.Poles(...))``) is imposed too:
+        its decay rate here (the stricter of the two), its damping and frequency
+        limits as further hard constraints on the closed-loop spectrum.
     maxiter, tol, eps : optional
         Iteration limit per start, stationarity tolerance, activity threshold.
     ftol : float
@@ -371,6 +421,10 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     ftol = check_float(ftol, "ftol", low=0.0)
     max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
                                allow_none=True)
+    if problem.poles is not None and problem.poles.min_decay > 0:
+        # the problem's pole region: its decay rate is the abscissa constraint (the stricter)
+        floor = -problem.poles.min_decay
+        max_abscissa = floor if max_abscissa is None else min(max_abscissa, floor)
     if block_start is not None:
         if len(block_start) != len(problem.blocks):
             raise DimensionError(f"block_start has {len(block_start)} entries; the problem has "
@@ -440,7 +494,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
                           starts=[{k: v for k, v in r.items() if k not in ("x", "cmap")} for r in runs],
                           best_start=best["start"], order=order)
     res.abscissa = ev["abscissa"]
-    abscissa_ok = max_abscissa is None or res.abscissa <= max_abscissa
+    abscissa_ok = (max_abscissa is None or res.abscissa <= max_abscissa) and ev["poles_ok"]
     finite = bool(np.isfinite(ev["values"][0]))
     res.goals_met = bool(ev["feasible"]) and finite       # stable, f finite, constraints met
     res.success = res.goals_met and abscissa_ok
@@ -456,8 +510,10 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         res.message = f"best point violates {names} ({best['message']})"
     elif not abscissa_ok:
         res.status = CONSTRAINTS_VIOLATED
-        res.message = (f"best point violates the pole constraint: spectral abscissa "
-                       f"{res.abscissa:.3g} > max_abscissa {max_abscissa:g} ({best['message']})")
+        region = (f"spectral abscissa {res.abscissa:.3g} > max_abscissa {max_abscissa:g}"
+                  if max_abscissa is not None and res.abscissa > max_abscissa
+                  else f"closed-loop poles outside {problem.poles!r}")
+        res.message = f"best point violates the pole constraint: {region} ({best['message']})"
     else:
         res.status = best["status"]
         res.message = f"{best['start']} start: {best['message']}; constraints met, loop stable"

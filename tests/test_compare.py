@@ -90,7 +90,7 @@ def test_sweep_on_a_dask_local_cluster_matches_processes(tmp_path, monkeypatch):
 
 
 def test_performance_profile_against_hand_computed_ratios():
-    from compare.profile import performance_profile, performance_ratios
+    from compare.perf_profiles import performance_profile, performance_ratios
     costs = [[1.0, 2.0, None],      # A best, B twice as costly, C failed
              [3.0, 3.0, 6.0],       # tie: both ratio 1
              [4.0, 1.0, 8.0],       # B best, A ×4, C ×8
@@ -127,7 +127,7 @@ def test_compleib_study_rows_check_the_lower_bound():
     """compare compleib: a usable bound is checked against the fixed-order value; an
     unreliable one (ROC4: the full-control SDP ends optimal_inaccurate above the LMI
     controller's value) is dropped with a note, not used."""
-    from compare.sof import run
+    from compare.compleib_study import run
     rows = run(order=0, names=["AC2", "ROC4"], starts=1, seed=0,
                path=data_file("compleib.json"), progress=lambda *a: None)
     ac2, roc4 = rows

@@ -176,13 +176,13 @@ def test_line_search_shortcuts_change_no_decision(seed):
     (σ_max at the last peaks, the Hamiltonian at the threshold) reject only points whose
     full evaluation is above the threshold and accept only points at or below it."""
     from h2hinf import hinf_peaks
-    from nonsmooth._tune import _Objective
+    from nonsmooth._tune import _GoalEvaluator
     prob, K, rng = stabilised_problem(seed, 2, "Hinf")
     cmap = full_order_map(prob, K, 2, rng)
     x0 = cmap.x0()
-    obj = _Objective(cmap, 0.1, None)
+    obj = _GoalEvaluator(cmap, 0.1, None)
     obj(x0, True)                                   # records the peaks of the current point
-    fresh = _Objective(cmap, 0.1, None)
+    fresh = _GoalEvaluator(cmap, 0.1, None)
     rejected = accepted = 0
     for k in range(30):
         y = x0 + 10.0 ** rng.uniform(-4, -0.5) * rng.standard_normal(x0.size)
@@ -320,3 +320,27 @@ def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
         d /= np.linalg.norm(d)
         ref = fd(lambda xx: m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13), x, d, h=1e-6)
         assert g @ d == pytest.approx(ref, rel=0.02, abs=1e-3 * np.linalg.norm(g))
+
+
+@pytest.mark.parametrize("which", ["damping", "frequency"])
+@pytest.mark.parametrize("seed", [3, 4])
+def test_pole_region_gradients_match_finite_differences(which, seed):
+    # the damping (ζ_min − ζ) and frequency (|λ|/ω_max − 1) constraints of h2hinf.Poles
+    from nonsmooth._tune import _damping_phi, _frequency_phi
+    prob, K, rng = stabilised_problem(seed, 4, "Hinf")
+    m = full_order_map(prob, K, K.nstates, rng)
+    x = m.x0()
+    phi = _damping_phi(0.6) if which == "damping" else _frequency_phi(5.0)
+    cl, aux = m.closed_loop(x)
+    top, pieces = m.pole_pieces(cl, aux, phi)
+
+    def f(xx):
+        lam = np.linalg.eigvals(m.closed_loop(xx)[0][0])
+        return float(np.max(phi(lam)[0]))
+
+    assert top == pytest.approx(f(x), rel=1e-9, abs=1e-12)
+    g = pieces[0].grad
+    for _ in range(3):
+        d = rng.standard_normal(x.size)
+        d /= np.linalg.norm(d)
+        assert g @ d == pytest.approx(fd(f, x, d, h=1e-7), rel=1e-4, abs=1e-8)

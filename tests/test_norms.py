@@ -363,7 +363,7 @@ def test_riccati_h2_is_invariant_under_measurement_and_control_units():
         Ds2[:, 2] *= su
         P = ct.ss(A, Bs, Cs, Ds2)
         prob = Problem(P, nmeas=1, ncon=1, objective=H2([0, 1], [0, 1]))
-        K, _ = riccati_h2(prob.plant)
+        K = riccati_h2(prob.plant).K
         return prob, K
     prob1, K1 = design(1.0, 1.0)
     prob2, K2 = design(1e-18, 1e6)

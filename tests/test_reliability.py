@@ -310,3 +310,52 @@ def test_compare_cli_says_what_is_wrong_as_argparse_does(tmp_path, capsys):
         main(["compleib", "--plants", "NOPE", "--out", str(tmp_path)])
     assert exc.value.code == 2
     assert "python -m compare: error: no COMPleib plant 'NOPE'" in capsys.readouterr().err
+
+
+# -- pole regions as goals of the Problem, read by both methods (issues 16 and 18) -----------
+
+@pytest.mark.parametrize("spec", [dict(min_decay=1.0), dict(min_damping=0.8),
+                                  dict(max_frequency=20.0),
+                                  dict(min_decay=0.5, min_damping=0.7, max_frequency=30.0)])
+def test_a_problem_pole_region_holds_for_the_lmi_and_the_tuner(ex7, spec):
+    from h2hinf import Poles
+    P, part = scherer_ex7()
+    region = Poles(**spec)
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]), poles=region)
+    for r in (lmi.synthesize(prob), nonsmooth.tune(prob, order=2, seed=0, starts=3, maxiter=200)):
+        assert r.success
+        # independent: the poles of python-control's own LFT of the plant and the controller
+        lam = ct.poles(P.lft(r.K, nu=1, ny=1))
+        zeta, mag = -lam.real / np.abs(lam), np.abs(lam)
+        assert np.all(lam.real <= -region.min_decay)
+        assert np.all(zeta >= region.min_damping - 1e-9)
+        assert np.all(mag <= region.max_frequency * (1 + 1e-9))
+        assert prob.evaluate(r.K)["poles_ok"]
+
+
+def test_a_pole_region_that_is_violated_is_not_success(ex7):
+    from h2hinf import Poles
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]), poles=Poles(min_damping=0.99))
+    K = nonsmooth.tune(Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"])), order=1,
+                       seed=0, starts=2).K
+    ev = prob.evaluate(K)
+    lam = ct.poles(P.lft(K, nu=1, ny=1))
+    assert not np.all(-lam.real / np.abs(lam) >= 0.99)          # a pair at ζ ≈ 0.41
+    assert ev["stable"] and not ev["poles_ok"] and not ev["feasible"]
+    r = nonsmooth.tune(prob, order=1, start=K, maxiter=0)
+    assert not r.success and "pole constraint" in r.message
+
+
+@pytest.mark.parametrize("kw", [dict(min_damping=1.0), dict(min_decay=-1), dict(max_frequency=0),
+                                dict(min_damping="a")])
+def test_poles_arguments_are_checked(kw):
+    from h2hinf import Poles
+    with pytest.raises(H2HinfError):
+        Poles(**kw)
+
+
+def test_problem_poles_must_be_a_region(ex7):
+    P, part = scherer_ex7()
+    with pytest.raises(GoalError, match="Poles"):
+        Problem(P, 1, 1, objective=Hinf(), poles=lmi.DecayRate(1.0))

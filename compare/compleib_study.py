@@ -116,7 +116,7 @@ def profile_costs(rows):
 
 def plot(rows, stem, order):
     from .plotting import pyplot, save
-    from .profile import plot_profile
+    from .perf_profiles import plot_profile
     plt = pyplot()
     fig, axs = plt.subplots(1, 2, figsize=(9, 3.6), constrained_layout=True)
     plot_profile(axs[0], profile_costs(rows), METHODS,
