@@ -141,12 +141,12 @@ class Problem:
 
     def _closed_blocks_plant(self, values):
         """The plant ``[w, u] → [z, y]`` with every block closed at ``values``."""
-        F = self.block_plant
-        nw, nb, nu = F.nw, self.nblock, F.nu - self.nblock
-        nz, ny = F.nz, F.ny - self.nblock
+        pb = self.block_plant
+        nw, nb, nu = pb.nw, self.nblock, pb.nu - self.nblock
+        nz, ny = pb.nz, pb.ny - self.nblock
         Delta = self.block_matrix(values)
         # the block loop v = Δ r as a lower LFT, (w, u) → (z, y) left open
-        B, C, Dm = F.B, F.C, F.D
+        B, C, Dm = pb.B, pb.C, pb.D
         iv, ir = slice(nw, nw + nb), slice(nz, nz + nb)
         keep_in = np.r_[0:nw, nw + nb:nw + nb + nu]
         keep_out = np.r_[0:nz, nz + nb:nz + nb + ny]
@@ -154,11 +154,11 @@ class Problem:
         what = "v = Δ r (the block loop) at these block values"
         check_well_posed(Drv, Delta, what)
         (A2, B2, C2, D2), _ = static_lft(
-            F.A, B[:, keep_in], B[:, iv], C[keep_out], C[ir], Dm[np.ix_(keep_out, keep_in)],
+            pb.A, B[:, keep_in], B[:, iv], C[keep_out], C[ir], Dm[np.ix_(keep_out, keep_in)],
             Dm[keep_out][:, iv], Dm[ir][:, keep_in], Drv, Delta, what=what, gain_first=True)
         P2 = Plant((A2, B2, C2, D2), ny, nu)
-        P2.w_labels, P2.z_labels = F.w_labels, F.z_labels
-        P2.u_labels, P2.y_labels = F.u_labels[nb:], F.y_labels[nb:]
+        P2.w_labels, P2.z_labels = pb.w_labels, pb.z_labels
+        P2.u_labels, P2.y_labels = pb.u_labels[nb:], pb.y_labels[nb:]
         return P2
 
     def with_blocks(self, values):

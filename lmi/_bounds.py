@@ -38,7 +38,19 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
 
-from h2hinf import ArgumentError, Plant, Problem, balance_states, scale_states
+from h2hinf import (INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR, OPTIMAL,
+                    OPTIMAL_INACCURATE, SOLVER_ERROR, UNBOUNDED, ArgumentError, Plant, Problem,
+                    balance_states, scale_states)
+
+#: CVXPY's solver statuses in the library's vocabulary (h2hinf's status constants)
+SOLVER_STATUS = {
+    cp.OPTIMAL: OPTIMAL,
+    cp.OPTIMAL_INACCURATE: OPTIMAL_INACCURATE,
+    cp.INFEASIBLE: INFEASIBLE,
+    cp.INFEASIBLE_INACCURATE: INFEASIBLE_INACCURATE,
+    cp.UNBOUNDED: UNBOUNDED,
+    cp.UNBOUNDED_INACCURATE: UNBOUNDED,
+}
 
 
 def _kernel(M, rtol=1e-10):
@@ -54,7 +66,7 @@ def _side(A, B1, C1, D11, N, solver):
     """inf γ: N-projected bounded-real LMI in one Lyapunov matrix L ⪰ 0 (A L + L Aᵀ form)."""
     n, nw, nz = A.shape[0], B1.shape[1], C1.shape[0]
     if N.shape[1] == 0:
-        return 0.0, "optimal"          # nothing to constrain: the relaxation allows γ → 0
+        return 0.0, OPTIMAL            # nothing to constrain: the relaxation allows γ → 0
     L = cp.Variable((n, n), symmetric=True)
     g = cp.Variable()
     M = cp.bmat([[A @ L + L @ A.T, L @ C1.T, B1],
@@ -67,11 +79,12 @@ def _side(A, B1, C1, D11, N, solver):
         warnings.simplefilter("ignore", UserWarning)
         try:
             prob.solve(solver=solver)
-        except cp.error.SolverError as exc:
-            return np.nan, f"SolverError: {exc}"
-    if prob.status not in ("optimal", "optimal_inaccurate") or g.value is None:
-        return np.nan, prob.status
-    return float(g.value), prob.status
+        except cp.error.SolverError:
+            return np.nan, SOLVER_ERROR
+    status = SOLVER_STATUS.get(prob.status, NUMERICAL_ERROR)
+    if status not in (OPTIMAL, OPTIMAL_INACCURATE) or g.value is None:
+        return np.nan, status
+    return float(g.value), status
 
 
 def hinf_lower_bound(plant, solver="CLARABEL"):
@@ -86,8 +99,8 @@ def hinf_lower_bound(plant, solver="CLARABEL"):
     Returns
     -------
     dict with ``bound`` (``nan`` when a side failed), ``fi``, ``fc`` (the two
-    levels), ``status`` (the two solver statuses) and ``reliable`` (both
-    ``optimal``: an ``optimal_inaccurate`` primal value can lie far above the
+    levels), ``status`` (the two solver statuses, h2hinf's constants) and ``reliable``
+    (both ``OPTIMAL``: an ``optimal_inaccurate`` primal value can lie far above the
     infimum — COMPleib ROC4, D12 = D21 = 0: γ_FC 20.48 against a full-order
     controller achieving 17.92 — and is then no lower bound at all).
     """
@@ -108,4 +121,4 @@ def hinf_lower_bound(plant, solver="CLARABEL"):
     fc, s2 = _side(A.T, C1.T, B1.T, D11.T, N21, solver)
     bound = max(fi, fc) if np.isfinite(fi) and np.isfinite(fc) else np.nan
     return {"bound": bound, "fi": fi, "fc": fc, "status": (s1, s2),
-            "reliable": bool(np.isfinite(bound) and s1 == s2 == "optimal")}
+            "reliable": bool(np.isfinite(bound) and s1 == s2 == OPTIMAL)}

@@ -66,25 +66,16 @@ import cvxpy as cp
 import numpy as np
 
 from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
-                    OPTIMAL, OPTIMAL_INACCURATE, UNBOUNDED, UNSTABLE, UNVERIFIED, ArgumentError,
+                    OPTIMAL, OPTIMAL_INACCURATE, UNSTABLE, UNVERIFIED, ArgumentError,
                     BackendMissingError, DimensionError, GoalError, Problem, SynthesisResult,
                     UnsupportedSystemError, balance_states, check_float, check_int, scale_states,
                     controller_matrices, h2_riccati_solutions, hinfnorm, lft_matrices, lyap)
 
+from ._bounds import SOLVER_STATUS as _STATUS
 from ._regions import regions_of
 
 
 __all__ = ["synthesize"]
-
-_STATUS = {
-    cp.OPTIMAL: OPTIMAL,
-    cp.OPTIMAL_INACCURATE: OPTIMAL_INACCURATE,
-    cp.INFEASIBLE: INFEASIBLE,
-    cp.INFEASIBLE_INACCURATE: INFEASIBLE_INACCURATE,
-    cp.UNBOUNDED: UNBOUNDED,
-    cp.UNBOUNDED_INACCURATE: UNBOUNDED,
-}
-
 
 def _sym(M):
     return (M + M.T) / 2
