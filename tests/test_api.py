@@ -1,0 +1,237 @@
+"""The public API, each function and option against an oracle the code under test did not produce
+(python-control's own LFT, frequency response, DC gain and Hankel values; SLICOT AB13DD/AB13BD;
+system-theory identities).  Issue 19's list of untested API."""
+
+import control as ct
+import numpy as np
+import pytest
+
+slycot = pytest.importorskip("slycot")
+
+import h2hinf  # noqa: E402
+import lmi  # noqa: E402
+import nonsmooth  # noqa: E402
+from compare.problems import random_plant  # noqa: E402
+from h2hinf import H2, Hinf, Problem, TunableGain  # noqa: E402
+from h2hinf.models import scherer_ex7  # noqa: E402
+
+
+def ab13dd(sys):
+    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    return slycot.ab13dd("C", "I", "S", "D", n, B.shape[1], C.shape[0], A, np.eye(n), B, C, D,
+                         1e-10)[0]
+
+
+def ab13bd(sys):
+    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    return slycot.ab13bd("C", "H", n, B.shape[1], C.shape[0], A, B, C, D)
+
+
+def ct_response(sys, w):
+    """python-control's frequency response, shape (len(w), p, m)."""
+    r = ct.frequency_response(sys, w, squeeze=False).complex
+    return np.moveaxis(r, -1, 0)
+
+
+def stable_sys(seed, n=5, m=2, p=3, D=True):
+    rng = np.random.default_rng(seed)
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    A = Q @ np.diag(rng.uniform(-3, -0.05, n)) @ Q.T + 0.3 * np.triu(rng.standard_normal((n, n)), 1)
+    return ct.ss(A, rng.standard_normal((n, m)), rng.standard_normal((p, n)),
+                 rng.standard_normal((p, m)) if D else np.zeros((p, m)))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_freqresp_matches_python_control(seed):
+    G = stable_sys(seed)
+    w = np.logspace(-2, 2, 40)
+    assert np.allclose(h2hinf.freqresp(G, w), ct_response(G, w), rtol=1e-10, atol=1e-12)
+    assert np.allclose(h2hinf.freqresp(G, np.inf)[0], G.D)          # ω = ∞: the feedthrough
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_balance_and_scale_states_keep_the_response(seed):
+    G = stable_sys(seed)
+    A = np.asarray(G.A) * np.logspace(-4, 4, 5)[None, :]             # badly scaled states
+    G = ct.ss(A - 5 * np.eye(5), G.B, G.C, G.D)
+    d = h2hinf.balance_states(np.asarray(G.A), np.asarray(G.B), np.asarray(G.C))
+    assert np.all(np.log2(d) == np.round(np.log2(d)))                # powers of two: exact
+    As, Bs, Cs = h2hinf.scale_states(d, np.asarray(G.A), np.asarray(G.B), np.asarray(G.C))
+    w = np.logspace(-2, 2, 20)
+    assert np.allclose(ct_response(ct.ss(As, Bs, Cs, G.D), w), ct_response(G, w), rtol=1e-9)
+
+
+def test_stable_unstable_split_is_a_similarity():
+    rng = np.random.default_rng(5)
+    A = np.diag([-1.0, -2.0, 0.5, 3.0]) + 0.2 * np.triu(rng.standard_normal((4, 4)), 1)
+    B, C = rng.standard_normal((4, 2)), rng.standard_normal((2, 4))
+    (As, Bs, Cs), (Au, Bu, Cu) = h2hinf.stable_unstable_split(A, B, C)
+    assert np.all(np.linalg.eigvals(As).real < 0) and np.all(np.linalg.eigvals(Au).real > 0)
+    w = np.logspace(-1, 1, 15)
+    whole = ct_response(ct.ss(A, B, C, 0), w)
+    parts = ct_response(ct.ss(As, Bs, Cs, 0), w) + ct_response(ct.ss(Au, Bu, Cu, 0), w)
+    assert np.allclose(parts, whole, rtol=1e-9)
+
+
+def test_hankel_singular_values_match_python_control():
+    G = stable_sys(7, n=6, D=False)
+    s, nunst = h2hinf.hankel_singular_values(G)
+    assert nunst == 0
+    assert np.allclose(s, ct.hsvd(G), rtol=1e-8)
+
+
+@pytest.mark.parametrize("order", [2, 3, 4])
+def test_balred_truncation_bound_and_matchdc_gain(order):
+    G = stable_sys(11, n=6, D=False)
+    hsv = ct.hsvd(G)
+    w = np.logspace(-3, 3, 2000)
+    for method in ("truncate", "matchdc"):
+        Gr = h2hinf.balred(G, order, method=method)
+        assert Gr.nstates == order and np.all(np.linalg.eigvals(Gr.A).real < 0)
+        err = np.max(np.linalg.norm(ct_response(G, w) - ct_response(Gr, w), ord=2, axis=(1, 2)))
+        # the balanced-truncation error bound 2 Σ discarded σ_i (Glover 1984), both methods
+        assert err <= 2 * hsv[order:].sum() * (1 + 1e-6)
+        if method == "matchdc":
+            assert np.allclose(ct.dcgain(Gr), ct.dcgain(G), rtol=1e-8, atol=1e-12)
+
+
+def test_lft_matrices_and_controller_matrices_match_python_controls_lft():
+    rng = np.random.default_rng(2)
+    P = random_plant(rng, 4, nw=2, nu=1, nz=2, ny=1)
+    P = ct.ss(P.A, P.B, P.C, np.asarray(P.D) + np.pad([[0.3]], ((2, 0), (2, 0))))    # D22 ≠ 0
+    K = ct.ss([[-2.0, 1.0], [0.0, -3.0]], [[1.0], [0.5]], [[0.4, -0.2]], [[-0.1]])
+    prob = Problem(P, 1, 1, objective=Hinf())
+    Ak, Bk, Ck, Dk = h2hinf.controller_matrices(K, 1, 1)
+    assert np.array_equal(Ak, K.A) and np.array_equal(Dk, K.D)
+    cl = h2hinf.lft_matrices(prob.plant, Ak, Bk, Ck, Dk)
+    ref = P.lft(K, nu=1, ny=1)                                       # python-control, u = K y
+    w = np.logspace(-2, 2, 30)
+    assert np.allclose(ct_response(ct.ss(*cl), w), ct_response(ref, w), rtol=1e-9)
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(cl[0])), np.sort_complex(ct.poles(ref)))
+
+
+def _block_plant(seed):
+    """A plant with a gain block v = Δ r in series with the control (r = u, v into the plant)."""
+    rng = np.random.default_rng(seed)
+    G = random_plant(rng, 3, nw=1, nu=1, nz=2, ny=1)
+    A, B, C, D = (np.asarray(M) for M in (G.A, G.B, G.C, G.D))
+    # inputs [w, v, u], outputs [z1, z2, r, y]: the plant is driven by v; r = u
+    B3 = np.hstack([B[:, :1], B[:, 1:], np.zeros((3, 1))])
+    C3 = np.vstack([C[:2], np.zeros((1, 3)), C[2:]])
+    D3 = np.zeros((4, 3))
+    D3[:2, :2], D3[3, :2] = D[:2], D[2]
+    D3[2, 2] = 1.0
+    return ct.ss(A, B3, C3, D3), G
+
+
+def test_with_blocks_and_goal_responses_match_python_controls_lft():
+    P3, G = _block_plant(4)
+    gain = TunableGain("k", 1, 2.0, lower=0.1, upper=10.0)
+    prob = Problem(P3, 1, 1, objective=Hinf(0, [0, 1], input_weight=3.0, output_weight=[1.0, 0.5]),
+                   blocks=[gain])
+    fixed = prob.with_blocks([np.array([2.5])])
+    # oracle: the plant with its control scaled by the gain, closed by python-control
+    ref_plant = ct.ss(G.A, np.hstack([G.B[:, :1], 2.5 * G.B[:, 1:]]), G.C,
+                      np.hstack([G.D[:, :1], 2.5 * G.D[:, 1:]]))
+    K = ct.ss([[-1.0]], [[1.0]], [[0.5]], [[0.1]])
+    w = np.logspace(-2, 2, 25)
+    cl = ref_plant.lft(K, nu=1, ny=1)
+    assert np.all(ct.poles(cl).real < 0)                 # a stabilising K (AB13DD gives L∞ else)
+    wanted = np.diag([1.0, 0.5]) @ ct_response(cl, w)[:, :2, :1] * 3.0
+    got = fixed.goal_responses(K, w)[0]
+    also = prob.goal_responses(K, w, block_values=[np.array([2.5])])[0]
+    assert np.allclose(got, wanted, rtol=1e-9) and np.allclose(also, wanted, rtol=1e-9)
+    # and the state-space value agrees with SLICOT on that channel
+    assert fixed.evaluate(K)["values"][0] == pytest.approx(
+        ab13dd(ct.ss(cl.A, cl.B[:, :1] * 3.0, np.diag([1.0, 0.5]) @ cl.C[:2],
+                     np.diag([1.0, 0.5]) @ cl.D[:2, :1] * 3.0)), rel=1e-7)
+
+
+def test_a_signed_gain_block_tunes_through_zero_and_its_gradient_matches_fd():
+    # TunableGain(log=False): a gain that may change sign, tuned linearly
+    from nonsmooth._closedloop import ClosedLoopMap, Structure
+    P3, _ = _block_plant(6)
+    gain = TunableGain("k", 1, 0.5, lower=-5.0, upper=5.0, log=False)
+    prob = Problem(P3, 1, 1, objective=H2(0, [0, 1]), blocks=[gain])
+    K0 = (np.array([[-1.0]]), np.array([[1.0]]), np.array([[-0.5]]), np.zeros((1, 1)))
+    m = ClosedLoopMap(prob, Structure(1, 1, 1, free={"D": np.zeros((1, 1), bool)}), K0)
+    x = m.x0()
+    cl, aux = m.closed_loop(x)
+    v, pieces = m.goal_pieces(0, cl, aux)
+    g = pieces[0].grad
+    h = 1e-6
+    for i in range(x.size):
+        e = np.zeros(x.size)
+        e[i] = h
+        fd = (m.goal_value(0, m.closed_loop(x + e)[0]) - m.goal_value(0, m.closed_loop(x - e)[0])) / (2 * h)
+        assert g[i] == pytest.approx(fd, rel=1e-5, abs=1e-9)
+    r = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=150)
+    assert r.success and gain.lower <= r.blocks["k"][0] <= gain.upper
+    # the value by SLICOT on the closed loop at the tuned gain
+    val = ab13bd(prob.with_blocks([r.blocks["k"]]).goal_channels(r.K)[0])
+    assert r.values[0] == pytest.approx(val, rel=1e-7)
+
+
+def test_lmi_with_explicit_regions_disk_and_sector():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    r = lmi.synthesize(prob, regions=[lmi.Disk(5.0, 4.9), lmi.Sector(np.pi / 4)])
+    assert r.success
+    lam = ct.poles(P.lft(r.K, nu=1, ny=1))
+    assert np.all(np.abs(lam + 5.0) < 4.9) and np.all(np.abs(np.angle(-lam)) < np.pi / 4)
+    assert r.values[0] <= r.bounds[0] and r.values[0] == pytest.approx(
+        ab13dd(prob.goal_channels(r.K)[0]), rel=1e-6)
+
+
+def test_lmi_hinf_objective_with_h2_constraint_and_three_goals():
+    P, part = scherer_ex7()
+    hinf = Hinf(0, part["hinf_outputs"])
+    h2 = H2(0, part["h2_outputs"])
+    free = lmi.synthesize(Problem(P, 1, 1, objective=hinf)).values[0]
+    h2_alone = lmi.synthesize(Problem(P, 1, 1, objective=h2)).values[0]
+    # (z0 ≤ 2·free is met by controllers — 15.2 — but not certifiable with one shared
+    # Lyapunov pair: the LMI needs z0 ≥ about 21 here, and Clarabel diverges below)
+    prob = Problem(P, 1, 1, objective=hinf,
+                   constraints=[H2(0, part["h2_outputs"], bound=1.2 * h2_alone),
+                                Hinf(0, part["hinf_outputs"][:1], bound=2.5 * free)])
+    r = lmi.synthesize(prob)
+    assert r.success
+    ch = prob.goal_channels(r.K)
+    assert ab13dd(ch[0]) <= r.bounds[0] * (1 + 1e-7)
+    assert ab13bd(ch[1]) <= 1.2 * h2_alone * (1 + 1e-7)
+    assert ab13dd(ch[2]) <= 2.5 * free * (1 + 1e-7)
+    assert r.values[0] >= free * (1 - 1e-6)          # a constrained optimum is no better
+
+
+def test_lmi_condition_option_keeps_certificates_and_conditions_i_minus_xy():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)])
+    plain = lmi.synthesize(prob, retry=False)
+    cond = lmi.synthesize(prob, retry=False, condition=True, slack=0.05)
+    assert plain.success and cond.success
+    # the conditioning solve trades at most the slack for a better-conditioned I - XY
+    assert cond.bounds[0] <= plain.bounds[0] * 1.05 * (1 + 1e-6)
+    c = np.linalg.cond(np.eye(cond.X.shape[0]) - cond.X @ cond.Y)
+    assert c <= np.linalg.cond(np.eye(plain.X.shape[0]) - plain.X @ plain.Y) * (1 + 1e-6)
+    assert ab13bd(prob.goal_channels(cond.K)[0]) <= cond.bounds[0] * (1 + 1e-7)
+
+
+def test_tune_in_parallel_gives_the_serial_result():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    a = nonsmooth.tune(prob, order=1, seed=3, starts=2, maxiter=60)
+    b = nonsmooth.tune(prob, order=1, seed=3, starts=2, maxiter=60, n_jobs=2)
+    assert a.values == b.values and a.best_start == b.best_start
+
+
+def test_tune_pads_a_statespace_start_to_a_higher_order():
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    K1 = nonsmooth.tune(prob, order=1, seed=0, starts=2).K
+    r = nonsmooth.tune(prob, order=3, start=K1, maxiter=100)
+    assert r.K.nstates == 3 and r.success
+    # never worse than its start (both scored by SLICOT)
+    assert ab13dd(prob.goal_channels(r.K)[0]) <= ab13dd(prob.goal_channels(K1)[0]) * (1 + 1e-6)
