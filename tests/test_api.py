@@ -235,3 +235,44 @@ def test_tune_pads_a_statespace_start_to_a_higher_order():
     assert r.K.nstates == 3 and r.success
     # never worse than its start (both scored by SLICOT)
     assert ab13dd(prob.goal_channels(r.K)[0]) <= ab13dd(prob.goal_channels(K1)[0]) * (1 + 1e-6)
+
+
+def test_a_block_on_the_measurement_path_matches_python_controls_lft():
+    # r = y_raw = C2 x + D21 w (the block sees the states), y = v: closing v = Δ r scales the
+    # measurement; every product of the block closing is exercised (a block in series with
+    # the control, r = u, leaves its C-side terms at zero)
+    rng = np.random.default_rng(8)
+    G = random_plant(rng, 3, nw=2, nu=1, nz=2, ny=1)
+    A, B, C, D = (np.asarray(M) for M in (G.A, G.B, G.C, G.D))
+    # inputs [w1, w2, v, u], outputs [z1, z2, r, y]
+    B4 = np.hstack([B[:, :2], np.zeros((3, 1)), B[:, 2:]])
+    C4 = np.vstack([C[:2], C[2:], np.zeros((1, 3))])
+    D4 = np.zeros((4, 4))
+    D4[:2, :2], D4[:2, 3] = D[:2, :2], D[:2, 2]
+    D4[2, :2], D4[2, 3] = D[2, :2], D[2, 2]
+    D4[3, 2] = 1.0
+    gain = TunableGain("s", 1, 1.0, lower=0.1, upper=10.0)
+    prob = Problem(ct.ss(A, B4, C4, D4), 1, 1, objective=Hinf(), blocks=[gain])
+    k = 1.7
+    ref_plant = ct.ss(A, B, np.vstack([C[:2], k * C[2:]]), np.vstack([D[:2], k * D[2:]]))
+    K = ct.ss([[-1.0]], [[1.0]], [[0.3]], [[0.05]])
+    w = np.logspace(-2, 2, 25)
+    cl = ref_plant.lft(K, nu=1, ny=1)
+    got = prob.goal_responses(K, w, block_values=[np.array([k])])[0]
+    assert np.allclose(got, ct_response(cl, w), rtol=1e-9, atol=1e-12)
+    fixed = prob.with_blocks([np.array([k])]).plant
+    assert np.allclose(ct_response(ct.ss(fixed.A, fixed.B, fixed.C, fixed.D), w),
+                       ct_response(ref_plant, w), rtol=1e-9, atol=1e-12)
+
+
+def test_lft_with_d22_and_more_controls_than_measurements_matches_python_control():
+    rng = np.random.default_rng(9)
+    P = random_plant(rng, 4, nw=2, nu=2, nz=3, ny=1)
+    D = np.asarray(P.D).copy()
+    D[3:, 2:] = [[0.2, -0.4]]                                        # D22 ≠ 0, 1×2
+    P = ct.ss(P.A, P.B, P.C, D)
+    K = ct.ss([[-2.0]], [[1.0]], [[0.3], [-0.2]], [[0.1], [0.05]])   # 2 controls, 1 measurement
+    prob = Problem(P, 1, 2, objective=Hinf())
+    cl = h2hinf.lft_matrices(prob.plant, *h2hinf.controller_matrices(K, 2, 1))
+    w = np.logspace(-2, 2, 30)
+    assert np.allclose(ct_response(ct.ss(*cl), w), ct_response(P.lft(K, nu=2, ny=1), w), rtol=1e-9)
