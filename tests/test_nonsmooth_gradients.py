@@ -72,6 +72,13 @@ def test_goal_gradient_matches_finite_differences(kind, seed, weighted):
         d = rng.standard_normal(x.size)
         d /= np.linalg.norm(d)
         assert g @ d == pytest.approx(fd(f, x, d), rel=2e-4, abs=1e-7 * np.linalg.norm(g))
+    # and coordinate by coordinate: the feedthrough entries are scaled ~1e-3 of the rest
+    # (x = entries / their scale), so a random direction hides an error in them (mutmut:
+    # the output weight divided instead of multiplied in the D-part of the lift survived)
+    for i in range(x.size):
+        e = np.zeros(x.size)
+        e[i] = 1.0
+        assert g[i] == pytest.approx(fd(f, x, e), rel=1e-4, abs=1e-6 * np.linalg.norm(g))
 
 
 def test_block_gradient_with_copies_and_log_parameter():
