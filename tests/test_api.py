@@ -276,3 +276,18 @@ def test_lft_with_d22_and_more_controls_than_measurements_matches_python_control
     cl = h2hinf.lft_matrices(prob.plant, *h2hinf.controller_matrices(K, 2, 1))
     w = np.logspace(-2, 2, 30)
     assert np.allclose(ct_response(ct.ss(*cl), w), ct_response(P.lft(K, nu=2, ny=1), w), rtol=1e-9)
+
+
+@pytest.mark.parametrize("d11, d22", [(0.3, 0.7), (0.7, 0.3), (2.9, 1.7), (0.61, 0.13)])
+def test_an_exactly_cancelled_h2_feedthrough_is_zero_not_rounding(d11, d22):
+    # Dk = -d11/(1 - d11 d22) cancels D_cl = d11 + Dk/(1 - d22 Dk) exactly; computed through
+    # the loop inverse it leaves ~1e-16, which would make the H2 norm infinite: the closed
+    # loop's one rounding rule (clean_feedthrough) zeroes it.  Oracle: AB13BD on
+    # python-control's LFT with that residue removed.
+    dk = -d11 / (1 - d11 * d22)
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[d11, 1.0], [1.0, d22]])
+    K = ct.ss([[-2.0]], [[1.0]], [[0.5]], [[dk]])
+    ref = P.lft(K, nu=1, ny=1)
+    assert abs(float(np.asarray(ref.D)[0, 0])) < 1e-15
+    value = Problem(P, 1, 1, objective=H2()).evaluate(K)["values"][0]
+    assert value == pytest.approx(ab13bd(ct.ss(ref.A, ref.B, ref.C, 0.0)), rel=1e-9)
