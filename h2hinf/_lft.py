@@ -15,6 +15,7 @@ Doyle & Glover, Sec. 10.1 and Lemma 10.1; Skogestad & Postlethwaite, App. A.7).
 import numpy as np
 
 from ._exceptions import DimensionError, IllPosedError
+from ._statespace import as_abcd
 
 __all__ = ["augment", "static_lft", "check_well_posed", "lft_matrices", "channel_matrices",
            "clean_feedthrough"]
@@ -117,7 +118,8 @@ def static_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, what="u = K y", gain_fi
     if gain_first:
         # K̃ applied to the plant's outputs first: B2 (K̃ C2), for a gain with few channels
         # (the tunable blocks) on a plant with many inputs
-        KC, KD = (L @ K if L is not None else K) @ C2, (L @ K if L is not None else K) @ D21
+        LK = L @ K if L is not None else K
+        KC, KD = LK @ C2, LK @ D21
         Acl, Bcl = A + B2 @ KC, B1 + B2 @ KD
         Ccl, Dcl = C1 + D12 @ KC, D11 + D12 @ KD
     else:
@@ -140,7 +142,6 @@ def lft_matrices(plant, Ak, Bk, Ck, Dk):
     IllPosedError
         When ``I - D22 Dk`` is singular.
     """
-    from ._statespace import as_abcd
     P = plant
     nu, ny = P.nu, P.ny
     Ak, Bk, Ck, Dk = as_abcd((Ak, Bk, Ck, Dk), "K")

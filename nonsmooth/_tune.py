@@ -225,8 +225,9 @@ def _abscissa_eval(cmap):
 def _inadmissible(cmap, x):
     """Why a stabilised point is still not admissible: marginal poles, or an infinite goal."""
     cl, _ = cmap.closed_loop(x)
-    a = float(np.max(np.linalg.eigvals(cl[0]).real)) if cl[0].size else -np.inf
-    if a >= 0 or not stable_eigs(np.linalg.eigvals(cl[0])):
+    lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0)
+    a = float(np.max(lam.real)) if lam.size else -np.inf
+    if a >= 0 or not stable_eigs(lam):
         return f"stabilisation reached the stability boundary only (spectral abscissa {a:.3g})"
     bad = [cmap.prob.goal_label(j) for j in range(len(cmap.prob.goals))
            if not np.isfinite(cmap.goal_value(j, cl))]
