@@ -6,6 +6,8 @@ Mixed-sensitivity H∞ design (Skogestad & Postlethwaite, Ex. 2.11): plant
 control weight 1.  Run: ``python examples/robust_siso.py``.
 """
 
+import warnings
+
 import control as ct
 import numpy as np
 
@@ -18,7 +20,9 @@ def main():
     g = 200 / (10 * s + 1) / (0.05 * s + 1) ** 2
     M, wb, A = 1.5, 10, 1e-4
     ws = (s / M ** 0.5 + wb) ** 2 / (s + wb * A) ** 2
-    P = ct.ss(ct.augw(g, ws, ct.tf(1, 1)))          # [w] -> [w_S S; K S], y = e
+    with warnings.catch_warnings():      # augw calls python-control's deprecated connect()
+        warnings.simplefilter("ignore", FutureWarning)
+        P = ct.ss(ct.augw(g, ws, ct.tf(1, 1)))      # [w] -> [w_S S; K S], y = e
 
     _, _, gam, _ = ct.hinfsyn(P, 1, 1)                # SB10AD (Riccati), reported γ
     prob = Problem(P, nmeas=1, ncon=1, objective=Hinf())

@@ -74,7 +74,9 @@ class Structure:
     nu, ny : int
     free : dict, optional
         Boolean masks ``{"A": (k, k), "B": (k, ny), "C": (nu, k), "D": (nu, ny)}``;
-        entries marked False keep their start value.  Default: all free.
+        entries marked False keep their start value.  A single ``True``/``False``
+        stands for the whole matrix (``{"A": False, "B": False}``: only ``C``, ``D``
+        tuned).  Default: all free.
     """
 
     def __init__(self, order, nu, ny, free=None):
@@ -101,6 +103,8 @@ class Structure:
                     raise ArgumentError(f"structure mask {key} must be boolean (True = tunable) "
                                         f"or 0/1; got {raw.dtype} values {np.unique(raw)[:4]}")
                 m = raw.astype(bool)
+                if m.ndim == 0:                      # one flag for the whole matrix
+                    m = np.full(shp, bool(m))
             if m.shape != shp:
                 raise DimensionError(f"structure mask {key} has shape {m.shape}; expected {shp}")
             self.masks[key] = m

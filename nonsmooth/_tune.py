@@ -376,8 +376,10 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     seed : int, optional
         Seed of the random starts; results are deterministic for a given seed.
     structure : dict, optional
-        Masks of tunable entries ``{"A", "B", "C", "D"}`` (see
-        :class:`nonsmooth._closedloop.Structure`); fixed entries keep the start's values.
+        Masks of tunable entries ``{"A", "B", "C", "D"}``, each an array or one
+        ``True``/``False`` for the whole matrix (see :class:`nonsmooth.Structure`);
+        fixed entries keep the start's values (a PIDF: ``{"A": False, "B": False}``,
+        ``examples/pid_tuning.py``).
     max_abscissa : float or None, optional
         Every closed-loop pole at ``Re λ ≤ max_abscissa < 0``, a hard constraint (a
         minimum decay rate).  Default ``-1e-7`` rad/s, systune's ``MinDecay``: a loop

@@ -1,0 +1,40 @@
+"""The seed paper's ET-LF payload suspension: design, noise budget, requirements.
+
+A three-stage pendulum (marionette, intermediate mass, mirror) with an
+actuator on each stage must keep the mirror's residual motion below 1e-13 m
+RMS over 0.0116–100 Hz against ground motion, with DAC noise, modulus margin
+(‖W_rob S‖∞ ≤ 1, i.e. |1 + L| ≥ 0.25) and actuator RMS (≤ 10 V) as
+constraints and the actuator gains Ka tuned with the controller
+(:func:`h2hinf.models.etlf_problem`).  :func:`compare.etlf.design` runs the
+pipeline (Riccati start, balanced truncation, :func:`nonsmooth.tune` of K and
+Ka); :func:`compare.etlf.verify` re-checks every requirement against the
+data curves on a frequency grid.  ``python -m paper_figures`` is the full
+version with the figures.
+
+Run: ``python examples/etlf_design.py`` (about half a minute; needs the
+project's data, ``../shared/data`` or ``$H2HINF_DATA``).
+"""
+
+from compare.etlf import design, verify
+
+
+def main(maxiter=40):
+    d = design(maxiter=maxiter, progress=lambda msg: None)
+    v = verify(d.E, d.K, d.Ka)
+    print(f"controller order {d.order}, start: {d.start['source']}, tune: {d.tune.status}")
+    print(f"x_rms over {v['band_hz'][0]:g}–{v['band_hz'][1]:g} Hz: {v['x_rms_m']:.3e} m "
+          "(requirement 1e-13 m)")
+    for src, x in v["x_rms_by_source"].items():
+        print(f"  {src:>14s}: {x:.2e} m")
+    print(f"DAC noise: {v['gamma_dac']:.3f} of the fitted W_dac^-1, {v['gamma_dac_curve']:.3f} of "
+          "the ET-D-LF curve")
+    print(f"‖W_rob S‖∞ {v['gamma_rob']:.3f} (modulus margin {v['modulus_margin']:.3f}), "
+          f"u_rms " + " / ".join(f"{u:.2f}" for u in v["u_rms"]) + " V")
+    print(f"Ka·G(0) [m/V]: " + " / ".join(f"{x:.2e}" for x in v["sizing"]))
+    for req, ok in v["requirements"].items():
+        print(f"  {'met' if ok else 'FAILED':6s} {req}")
+    return d, v
+
+
+if __name__ == "__main__":
+    main()

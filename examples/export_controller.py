@@ -1,0 +1,115 @@
+"""Export a controller for a real-time system: zpk, Tustin with prewarping, second-order sections.
+
+The controller is the full-order H∞ design of ``examples/robust_siso.py``
+(python-control's mixed-sensitivity example, design 2:
+``g = 200/((10s + 1)(0.05s + 1)²)``).  It is
+
+1. written as zeros, poles and gain (continuous time, rad/s);
+2. discretised by the bilinear (Tustin) map prewarped at the loop's
+   crossover ``ω_c``, so that ``K_d(e^{jω_c T}) = K(jω_c)`` exactly there
+   (``control.c2d(K, T, method="tustin", prewarp_frequency=ω_c)``);
+3. checked in the sampled loop: the plant discretised with a zero-order
+   hold at the same rate, the discrete closed loop's poles inside the unit
+   circle, and the sensitivity peak beside the continuous one;
+4. written as second-order sections (``scipy.signal.zpk2sos``), the form a
+   real-time filter bank (LIGO's Foton, for one) takes, from zeros and poles
+   computed without polynomials (:func:`zpk`) and mapped one by one.
+
+Run: ``python examples/export_controller.py``.
+"""
+
+import warnings
+
+import control as ct
+import numpy as np
+from scipy import linalg
+from scipy import signal as sig
+
+import lmi
+from h2hinf import Hinf, Problem
+
+FS = 1000.0         # sample rate [Hz]
+
+
+def design():
+    """``(g, K)``: the plant and the LMI controller of robust_siso design 2.
+
+    ``augw``'s measurement is the error ``e = r - g u``, so ``u = K e`` is the usual
+    negative feedback ``u = -K y`` with the loop gain ``L = g K``.
+    """
+    s = ct.tf("s")
+    g = 200 / (10 * s + 1) / (0.05 * s + 1) ** 2
+    M, wb, A = 1.5, 10, 1e-4
+    ws = (s / M ** 0.5 + wb) ** 2 / (s + wb * A) ** 2
+    with warnings.catch_warnings():      # augw calls python-control's deprecated connect()
+        warnings.simplefilter("ignore", FutureWarning)
+        P = ct.ss(ct.augw(g, ws, ct.tf(1, 1)))
+    r = lmi.synthesize(Problem(P, nmeas=1, ncon=1, objective=Hinf()))
+    return g, r.K
+
+
+def crossover(L, w=np.logspace(-3, 4, 20000)):
+    """Lowest frequency [rad/s] where ``|L(jω)|`` falls through 1."""
+    mag = np.abs(np.squeeze(ct.frequency_response(L, w).complex))
+    i = np.flatnonzero((mag[:-1] >= 1) & (mag[1:] < 1))[0]
+    return float(w[i])
+
+
+def zpk(sys):
+    """Zeros, poles and gain of a SISO state-space system, without polynomials.
+
+    Poles: eigenvalues of ``A``; zeros: the finite generalised eigenvalues of the
+    system pencil ``([[A, B], [C, D]], [[I, 0], [0, 0]])``; gain: matched at one
+    frequency.  ``scipy.signal.ss2zpk`` goes through the characteristic polynomial,
+    whose roots near a double pole (here ``-1e-3 ± 5e-6j`` rad/s, or ``z ≈ 1 - 1e-6``
+    once sampled) are off by ~√ε: 2 % at low frequency on this controller.
+    """
+    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    M = np.block([[A, B], [C, D]])
+    N = np.zeros_like(M)
+    N[:n, :n] = np.eye(n)
+    ev = linalg.eigvals(M, N)
+    zeros = ev[np.isfinite(ev) & (np.abs(ev) < 1e12)]
+    poles = linalg.eigvals(A)
+    s0 = 1j * (1.0 + np.max(np.abs(np.r_[zeros, poles]), initial=0.0))
+    h = (C @ np.linalg.solve(s0 * np.eye(n) - A, B) + D)[0, 0]
+    k = h * np.prod(s0 - poles) / np.prod(s0 - zeros)
+    return zeros, poles, float(k.real)
+
+
+def main(fs=FS):
+    g, K = design()
+    T = 1 / fs
+    Kc = K                                    # u = -Kc y (augw's error convention)
+    wc = crossover(g * Kc)
+    z, p, k = zpk(Kc)
+    print(f"K(s) (u = -K y): {len(z)} zeros, {len(p)} poles, gain {k:.6g}; crossover {wc:.4f} rad/s")
+    for name, v in (("zeros", z), ("poles", p)):
+        print(f"  {name} [rad/s]: " + ", ".join(f"{x.real:.5g}{x.imag:+.5g}j" for x in np.sort_complex(v)))
+    Kd = ct.c2d(ct.ss(Kc), T, method="tustin", prewarp_frequency=wc)
+    gd = ct.c2d(ct.ss(g), T, method="zoh")
+    # the prewarped map matches the continuous controller exactly at ω_c
+    match = abs(np.squeeze(Kd(np.exp(1j * wc * T))) / np.squeeze(Kc(1j * wc)) - 1)
+    Sd = ct.feedback(ct.ss([], [], [], 1.0, dt=T), gd * Kd)
+    Sc = ct.feedback(1, g * Kc)
+    rho = float(np.max(np.abs(Sd.poles())))
+    w = np.logspace(-3, np.log10(np.pi * fs) - 1e-9, 4000)
+    peak_d = float(np.max(np.abs(np.squeeze(Sd(np.exp(1j * w * T))))))
+    peak_c = float(np.max(np.abs(np.squeeze(Sc(1j * w)))))
+    print(f"Tustin at {fs:g} Hz, prewarped at ω_c: |K_d/K - 1| at ω_c = {match:.1e}")
+    print(f"sampled loop (ZOH plant): spectral radius {rho:.6f} (< 1: stable); "
+          f"peak |S| {peak_d:.4f} (continuous {peak_c:.4f})")
+    # sections from the continuous roots, each mapped by the same prewarped bilinear map
+    # (s = 2 f' (z - 1)/(z + 1), f' = ω_c / (2 tan(ω_c T / 2))): root by root, no polynomial
+    zd, pd, kd = sig.bilinear_zpk(z, p, k, wc / (2 * np.tan(wc * T / 2)))
+    sos = sig.zpk2sos(zd, pd, kd)
+    print(f"second-order sections ({len(sos)}; b0 b1 b2 a0 a1 a2):")
+    for row in sos:
+        print("  " + " ".join(f"{c: .10e}" for c in row))
+    return {"K": Kc, "Kd": Kd, "sos": sos, "wc": wc, "match": match, "rho": rho,
+            "peak_sampled": peak_d, "peak_continuous": peak_c, "g": g, "T": T}
+
+
+if __name__ == "__main__":
+    main()
