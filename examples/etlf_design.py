@@ -1,9 +1,11 @@
-"""The seed paper's ET-LF payload suspension: design, noise budget, requirements.
+"""
+The seed paper's ET-LF payload suspension: design, noise budget, requirements
+===============================================================================
 
 A three-stage pendulum (marionette, intermediate mass, mirror) with an
 actuator on each stage must keep the mirror's residual motion below 1e-13 m
 RMS over 0.0116–100 Hz against ground motion, with DAC noise, modulus margin
-(‖W_rob S‖∞ ≤ 1, i.e. |1 + L| ≥ 0.25) and actuator RMS (≤ 10 V) as
+(``‖W_rob S‖∞ ≤ 1``, i.e. ``|1 + L| ≥ 0.25``) and actuator RMS (≤ 10 V) as
 constraints and the actuator gains Ka tuned with the controller
 (:func:`h2hinf.models.etlf_problem`).  :func:`compare.etlf.design` runs the
 pipeline (Riccati start, balanced truncation, :func:`nonsmooth.tune` of K and

@@ -1,4 +1,6 @@
-"""Export a controller for a real-time system: zpk, Tustin with prewarping, second-order sections.
+"""
+Export a controller for a real-time system: zpk, Tustin with prewarping, second-order sections
+================================================================================================
 
 The controller is the full-order H∞ design of ``examples/robust_siso.py``
 (python-control's mixed-sensitivity example, design 2:

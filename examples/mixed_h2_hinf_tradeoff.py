@@ -1,4 +1,6 @@
-"""Scherer, Gahinet & Chilali (1997), Example 7: minimise H2 subject to H∞ ≤ γ0.
+"""
+Scherer, Gahinet & Chilali (1997), Example 7: minimise H2 subject to H∞ ≤ γ0
+==============================================================================
 
 The LMI trade-off curve (full order, pole region Re λ < -0.5) and a first-order
 controller refined by ``nonsmooth.tune`` from the LMI controller, each value

@@ -1,4 +1,6 @@
-"""A PIDF controller tuned against an H2 and an H∞ goal, on a plant built by signal names.
+"""
+A PIDF controller tuned against an H2 and an H∞ goal, on a plant built by signal names
+========================================================================================
 
 The plant ``G(s) = 1/(s + 1)³`` is wired with ``control.interconnect``: an
 input disturbance ``d1``, a slow load ``1/(10 s + 1)`` (the H2 channel: the

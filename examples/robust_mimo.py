@@ -1,4 +1,6 @@
-"""python-control's ``examples/robust_mimo.py`` with h2hinf beside ``hinfsyn``.
+"""
+python-control's ``examples/robust_mimo.py`` with h2hinf beside ``hinfsyn``
+=============================================================================
 
 Mixed-sensitivity H∞ design of a 2×2 plant with a right-half-plane zero at
 s = 0.5 (Skogestad & Postlethwaite, *Multivariable Feedback Control*, Ex. 3.8):

@@ -1,4 +1,6 @@
-"""python-control's ``examples/robust_siso.py``, design 2, with h2hinf beside ``hinfsyn``.
+"""
+python-control's ``examples/robust_siso.py``, design 2, with h2hinf beside ``hinfsyn``
+========================================================================================
 
 Mixed-sensitivity H∞ design (Skogestad & Postlethwaite, Ex. 2.11): plant
 ``g = 200/((10s + 1)(0.05s + 1)²)``, sensitivity weight

@@ -41,7 +41,7 @@ class DecayRate:
 
 @dataclass(frozen=True)
 class Disk:
-    """All closed-loop poles in the disk |λ + center| < radius."""
+    """All closed-loop poles in the disk ``|λ + center| < radius``."""
 
     center: float
     radius: float
@@ -62,7 +62,7 @@ class Disk:
 
 @dataclass(frozen=True)
 class Sector:
-    """All closed-loop poles in the sector |arg(-λ)| < theta (damping ≥ cos theta)."""
+    """All closed-loop poles in the sector ``|arg(-λ)| < theta`` (damping ≥ cos theta)."""
 
     theta: float
 

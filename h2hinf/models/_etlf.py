@@ -231,7 +231,7 @@ def _mag(sys, f):
 
 
 def detailed_disturbance_asd(f, params=ETLFParams(), path=None):
-    """x_m(f) = |T_pend(f)| · ISI_6D(f): mirror motion from the platform [m/√Hz]."""
+    """``x_m(f) = |T_pend(f)| · ISI_6D(f)``: mirror motion from the platform [m/√Hz]."""
     params = _params(params)
     T = pendulum(params)[2, 0]
     return _mag(T, f) * platform_asd(f, path)
