@@ -386,5 +386,6 @@ def test_infeasibility_message_claims_only_what_is_proven():
     r = lmi.synthesize(prob, regions=[lmi.DecayRate(0.5)])
     assert not r.success
     assert "best achievable" not in r.message
+    assert "scal" not in r.message                      # no rescaling advice for an infeasible spec
     assert "proven lower bound" in r.message            # γ_opt 9.508 > 5: proven impossible
     assert r.status == INFEASIBLE and r.infeasible_goals == [1]
