@@ -113,5 +113,21 @@ def main(fs=FS):
             "peak_sampled": peak_d, "peak_continuous": peak_c, "g": g, "T": T}
 
 
+def plot(out):
+    """|K| continuous, |K_d| discrete and the second-order sections' response, to Nyquist."""
+    import matplotlib.pyplot as plt
+    T = out["T"]
+    w = np.logspace(-4, np.log10(np.pi / T), 500)
+    _, h = sig.sosfreqz(out["sos"], worN=w * T)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.loglog(w, np.abs(np.squeeze(out["K"](1j * w))), label="K(jω)")
+    ax.loglog(w, np.abs(np.squeeze(out["Kd"](np.exp(1j * w * T)))), "--", label="Tustin, prewarped")
+    ax.loglog(w, np.abs(h), ":", label="second-order sections")
+    ax.axvline(out["wc"], c="k", lw=0.6)
+    ax.set(xlabel="ω [rad/s]", ylabel="|K|", title="controller: continuous vs sampled (ω_c marked)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+
+
 if __name__ == "__main__":
-    main()
+    plot(main())

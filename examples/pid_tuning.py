@@ -113,5 +113,20 @@ def main(n_grid=11, maxiter=200):
     return r, (kp, ki, kd), g_ref, v_ref
 
 
+def plot(r):
+    """|S| and the response of ``y_p`` to a unit step of the load ``d1``, tuned PIDF."""
+    import matplotlib.pyplot as plt
+    cl = plant().lft(r.K, nu=1, ny=1)                     # [d1, d2] -> [yp, zu, e]
+    w = np.logspace(-2, 2, 400)
+    fig, (a1, a2) = plt.subplots(1, 2, figsize=(8, 3.2))
+    a1.loglog(w, np.abs(np.squeeze(cl[2, 1](1j * w))))
+    a1.axhline(S_MAX, ls="--", c="k", lw=0.8)
+    a1.set(xlabel="ω [rad/s]", ylabel="|S|", title="sensitivity (bound dashed)")
+    t, y = ct.step_response(cl[0, 0], np.linspace(0, 40, 800))
+    a2.plot(t, y)
+    a2.set(xlabel="t [s]", ylabel="y_p", title="step of the load d1")
+    fig.tight_layout()
+
+
 if __name__ == "__main__":
-    main()
+    plot(main()[0])

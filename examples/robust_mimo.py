@@ -64,5 +64,19 @@ def main(designs=DESIGNS):
     return rows
 
 
+def plot(rows):
+    """Singular values of the sensitivity ``S = (I + G K)⁻¹`` of each LMI design."""
+    import matplotlib.pyplot as plt
+    w = np.logspace(-3, 3, 400)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    for i, ((wb1, wb2), *_, r) in enumerate(rows, 1):
+        S = ct.feedback(ct.ss([], [], [], np.eye(2)), plant() * r.K)
+        sv = np.linalg.svd(np.moveaxis(ct.frequency_response(S, w).complex, -1, 0), compute_uv=False)
+        ax.loglog(w, sv[:, 0], label=f"design {i}: σ̄(S), ω_b = ({wb1:g}, {wb2:g})")
+    ax.set(xlabel="ω [rad/s]", ylabel="σ̄(S)", title="LMI designs: largest singular value of S")
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+
+
 if __name__ == "__main__":
-    main()
+    plot(main())
