@@ -32,7 +32,7 @@ def main(maxiter=40):
           "the ET-D-LF curve")
     print(f"‖W_rob S‖∞ {v['gamma_rob']:.3f} (modulus margin {v['modulus_margin']:.3f}), "
           f"u_rms " + " / ".join(f"{u:.2f}" for u in v["u_rms"]) + " V")
-    print(f"Ka·G(0) [m/V]: " + " / ".join(f"{x:.2e}" for x in v["sizing"]))
+    print("Ka·G(0) [m/V]: " + " / ".join(f"{x:.2e}" for x in v["sizing"]))
     for req, ok in v["requirements"].items():
         print(f"  {'met' if ok else 'FAILED':6s} {req}")
     return d, v

@@ -15,18 +15,7 @@ from compare.problems import random_plant  # noqa: E402
 from h2hinf import H2, Hinf, Problem, TunableGain  # noqa: E402
 from h2hinf.models import scherer_ex7  # noqa: E402
 
-
-def ab13dd(sys):
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    return slycot.ab13dd("C", "I", "S", "D", n, B.shape[1], C.shape[0], A, np.eye(n), B, C, D,
-                         1e-10)[0]
-
-
-def ab13bd(sys):
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    return slycot.ab13bd("C", "H", n, B.shape[1], C.shape[0], A, B, C, D)
+from conftest import ab13bd, ab13dd  # noqa: E402
 
 
 def ct_response(sys, w):

@@ -9,7 +9,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from conftest import data_file
+from conftest import ab13bd, ab13dd, data_file
 
 slycot = pytest.importorskip("slycot")
 
@@ -18,18 +18,6 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 def _load(name):
     return runpy.run_path(str(EXAMPLES / name), run_name="example")
-
-
-def ab13dd(sys):
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    return slycot.ab13dd("C", "I", "S", "D", n, B.shape[1], C.shape[0], A, np.eye(n), B, C, D,
-                         1e-10)[0]
-
-
-def ab13bd(sys):
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    return slycot.ab13bd("C", "H", A.shape[0], B.shape[1], C.shape[0], A, B, C, D)
 
 
 def test_every_example_is_tested():
