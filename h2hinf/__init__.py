@@ -19,7 +19,7 @@ from ._lft import augment, channel_matrices, lft_matrices, static_lft
 from ._lyapunov import lyap
 from ._plant import Plant
 from ._problem import Problem, controller_matrices
-from ._reduce import balred, hankel_singular_values, stable_unstable_split
+from ._reduce import balred, hankel_singular_values, reduce_controller, stable_unstable_split
 from ._results import (CONSTRAINTS_VIOLATED, CONVERGED, INFEASIBLE, INFEASIBLE_INACCURATE,
                        MAXITER, NUMERICAL_ERROR, OPTIMAL, OPTIMAL_INACCURATE, SOLUTION_PRESENT,
                        SOLVER_ERROR, STALLED, UNBOUNDED, UNSTABLE, UNVERIFIED, SynthesisResult)
@@ -41,7 +41,7 @@ __all__ = [
     # state space, closed loops, reduction, Riccati designs
     "as_abcd", "balance_states", "scale_states", "lft_matrices", "static_lft", "augment", "channel_matrices",
     "controller_matrices",
-    "lyap", "balred", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
+    "lyap", "balred", "reduce_controller", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
     "h2_riccati_solutions",
     # results and their status constants
     "SynthesisResult", "OPTIMAL", "OPTIMAL_INACCURATE", "INFEASIBLE", "INFEASIBLE_INACCURATE",

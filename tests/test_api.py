@@ -280,3 +280,58 @@ def test_an_exactly_cancelled_h2_feedthrough_is_zero_not_rounding(d11, d22):
     assert abs(float(np.asarray(ref.D)[0, 0])) < 1e-15
     value = Problem(P, 1, 1, objective=H2()).evaluate(K)["values"][0]
     assert value == pytest.approx(ab13bd(ct.ss(ref.A, ref.B, ref.C, 0.0)), rel=1e-9)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_reduce_controller_obeys_the_small_gain_theorem_and_keeps_the_minimal_loop(seed):
+    """reduce_controller: wherever SLICOT's ‖(K_r − K)(I − G K)⁻¹ G‖∞ < 1, python-control's
+    closed loop with K_r is stable (Anderson–Liu); at K's own order the loop is K's; the
+    weighted truncation never keeps more states than asked."""
+    rng = np.random.default_rng(100 + seed)
+    P = random_plant(rng, 8, nw=2, nu=1, nz=2, ny=1)
+    prob = Problem(P, 1, 1, objective=H2())
+    K = h2hinf.riccati_h2(prob.plant, [0, 1], [0, 1]).K              # LQG, 8 states
+    G = P[2, 2]
+    W = ct.feedback(G, K, sign=1)                                    # (I - G K)^-1 G, u = K y
+    full = h2hinf.reduce_controller(prob, K, 8)
+    w = np.logspace(-2, 2, 7)
+    np.testing.assert_allclose(ct_response(full, w), ct_response(K, w), rtol=1e-9)
+    checked = 0
+    for k in range(1, 8):
+        Kr = h2hinf.reduce_controller(prob, K, k)
+        assert Kr.nstates <= k
+        if ab13dd((Kr - K) * W) < 1:
+            checked += 1
+            assert np.max(P.lft(Kr, nu=1, ny=1).poles().real) < 0
+    assert checked >= 1
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_reduce_controller_is_enns_weighted_truncation(seed):
+    """Against an independent Enns truncation: the weight by python-control's feedback, the
+    Gramians by SLICOT (control.gram), square-root balancing; same transfer function."""
+    rng = np.random.default_rng(200 + seed)
+    P = random_plant(rng, 6, nw=2, nu=1, nz=2, ny=1)
+    prob = Problem(P, 1, 1, objective=H2())
+    K = h2hinf.riccati_h2(prob.plant, [0, 1], [0, 1]).K
+    if np.max(K.poles().real) >= 0:
+        pytest.skip("unstable LQG controller: the reference below handles stable ones")
+    W = ct.feedback(P[2, 2], K, sign=1)
+    Ak, Bk, Ck, Dk = (np.asarray(M) for M in (K.A, K.B, K.C, K.D))
+    Aw, Bw, Cw, Dw = (np.asarray(M) for M in (W.A, W.B, W.C, W.D))
+    nk, nw = Ak.shape[0], Aw.shape[0]
+    cascade = ct.ss(np.block([[Ak, Bk @ Cw], [np.zeros((nw, nk)), Aw]]), np.vstack([Bk @ Dw, Bw]),
+                    np.hstack([Ck, Dk @ Cw]), Dk @ Dw)
+    Pg = np.asarray(ct.gram(cascade, "c"))[:nk, :nk]
+    Qg = np.asarray(ct.gram(K, "o"))
+    Lp, Lq = np.linalg.cholesky(Pg), np.linalg.cholesky(Qg)
+    U, s, Vt = np.linalg.svd(Lq.T @ Lp)
+    w = np.logspace(-2, 2, 9)
+    for k in (2, 4):
+        if s[k - 1] < 1.5 * s[k]:
+            continue                              # a near tie: the truncation is not unique
+        sk = s[:k] ** -0.5
+        Tl, Tr = (sk[:, None] * U[:, :k].T) @ Lq.T, Lp @ Vt[:k].T * sk[None, :]
+        ref = ct.ss(Tl @ Ak @ Tr, Tl @ Bk, Ck @ Tr, Dk)
+        Kr = h2hinf.reduce_controller(prob, K, k)
+        np.testing.assert_allclose(ct_response(Kr, w), ct_response(ref, w), rtol=1e-6, atol=1e-9)
