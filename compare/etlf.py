@@ -11,28 +11,30 @@ Stages (each timed):
    sizing scaled into the DAC bound (the model's neutral start, ``E.Ka.initial``, gives
    no stabilising truncated start yet; issue 14).
 3. ``start``: a full-order H2 Riccati controller (:func:`h2hinf.riccati_h2`, on the
-   channel [w_x, w_u, n] → [z_p, z_u]), or with ``lmi_options`` the full-order LMI
-   controller of :func:`lmi_problem` where it verifies (with Clarabel it does not
-   solve this problem in double precision: ``python -m compare etlf-lmi``), reduced to
-   the lowest order whose balanced truncation meets every requirement.
-4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka (with
-   ``min_decay``, every closed-loop pole decaying at that rate or faster).
-5. ``search`` (opt-in, ``search=True``): continuation to lower orders — the order-k
-   design truncated by one state starts the order-(k−1) tune — while the tune ends
-   feasible (:func:`design`).
+   channel [w_x, w_u, n] → [z_p, z_u]) of the model with the start's sensing noise
+   ``start_eps`` (a homotopy: more noise, fewer states needed), or with ``lmi_options``
+   the full-order LMI controller where it verifies (with Clarabel it does not solve this
+   problem in double precision: ``python -m compare etlf-lmi``), reduced by
+   :func:`h2hinf.reduce_controller` to the lowest order whose loop meets every goal.
+4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka on the true model,
+   every closed-loop pole at Re ≤ −``min_decay`` (0.01 rad/s by default).
+5. ``search``: continuation to lower orders — the order-k design, reduced by one state,
+   starts the order-(k−1) tune — while the designs meet every requirement (:func:`design`).
 6. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
    grid (no closed-loop state-space matrix) — and every requirement checked against
    the *data* (the detailed disturbance x_m, the ET-D-LF DAC curve).
 """
 
 import time
+from dataclasses import replace
 
 import control as ct
 import numpy as np
 from scipy.optimize import OptimizeResult
 
 import nonsmooth
-from h2hinf import H2, Problem, balred, check_float, freqresp, hinfnorm, riccati_h2
+from h2hinf import (H2, H2HinfError, Problem, balred, check_float, freqresp, hinfnorm,
+                    reduce_controller, riccati_h2)
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
 
@@ -60,41 +62,53 @@ def _riccati_start(E, Ka):
 
 
 def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
-           lmi_options=None, min_decay=0.0, search=False):
-    """The ET-LF design: sizing, a full-order start, reduction, refinement, order search.
+           lmi_options=None, min_decay=0.01, start_eps=1e-13):
+    """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.
 
     Parameters
     ----------
     order : int, optional
-        Controller order; default: the lowest order found (below).
+        Controller order.  Default: the lowest order meeting every requirement, found by
+        continuation (below).  Below the lowest order whose reduced start meets every
+        goal (``k_min``), the continuation goes down to it (or to the first order whose
+        tune ends infeasible) and returns that design whatever it meets; above it, the
+        ``k_min`` design, padded, starts the tune at ``order``.
     maxiter : int
         Iterations of :func:`nonsmooth.tune` per order.
-    lmi_options : dict, optional
-        Keyword arguments of :func:`lmi.synthesize` (e.g. ``solver="SDPA"`` with its
-        options) for a full-order LMI start on :func:`lmi_problem`; where it fails or is
-        not asked for, the start is the H2 Riccati controller, and ``d["start"]`` says
-        which and why.
     min_decay : float
-        Damping floor [rad/s]: every closed-loop pole of the design has Re ≤ −min_decay
-        (0, the default: none; 0.01 with ``search``, measured below).
-    search : bool
-        After tuning at the lowest order whose truncated start meets every requirement
-        (``k_min``), continue downwards — the order-k design, truncated by one state,
-        starts the order-(k−1) tune — while the tune ends feasible: without ``order``
-        the design is the lowest feasible order; with ``order < k_min`` the
-        continuation goes down to it (or ends at the first infeasible order, reported
-        as the design).  ``d["orders"]``: each order's outcome.  Off by default: the
-        outcome depends on the optimisation path, which differs between runs (BLAS
-        rounding): 18 → 16 in 141 s in one venv, 829 s for 18 → 17 in another.
-        Without it a given order is reached by truncation.
+        Damping floor [rad/s]: every closed-loop pole at Re ≤ −min_decay, a hard
+        constraint of the tune and a requirement of :func:`verify` (0: only the tuner's
+        1e-7 default).
+    start_eps : float or None
+        Sensing noise [m/√Hz] of the model the full-order Riccati start is computed on
+        (``None``: the true ε of ``params``).  A homotopy in the noise level: with more
+        sensing noise the H2 controller has a lower bandwidth and reduces to fewer states
+        (the ET-LF default model: the lowest order whose reduced start meets every goal
+        is 13 from ε = 1e-18 and 10 from 1e-13); the design is then tuned and verified on
+        the true model.
+    lmi_options : dict, optional
+        Keyword arguments of :func:`lmi.synthesize` (e.g. ``solver="SDPA"``) for a
+        full-order LMI start on the start model's :func:`lmi_problem`; where it fails or
+        is not asked for, the start is the H2 Riccati controller; ``d["start"]`` says which
+        and why.
 
     Returns
     -------
-    dict
-        ``E``, ``K``, ``Ka``, ``order``, ``k_min`` (lowest order by truncation alone),
-        ``orders``, ``tune`` (the chosen order's result), ``start``, ``times``, ...
+    Design
+        ``E``, ``K``, ``Ka``, ``order``, ``k_min`` (lowest order whose reduced start meets
+        every goal), ``orders`` (each tuned order: values, Ka, ``requirements_met``),
+        ``tune`` (the chosen order's result), ``start``, ``times``, ...
+
+    Notes
+    -----
+    The start is reduced by :func:`h2hinf.reduce_controller` (balanced truncation with the
+    loop's stability weight) to the lowest order ``k_min`` whose loop meets every goal; the
+    tune at ``k_min`` keeps K and Ka feasible; then the order-k design, reduced by one state,
+    starts the order-(k − 1) tune while the designs meet every requirement (:func:`verify`,
+    against the data curves).
     """
     min_decay = check_float(min_decay, "min_decay", low=0.0)
+    start_eps = check_float(start_eps, "start_eps", low=0.0, low_open=True, allow_none=True)
     times = {}
     t0 = time.perf_counter()
     E = etlf_problem(params, path=data_path)
@@ -118,12 +132,17 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
              f"(open-loop DAC peak {min(g_dac, 0.99):.3f} of W_dac^-1)")
 
     t0 = time.perf_counter()
-    K_full, ric_info = _riccati_start(E, Ka)[:2]
-    start = {"source": "riccati", "why": "LMI not asked for (lmi_options=None): with Clarabel it "
-             "does not solve this problem in double precision (python -m compare etlf-lmi)"}
+    E_start = E if start_eps is None else etlf_problem(replace(params, eps=start_eps), path=data_path)
+    K_full, ric_info = _riccati_start(E_start, Ka)[:2]
+    start = {"source": "riccati", "model": f"sensing noise ε = {E_start.params.eps:g} m/√Hz"
+             + (" (the start's synthesis model; the design is tuned and verified on the true "
+                f"ε = {params.eps:g})" if start_eps is not None else ""),
+             "reduction": "h2hinf.reduce_controller (stability-weighted balanced truncation)",
+             "why": "LMI not asked for (lmi_options=None): with Clarabel it does not solve this "
+                    "problem in double precision (python -m compare etlf-lmi)"}
     if lmi_options is not None:
         import lmi
-        r = lmi.synthesize(lmi_problem(E, Ka), **lmi_options)
+        r = lmi.synthesize(lmi_problem(E_start, Ka), **lmi_options)
         start["lmi"] = {"status": r.status, "message": r.message, "bounds": list(r.bounds),
                         "values": list(r.values), "seconds": time.perf_counter() - t0}
         if r.success:
@@ -134,74 +153,84 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         progress(f"[lmi] {r.status}: bounds {np.round(r.bounds, 4)}, values "
                  f"{np.round(r.values, 4)} -> start from {start['source']}")
     P0 = prob.with_blocks([Ka])
+
+    def reduced(K, Ka_k, k):
+        try:
+            return reduce_controller(prob, K, k, block_values=[Ka_k])
+        except H2HinfError:                       # an order the reduction cannot reach
+            return None
+
     k_min = None
     for k in range(1, K_full.nstates + 1):
-        try:
-            Kr = balred(K_full, k)
-        except Exception:  # noqa: BLE001 - orders that cannot be reached are skipped
-            continue
-        if P0.evaluate(Kr)["feasible"]:
+        Kr = reduced(K_full, Ka, k)
+        if Kr is not None and P0.evaluate(Kr)["feasible"]:
             k_min = k
             break
-    target = order
     if k_min is None:
-        k_min = K_full.nstates                  # no truncation meets every requirement
-    # with the search, an order below k_min is reached by continuation; without, by truncation
-    order = k_min if order is None or (search and order < k_min) else order
-    K_start = balred(K_full, order)
+        k_min = K_full.nstates                  # no reduction meets every goal
+    target = order
+    first = k_min
+    K_start = reduced(K_full, Ka, first)
+    if K_start is None:
+        K_start = balred(K_full, first)
     times["start"] = time.perf_counter() - t0
     ev0 = P0.evaluate(K_start)
-    progress(f"[start] {start['source']} controller ({K_full.nstates} states) reduced to {order} "
-             f"(lowest order meeting every requirement by truncation: {k_min}); "
-             f"feasible={ev0['feasible']} ({times['start']:.1f} s)")
+    progress(f"[start] {start['source']} controller ({K_full.nstates} states, {start['model']}) "
+             f"reduced to {first} (lowest order whose weighted truncation meets every goal: "
+             f"{k_min}); feasible={ev0['feasible']} ({times['start']:.1f} s)")
 
     t0 = time.perf_counter()
     floor = -min_decay if min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
-
     orders = []
 
     def run(k, K0, Ka0):
         tk = time.perf_counter()
         r = nonsmooth.tune(prob, order=k, start=K0, seed=seed, maxiter=maxiter,
                            block_start=[Ka0], max_abscissa=floor)
-        orders.append(_order_record(k, r, time.perf_counter() - tk))
-        # usable to continue from: stable and every goal met (the damping floor may still
-        # be violated: the next order's tune starts from it and is held to the floor too)
-        return r, r.goals_met
+        v = verify(E, r.K, r.blocks["Ka"], data_path=data_path, min_decay=min_decay) \
+            if r.goals_met else None
+        met = v is not None and all(v["requirements"].values())
+        orders.append(_order_record(k, r, time.perf_counter() - tk) | {"requirements_met": met})
+        progress(f"[tune] order {k}: {r.status}, every requirement met: {met} "
+                 f"({orders[-1]['seconds']:.1f} s)")
+        return r, met
 
-    res, usable = run(order, K_start, Ka)
-    first = res
-    progress(f"[tune] order {order}: {res.status}: {res.message} ({orders[-1]['seconds']:.1f} s)")
-    chain = [(order, res)] if usable else []
-    if search and usable and (target is None or target < order):
-        K_k, Ka_k = res.K, res.blocks["Ka"]
-        for k in range(order - 1, (target or 1) - 1, -1):
-            rk, usable = run(k, K_k, Ka_k)
-            progress(f"[search] order {k}: {rk.status}, feasible={rk.success} "
-                     f"({orders[-1]['seconds']:.1f} s)")
-            if not usable:
-                break
-            chain.append((k, rk))
-            K_k, Ka_k = rk.K, rk.blocks["Ka"]
-    feasible = [(k, r) for k, r in chain if r.success]
-    if target is not None and chain and chain[-1][0] == target:
-        order, res = chain[-1]
-        source = "nonsmooth.tune" + ("" if res.success else " (infeasible at this order)")
-    elif feasible:
-        order, res = feasible[-1]                 # the lowest feasible order
+    # continuation: the order-k design, reduced by one state with the loop's weight, starts the
+    # order-(k - 1) tune, while the designs meet every requirement (or down to a given order)
+    k, K_k, Ka_k = first, K_start, Ka
+    chain = []
+    while k >= 1:
+        rk, met = run(k, K_k, Ka_k)
+        chain.append((k, rk, met))
+        if (target is None and not met) or (target is not None and k <= target) or \
+                (target is not None and target > first):
+            break
+        if not rk.goals_met:
+            break
+        K_next = reduced(rk.K, rk.blocks["Ka"], k - 1)
+        if K_next is None:
+            break
+        k, K_k, Ka_k = k - 1, K_next, rk.blocks["Ka"]
+    if target is not None and target > first and chain[0][1].goals_met:
+        # above the lowest reduced start: the k_min design, padded, starts the tune (its objective
+        # is never worse; the band x_rms against the data may be)
+        rk, met = run(target, chain[0][1].K, chain[0][1].blocks["Ka"])
+        chain.append((target, rk, met))
+    good = [(k, r) for k, r, met in chain if met]
+    if target is not None:
+        order, res = chain[-1][:2]
+        source = "nonsmooth.tune" + ("" if chain[-1][2] else " (a requirement fails at this order)")
+    elif good:
+        order, res = good[-1]                   # the lowest order meeting every requirement
         source = "nonsmooth.tune"
-    elif chain:
-        order, res = chain[-1]
-        source = "nonsmooth.tune (no order met every requirement)"
     else:
-        res = None
-        source = "truncated start (the tune ended infeasible)"
-    K, Ka_final = (res.K, res.blocks["Ka"]) if res is not None else (K_start, Ka)
-    res = first if res is None else res
+        order, res = chain[0][:2]
+        source = "nonsmooth.tune (no order met every requirement)"
     times["tune"] = time.perf_counter() - t0
-    return Design(E=E, K=K, Ka=np.asarray(Ka_final), tune=res, K_full=K_full, order=order,
-                  k_min=k_min, orders=orders, riccati=ric_info, times=times, start=start,
-                  controller_source=source, start_values=ev0["values"], min_decay=min_decay)
+    return Design(E=E, K=res.K, Ka=np.asarray(res.blocks["Ka"]), tune=res, K_full=K_full,
+                  order=order, k_min=k_min, orders=orders, riccati=ric_info, times=times,
+                  start=start, controller_source=source, start_values=ev0["values"],
+                  min_decay=min_decay)
 
 
 class Design(OptimizeResult):

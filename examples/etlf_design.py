@@ -8,7 +8,7 @@ RMS over 0.0116–100 Hz against ground motion, with DAC noise, modulus margin
 (``‖W_rob S‖∞ ≤ 1``, i.e. ``|1 + L| ≥ 0.25``) and actuator RMS (≤ 10 V) as
 constraints and the actuator gains Ka tuned with the controller
 (:func:`h2hinf.models.etlf_problem`).  :func:`compare.etlf.design` runs the
-pipeline (Riccati start, balanced truncation, :func:`nonsmooth.tune` of K and
+pipeline (Riccati start, weighted reduction, :func:`nonsmooth.tune` of K and
 Ka); :func:`compare.etlf.verify` re-checks every requirement against the
 data curves on a frequency grid.  ``python -m paper_figures`` is the full
 version with the figures.
@@ -20,8 +20,8 @@ project's data, ``../shared/data`` or ``$H2HINF_DATA``).
 from compare.etlf import design, verify
 
 
-def main(maxiter=40):
-    d = design(maxiter=maxiter, progress=lambda msg: None)
+def main(maxiter=40, order=None):
+    d = design(order=order, maxiter=maxiter, progress=lambda msg: None)
     v = verify(d.E, d.K, d.Ka)
     print(f"controller order {d.order}, start: {d.start['source']}, tune: {d.tune.status}")
     print(f"x_rms over {v['band_hz'][0]:g}–{v['band_hz'][1]:g} Hz: {v['x_rms_m']:.3e} m "

@@ -28,7 +28,7 @@ from ._stability import is_hurwitz, stable_eigs
 from ._statespace import as_abcd, balance_states, scale_states
 from ._validate import check_float, check_int
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     # problems and goals

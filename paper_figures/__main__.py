@@ -1,7 +1,7 @@
 """``python -m paper_figures --out DIR``: the seed paper's ET-LF case, end to end.
 
-Builds the ET-LF generalized plant, designs a controller (Riccati start,
-non-smooth refinement of K and Ka, optionally an order search), verifies every requirement independently
+Builds the ET-LF generalized plant, designs a controller (Riccati start, weighted reduction,
+non-smooth refinement of K and Ka, an order search by continuation), verifies every requirement independently
 (state-space norms and a frequency-domain LFT grid), and writes the paper's
 figures (PNG + PDF), the actuator table (Markdown + CSV) and ``results.json``.
 The data files are read from ``$H2HINF_DATA`` or ``../shared/data``.
@@ -48,16 +48,15 @@ def main(argv=None):
     ap.add_argument("--modulus-margin", type=float, default=0.25)
     ap.add_argument("--dac-noise", type=float, default=1e-8, help="V/√Hz per DAC channel")
     ap.add_argument("--order", type=int, default=None,
-                    help="controller order (default: the lowest order whose truncated start meets "
-                         "every requirement, or with --search the lowest feasible order found)")
+                    help="controller order (default: the lowest order meeting every requirement, "
+                         "by continuation from the lowest reduced start that meets every goal)")
     ap.add_argument("--maxiter", type=int, default=40, help="non-smooth iterations per order")
-    ap.add_argument("--min-decay", type=float, default=0.0,
+    ap.add_argument("--min-decay", type=float, default=0.01,
                     help="damping floor: every closed-loop pole at Re <= -min_decay [rad/s] "
-                         "(0: none; 0.01 with --search was measured)")
-    ap.add_argument("--search", action="store_true",
-                    help="continue to lower orders (the order-k design truncated by one state "
-                         "starts the order-(k-1) tune) while the tune ends feasible; slow and "
-                         "path-dependent (2-15 min)")
+                         "(0: only the tuner's 1e-7)")
+    ap.add_argument("--start-eps", type=float, default=1e-13,
+                    help="sensing noise [m/sqrt(Hz)] of the model the Riccati start is computed "
+                         "on (a homotopy; the design is tuned and verified on the true model)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", default=None, help="folder with the shared data files")
     ap.add_argument("--lmi-solver", default=None,
@@ -90,7 +89,7 @@ def _run(args):
         lmi_options = {"solver": args.lmi_solver, "margin": args.lmi_margin, "retry": False,
                        "solver_options": json.loads(args.lmi_solver_options)}
     d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter,
-               lmi_options=lmi_options, min_decay=args.min_decay, search=args.search)
+               lmi_options=lmi_options, min_decay=args.min_decay, start_eps=args.start_eps)
     t0 = time.perf_counter()
     v = verify(d.E, d.K, d.Ka, min_decay=d.min_decay)
     d["times"]["verify"] = time.perf_counter() - t0
@@ -121,7 +120,7 @@ def _run(args):
                                                "outputs": E.signals["outputs"],
                                                "nmeas": 1, "ncon": 3, "blocks": "Ka (3 gains, 2 copies)"},
         "goals": [g.label() for g in prob.goals],
-        "controller_order": d["order"], "lowest_order_by_truncation": d["k_min"],
+        "controller_order": d["order"], "lowest_order_reduced_start": d["k_min"],
         "orders": d["orders"], "min_decay_rad_s": d["min_decay"],
         "controller_source": d["controller_source"],
         "start": d["start"] | {"riccati": "H2 (SciPy CARE) on [w_x, w_u, n] -> [z_p, z_u]"},

@@ -53,12 +53,14 @@ def test_sweep_parallel_and_resume(tmp_path, monkeypatch):
     from conftest import data_file
     monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
     from compare.sweep import sweep
-    first = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=2, maxiter=2,
+    # the pipeline's own budget: with fewer iterations the tune cannot bring the slowest
+    # pole to the -0.01 rad/s floor, a requirement
+    first = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=2, maxiter=40,
                   progress=lambda *a: None)
     assert [r["cached"] for r in first] == [False, False]
     files = sorted((tmp_path / "points").glob("*.json"))
     mtimes = [f.stat().st_mtime_ns for f in files]
-    again = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=1, maxiter=2,
+    again = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=1, maxiter=40,
                   progress=lambda *a: None)
     assert [r["cached"] for r in again] == [True, True]          # nothing recomputed
     assert [f.stat().st_mtime_ns for f in files] == mtimes

@@ -34,20 +34,23 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert all(a >= b for a, b in zip(edges, edges[1:])) and edges[-1] >= res["x_rms_m"] * (1 - 1e-9)
     assert res["gamma_dac_curve"] <= 1.0
     # the README's table, pinned at tolerances a regression would break; the refinement's
-    # path differs at the rounding level between environments (a fresh venv: x_rms +0.7 %,
-    # middle sizing -19 %), so the quantities that path moves most are pinned loosest
-    assert res["x_rms_m"] == pytest.approx(2.94e-17, rel=0.02)
-    assert res["x_rms_model"] == pytest.approx(1.006e-16, rel=0.02)
-    assert res["gamma_dac"] == pytest.approx(0.989, abs=3e-3)
-    assert res["gamma_dac_curve"] == pytest.approx(0.881, abs=3e-3)
-    assert res["gamma_rob"] == pytest.approx(0.354, abs=5e-3)
-    assert res["modulus_margin"] == pytest.approx(0.707, abs=6e-3)
-    assert res["u_rms"] == pytest.approx([9.26, 0.11, 0.01], abs=0.05)
-    assert res["sizing"][0] == pytest.approx(9.10e-8, rel=0.01)
-    assert res["sizing"][1:] == pytest.approx([9.5e-10, 6.3e-11], rel=0.25)
-    # the lowest order whose truncation meets every requirement (18 here; borderline by a
-    # state between builds, as the previous model's 18/19 was)
-    assert res["controller_order"] in (17, 18, 19)
+    # path may differ at the rounding level between environments, so the quantities it
+    # moves most are pinned loosest
+    assert res["x_rms_m"] == pytest.approx(4.96e-14, rel=0.05)
+    assert res["x_rms_model"] == pytest.approx(1.566e-13, rel=0.05)
+    assert res["gamma_dac"] == pytest.approx(0.981, abs=5e-3)
+    assert res["gamma_dac_curve"] == pytest.approx(0.873, abs=5e-3)
+    assert res["gamma_rob"] == pytest.approx(0.798, abs=0.02)
+    assert res["modulus_margin"] == pytest.approx(0.313, abs=0.01)
+    assert res["u_rms"] == pytest.approx([9.37, 1.59, 3.24], abs=0.1)
+    assert res["sizing"] == pytest.approx([9.01e-8, 1.07e-9, 6.57e-11], rel=0.03)
+    # issue 14: order <= 10 by default, every closed-loop pole at Re <= -0.01 rad/s, a
+    # constraint active (within 3 % of its bound), and the order below fails a requirement
+    assert res["controller_order"] <= 10
+    assert res["closed_loop_max_real_pole"] <= -0.01
+    assert res["active_constraints"]
+    below = [o for o in res["orders"] if o["order"] == res["controller_order"] - 1]
+    assert not below or not below[0]["requirements_met"]
     # state-space norms agree with the frequency-domain LFT grid (ratio form)
     ss, grid = np.array(res["values_state_space"]), np.array(res["values_grid"])
     assert np.all(np.abs(ss / grid - 1) < 0.02)
@@ -63,7 +66,7 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
         assert (tmp_path / f"{name}.pdf").exists()
     assert (tmp_path / "tableA3_sizing.csv").exists()
-    assert "| K(s) | controller | 18 states |" in (tmp_path / "tableA2_systems.md").read_text() or \
-        res["controller_order"] != 18
+    assert f"| K(s) | controller | {res['controller_order']} states |" in \
+        (tmp_path / "tableA2_systems.md").read_text()
     for name in ("tableA1_signals.md", "tableA2_systems.md"):
         assert (tmp_path / name).read_text().count("\n") >= 12
