@@ -335,3 +335,44 @@ def test_reduce_controller_is_enns_weighted_truncation(seed):
         ref = ct.ss(Tl @ Ak @ Tr, Tl @ Bk, Ck @ Tr, Dk)
         Kr = h2hinf.reduce_controller(prob, K, k)
         np.testing.assert_allclose(ct_response(Kr, w), ct_response(ref, w), rtol=1e-6, atol=1e-9)
+
+
+def test_lmi_scale_options_change_coordinates_not_the_answer():
+    """obj_scale, max_norm and a (goals, coupling) margin pair: each a change of the SDP's
+    coordinates or a tightening, so the verified H∞ optimum of Scherer Ex. 7 (9.508, SB10AD on
+    python-control's hinfsyn) is met within 0.1 % by each, every certificate ≥ SLICOT's value,
+    and a tightening never certifies below the default."""
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    ch = P[part["hinf_outputs"] + [P.noutputs - 1], [0, P.ninputs - 1]]
+    gam = ct.hinfsyn(ch, 1, 1)[2]                       # SB10AD's γ on the same channel
+    base = lmi.synthesize(prob)
+    runs = {"obj_scale x10": lmi.synthesize(prob, obj_scale=10 * gam),
+            "obj_scale /10": lmi.synthesize(prob, obj_scale=gam / 10),
+            "max_norm 1e4": lmi.synthesize(prob, max_norm=1e4),
+            "margin pair": lmi.synthesize(prob, margin=(1e-6, 1e-3))}
+    for name, r in {"default": base, **runs}.items():
+        value = ab13dd(prob.goal_channels(r.K)[0])
+        assert r.success, name
+        assert value <= r.bounds[0] * (1 + 1e-9), name
+        assert value <= gam * 1.001, name
+    assert runs["margin pair"].bounds[0] >= base.bounds[0] * (1 - 1e-3)
+    assert runs["max_norm 1e4"].bounds[0] >= base.bounds[0] * (1 - 1e-3)
+
+
+def test_tune_tol_and_eps_options():
+    """A tighter stationarity tolerance and a larger activity threshold eps still end verified,
+    each value the one SLICOT computes on python-control's closed loop.  (Not asserted: that
+    tol=1e-10 ends at or below the default -- it stalls at 9.603 where tol=1e-7 reaches 9.5136,
+    because the default's stationarity test also restarts the quasi-Newton model; see the
+    session-8 note.)"""
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    a = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=200)
+    b = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=400, tol=1e-10)
+    c = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=200, eps=0.3)
+    for r in (a, b, c):
+        assert r.success
+        assert ab13dd(P.lft(r.K, nu=1, ny=1)[part["hinf_outputs"], 0]) == \
+            pytest.approx(r.values[0], rel=1e-6)
+    assert c.values[0] <= a.values[0] * 1.01
