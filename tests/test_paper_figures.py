@@ -34,9 +34,9 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert all(a >= b for a, b in zip(edges, edges[1:])) and edges[-1] >= res["x_rms_m"] * (1 - 1e-9)
     assert res["gamma_dac_curve"] <= 1.0
     # the README's table, pinned.  The order-10 tune ends at its iteration limit and its path
-    # differs at the rounding level between environments (same packages; measured: a fresh venv
-    # gave x_rms 5.18e-14, DAC 0.951, W_rob S 0.681, MM 0.367, u 9.67/1.63/3.39 V against the
-    # development venv's 4.96e-14, 0.981, 0.798, 0.313, 9.37/1.59/3.24): the pins span both
+    # follows rounding-level differences (measured: the first run in a fresh clone gave x_rms
+    # 5.18e-14, DAC 0.951, W_rob S 0.681, MM 0.367, u 9.67/1.63/3.39 V; every other run
+    # 4.96e-14, 0.981, 0.798, 0.313, 9.37/1.59/3.24): the pins span both
     assert res["x_rms_m"] == pytest.approx(5.0e-14, rel=0.12)
     assert 1.2e-13 <= res["x_rms_model"] <= 2.6e-13
     assert 0.93 <= res["gamma_dac"] <= 1.0
