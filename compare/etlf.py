@@ -315,6 +315,68 @@ def _dac_against_curve(E, Ka, data_path=None):
     return float(r[i]), float(f[i]), {"f": f, "dac": dac, "requirement": req}
 
 
+def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
+    """The ET-LF loop with ``K`` exported at ``fs`` [Hz]: Tustin prewarped at the highest
+    gain crossover (:func:`h2hinf.export_controller`), the suspension sampled by a zero-order
+    hold, every grid requirement of :func:`verify` recomputed on the sampled loop with the
+    controller's second-order sections (the form that runs); the discrete closed-loop poles
+    from the exported state-space model.
+
+    Returns a dict: ``export`` (the :class:`h2hinf.ExportResult`), ``spectral_radius`` of
+    the discrete closed loop, the continuous and sampled ``x_rms_m``, ``modulus_margin``,
+    ``u_rms_band`` (per actuator, over the band, all sources, with x_m) and
+    ``requirements`` (x_rms ≤ 1e-13 m, modulus margin ≥ 0.25, u_rms ≤ 10 V, stable, every
+    discrete pole with |z| ≤ exp(−min_decay/fs)).
+    """
+    from h2hinf import export_controller
+    Ka = np.asarray(Ka, float)
+    p = E.params
+    f = frequency_grid() if f is None else f
+    f = f[f < 0.45 * fs]
+    T = 1.0 / fs
+    cont = loop_spectra(E, K, Ka, f)
+    xover = _margins(cont["L"], f)[3]
+    wc = 2 * np.pi * (max(xover) if xover else 1.0)
+    ex = export_controller(-K, fs, prewarp=wc)             # the paper's sign: u = -K_paper y
+    Gd = ct.c2d(ct.ss(E.G), T, method="zoh")
+    Gj = np.moveaxis(ct.frequency_response(Gd, 2 * np.pi * f).complex, -1, 0)[:, 0, :]
+    # the controller as it will run: each channel's second-order sections
+    from scipy.signal import sosfreqz
+    Kj = np.stack([sosfreqz(c["sos"], worN=2 * np.pi * f * T)[1] for c in ex.channels], axis=1)
+    L = np.einsum("fi,i,fi->f", Gj, Ka, Kj)
+    S = 1.0 / (1.0 + L)
+    xm = detailed_disturbance_asd(f, p)
+    src = [np.abs(S) * xm] + [np.abs(S * Gj[:, i]) * Ka[i] * p.Vu for i in range(3)] + \
+        [np.abs(L * S) * p.eps]
+    total = np.sqrt(sum(a ** 2 for a in src))
+    lo, hi = p.band
+    # the actuators: u = -K_paper (S y_open), y_open = x_m + DAC through G + ε n
+    y2 = (np.abs(S) * xm) ** 2 + sum((np.abs(S * Gj[:, i]) * Ka[i] * p.Vu) ** 2 for i in range(3)) \
+        + (np.abs(S) * p.eps) ** 2
+    u_band = [_band_rms(np.abs(Kj[:, i]) * np.sqrt(y2), f, lo, hi) for i in range(3)]
+    Kc = -freqresp(K, 2 * np.pi * f)[:, :, 0]
+    y2c = (np.abs(cont["S"]) * xm) ** 2 + sum(a ** 2 for k, a in cont["sources"].items()
+                                              if k.startswith("DAC")) + \
+        (np.abs(cont["S"]) * p.eps) ** 2
+    u_band_c = [_band_rms(np.abs(Kc[:, i]) * np.sqrt(y2c), f, lo, hi) for i in range(3)]
+    # the discrete closed loop: suspension (ZOH) with Ka and the exported controller
+    Ld = ct.feedback(Gd * ct.ss([], [], [], np.diag(Ka), dt=T) * ex.Kd, 1)
+    rho = float(np.max(np.abs(Ld.poles())))
+    out = {"export": ex, "fs": fs, "prewarp_hz": wc / (2 * np.pi), "spectral_radius": rho,
+           "x_rms_m": _band_rms(total, f, lo, hi), "x_rms_m_continuous": _band_rms(cont["total"], f, lo, hi),
+           "modulus_margin": float(np.min(np.abs(1 + L))),
+           "modulus_margin_continuous": float(np.min(np.abs(1 + cont["L"]))),
+           "u_rms_band": u_band, "u_rms_band_continuous": u_band_c}
+    out["requirements"] = {
+        "x_rms (all sources, x_m) <= 1e-13 m": out["x_rms_m"] <= 1e-13,
+        "modulus margin >= 0.25": out["modulus_margin"] >= p.Wrob - 1e-12,
+        "u_rms (band, x_m) <= 10 V": all(u <= p.u_max_rms for u in u_band),
+        "sampled loop stable": rho < 1.0,
+        f"decay >= {min_decay:g} rad/s (|z| <= exp(-decay T))": bool(rho <= np.exp(-min_decay * T)),
+    }
+    return out
+
+
 def verify(E, K, Ka, f=None, data_path=None, min_decay=0.0):
     """Independent checks of a controller ``K`` with gains ``Ka`` on the model ``E``,
     on a grid and in state space.

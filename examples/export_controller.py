@@ -15,7 +15,8 @@ The controller is the full-order H∞ design of ``examples/robust_siso.py``
    circle, and the sensitivity peak beside the continuous one;
 4. written as second-order sections (``scipy.signal.zpk2sos``), the form a
    real-time filter bank (LIGO's Foton, for one) takes, from zeros and poles
-   computed without polynomials (:func:`zpk`) and mapped one by one.
+   computed without polynomials (:func:`h2hinf.zpk`) and mapped one by one
+   (:func:`h2hinf.export_controller`, which also gives a Foton-style string).
 
 Run: ``python examples/export_controller.py``.
 """
@@ -24,11 +25,10 @@ import warnings
 
 import control as ct
 import numpy as np
-from scipy import linalg
 from scipy import signal as sig
 
 import lmi
-from h2hinf import Hinf, Problem
+from h2hinf import Hinf, Problem, export_controller, zpk
 
 FS = 1000.0         # sample rate [Hz]
 
@@ -57,29 +57,6 @@ def crossover(L, w=np.logspace(-3, 4, 20000)):
     return float(w[i])
 
 
-def zpk(sys):
-    """Zeros, poles and gain of a SISO state-space system, without polynomials.
-
-    Poles: eigenvalues of ``A``; zeros: the finite generalised eigenvalues of the
-    system pencil ``([[A, B], [C, D]], [[I, 0], [0, 0]])``; gain: matched at one
-    frequency.  ``scipy.signal.ss2zpk`` goes through the characteristic polynomial,
-    whose roots near a double pole (here ``-1e-3 ± 5e-6j`` rad/s, or ``z ≈ 1 - 1e-6``
-    once sampled) are off by ~√ε: 2 % at low frequency on this controller.
-    """
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    M = np.block([[A, B], [C, D]])
-    N = np.zeros_like(M)
-    N[:n, :n] = np.eye(n)
-    ev = linalg.eigvals(M, N)
-    zeros = ev[np.isfinite(ev) & (np.abs(ev) < 1e12)]
-    poles = linalg.eigvals(A)
-    s0 = 1j * (1.0 + np.max(np.abs(np.r_[zeros, poles]), initial=0.0))
-    h = (C @ np.linalg.solve(s0 * np.eye(n) - A, B) + D)[0, 0]
-    k = h * np.prod(s0 - poles) / np.prod(s0 - zeros)
-    return zeros, poles, float(k.real)
-
-
 def main(fs=FS):
     g, K = design()
     T = 1 / fs
@@ -102,13 +79,12 @@ def main(fs=FS):
     print(f"Tustin at {fs:g} Hz, prewarped at ω_c: |K_d/K - 1| at ω_c = {match:.1e}")
     print(f"sampled loop (ZOH plant): spectral radius {rho:.6f} (< 1: stable); "
           f"peak |S| {peak_d:.4f} (continuous {peak_c:.4f})")
-    # sections from the continuous roots, each mapped by the same prewarped bilinear map
-    # (s = 2 f' (z - 1)/(z + 1), f' = ω_c / (2 tan(ω_c T / 2))): root by root, no polynomial
-    zd, pd, kd = sig.bilinear_zpk(z, p, k, wc / (2 * np.tan(wc * T / 2)))
-    sos = sig.zpk2sos(zd, pd, kd)
+    ex = export_controller(Kc, fs, prewarp=wc)           # the same map, root by root
+    sos = ex.channels[0]["sos"]
     print(f"second-order sections ({len(sos)}; b0 b1 b2 a0 a1 a2):")
     for row in sos:
         print("  " + " ".join(f"{c: .10e}" for c in row))
+    print("Foton-style zpk [Hz]:", ex.channels[0]["foton"])
     return {"K": Kc, "Kd": Kd, "sos": sos, "wc": wc, "match": match, "rho": rho,
             "peak_sampled": peak_d, "peak_continuous": peak_c, "g": g, "T": T}
 

@@ -7,6 +7,7 @@ The convex baseline lives in :mod:`lmi`, the non-smooth refinement in
 """
 
 from ._blocks import TunableGain
+from ._export import ExportResult, export_controller, zpk
 from ._exceptions import (ArgumentError, AssumptionError, BackendMissingError, DataMissingError,
                           DimensionError, GoalError, H2HinfError, IllPosedError,
                           NonFiniteError, NotDetectableError, NotStabilizableError,
@@ -41,7 +42,7 @@ __all__ = [
     # state space, closed loops, reduction, Riccati designs
     "as_abcd", "balance_states", "scale_states", "lft_matrices", "static_lft", "augment", "channel_matrices",
     "controller_matrices",
-    "lyap", "balred", "reduce_controller", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
+    "lyap", "balred", "reduce_controller", "zpk", "export_controller", "ExportResult", "hankel_singular_values", "stable_unstable_split", "riccati_h2",
     "h2_riccati_solutions",
     # results and their status constants
     "SynthesisResult", "OPTIMAL", "OPTIMAL_INACCURATE", "INFEASIBLE", "INFEASIBLE_INACCURATE",

@@ -57,6 +57,9 @@ def main(argv=None):
     ap.add_argument("--start-eps", type=float, default=1e-13,
                     help="sensing noise [m/sqrt(Hz)] of the model the Riccati start is computed "
                          "on (a homotopy; the design is tuned and verified on the true model)")
+    ap.add_argument("--fs", type=float, default=16384.0,
+                    help="sample rate [Hz] of the exported controller (Tustin, prewarped at the "
+                         "highest crossover), verified in the sampled loop")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", default=None, help="folder with the shared data files")
     ap.add_argument("--lmi-solver", default=None,
@@ -79,7 +82,7 @@ def _run(args):
         import os
         os.environ["H2HINF_DATA"] = args.data
     from . import figures
-    from compare.etlf import PAPER, design, verify
+    from compare.etlf import PAPER, design, verify, verify_sampled
 
     t_all = time.perf_counter()
     params = ETLFParams(suspension=args.suspension, safety=args.safety, Wrob=args.modulus_margin,
@@ -94,6 +97,11 @@ def _run(args):
     v = verify(d.E, d.K, d.Ka, min_decay=d.min_decay)
     d["times"]["verify"] = time.perf_counter() - t0
     print("[verify] " + ", ".join(f"{k}: {'ok' if ok else 'FAILED'}" for k, ok in v["requirements"].items()))
+    t0 = time.perf_counter()
+    sv = verify_sampled(d.E, d.K, d.Ka, fs=args.fs, min_decay=d.min_decay)
+    d["times"]["export"] = time.perf_counter() - t0
+    print(f"[export] {args.fs:g} Hz, Tustin prewarped at {sv['prewarp_hz']:.3g} Hz: sampled loop "
+          + ", ".join(f"{k}: {'ok' if ok else 'FAILED'}" for k, ok in sv["requirements"].items()))
     t0 = time.perf_counter()
     files = []
     files += figures.fig_cumulative_rms(d, v, out)
@@ -131,6 +139,13 @@ def _run(args):
         "start_values": d["start_values"],
         "stage_seconds": d["times"], "paper": PAPER,
         "parameters": {k: getattr(params, k) for k in params.__dataclass_fields__},
+        "sampled": {k: sv[k] for k in ("fs", "prewarp_hz", "spectral_radius", "x_rms_m",
+                                         "x_rms_m_continuous", "modulus_margin",
+                                         "modulus_margin_continuous", "u_rms_band",
+                                         "u_rms_band_continuous", "requirements")}
+        | {"controller": [{"output": c["output"], "zpk_hz": c["foton"],
+                           "sos": np.asarray(c["sos"]).tolist()} for c in sv["export"].channels],
+           "convention": "u = -K y (the paper's); second-order sections b0 b1 b2 a0 a1 a2"},
         "files": files,
     })
     (out / "results.json").write_text(json.dumps(_jsonable(res), indent=2))
@@ -140,7 +155,7 @@ def _run(args):
     print(f"       gamma_dac {v['gamma_dac']:.3f} of the fit, {v['gamma_dac_curve']:.3f} of the curve "
           f"(paper {PAPER['gamma_dac']}), MM {v['modulus_margin']:.3f}, u_rms "
           + " / ".join(f"{u:.2f}" for u in v["u_rms"]) + " V")
-    return 0 if all(v["requirements"].values()) else 1
+    return 0 if all(v["requirements"].values()) and all(sv["requirements"].values()) else 1
 
 
 if __name__ == "__main__":

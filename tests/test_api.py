@@ -376,3 +376,33 @@ def test_tune_tol_and_eps_options():
         assert ab13dd(P.lft(r.K, nu=1, ny=1)[part["hinf_outputs"], 0]) == \
             pytest.approx(r.values[0], rel=1e-6)
     assert c.values[0] <= a.values[0] * 1.01
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_export_controller_matches_python_controls_tustin_and_zeros(seed):
+    """zpk against python-control's zeros/poles/DC gain; the sections of each channel against
+    python-control's prewarped Tustin discretisation (its own frequency response); exact at the
+    prewarping frequency."""
+    K = ct.ss(stable_sys(300 + seed, n=4, m=1, p=2, D=True))
+    fs, wp = 1000.0, 7.0
+    ex = h2hinf.export_controller(K, fs, prewarp=wp)
+    ref = ct.c2d(K, 1 / fs, method="tustin", prewarp_frequency=wp)
+    w = np.logspace(-2, np.log10(0.9 * np.pi * fs), 30)
+    from scipy.signal import sosfreqz
+    assert len(ex.channels) == 2
+    for c in ex.channels:
+        i = c["output"]
+        z, p, k = c["zpk"]
+        for mine, theirs, tol in ((p, ct.poles(K[i, 0]), 1e-9), (z, ct.zeros(K[i, 0]), 1e-7)):
+            assert len(mine) == len(theirs)
+            # each root has its partner (conjugate pairs sort in either order)
+            dist = np.abs(np.asarray(mine)[:, None] - np.asarray(theirs)[None, :]).min(axis=1)
+            assert np.all(dist <= tol * np.maximum(1.0, np.abs(mine)))
+        dc = k * np.prod(-z) / np.prod(-p)
+        assert dc.real == pytest.approx(ct.dcgain(K[i, 0]), rel=1e-9)
+        _, h = sosfreqz(c["sos"], worN=w / fs)
+        np.testing.assert_allclose(h, np.squeeze(ref[i, 0](np.exp(1j * w / fs))), rtol=1e-8)
+        _, hp = sosfreqz(c["sos"], worN=[wp / fs])
+        assert hp[0] == pytest.approx(np.squeeze(K[i, 0](1j * wp)), rel=1e-10)
+    with pytest.raises(h2hinf.ArgumentError):
+        h2hinf.export_controller(K, fs, prewarp=4 * fs)

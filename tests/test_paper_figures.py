@@ -66,6 +66,20 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     f = np.logspace(-2, 2, 3000)
     L = np.array([(ct.evalfr(G, 2j * np.pi * x) @ Ka @ ct.evalfr(K, 2j * np.pi * x)).item() for x in f])
     assert np.min(np.abs(1 + L)) == pytest.approx(res["modulus_margin"], rel=0.02)
+    # issue 18: the controller exported at 16384 Hz meets every requirement in the sampled loop,
+    # and its sections are python-control's prewarped Tustin map of the reported controller
+    smp = res["sampled"]
+    assert all(smp["requirements"].values()) and smp["spectral_radius"] < 1
+    assert smp["x_rms_m"] == pytest.approx(res["x_rms_m"], rel=1e-4)
+    from scipy.signal import sosfreqz
+    fs, wp = smp["fs"], 2 * np.pi * smp["prewarp_hz"]
+    Kd = ct.c2d(K, 1 / fs, method="tustin", prewarp_frequency=wp)
+    w = 2 * np.pi * np.logspace(-2, 2, 40)
+    for ch in smp["controller"]:
+        _, h = sosfreqz(np.array(ch["sos"]), worN=w / fs)
+        # poles at z = 1 - 1e-6: sections and python-control's state space agree to ~3e-6
+        np.testing.assert_allclose(h, np.squeeze(Kd[ch["output"], 0](np.exp(1j * w / fs))),
+                                   rtol=1e-4)
     for name in ("fig3_cumulative_rms", "fig4_dac_noise", "fig5_nyquist", "figA1_bode"):
         assert (tmp_path / f"{name}.png").stat().st_size > 10_000
         assert (tmp_path / f"{name}.pdf").exists()
