@@ -52,6 +52,25 @@ def _psd_sqrt(M):
     return V * np.sqrt(w)[None, :]
 
 
+def _sqrt_balancing(P, Q):
+    """Square-root balancing of a controllability-type ``P`` and observability-type ``Q``:
+    ``(Lp, Lq, U, σ, Vᵀ)`` with ``Lq^T Lp = U diag(σ) Vᵀ`` (Tombs & Postlethwaite 1987)."""
+    Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
+    U, s, Vt = np.linalg.svd(Lq.T @ Lp)
+    return Lp, Lq, U, s, Vt
+
+
+def _projection(Lp, Lq, U, s, Vt, k):
+    """``(Wᵀ, V)`` keeping the ``k`` leading balanced states (``Wᵀ V = I``)."""
+    sk = s[:k] ** -0.5
+    return (sk[:, None] * U[:, :k].T) @ Lq.T, Lp @ Vt[:k].T * sk[None, :]
+
+
+def _numerical_order(s):
+    """States whose Hankel singular value is above rounding (:data:`_HSV_RTOL`)."""
+    return int(np.sum(s > _HSV_RTOL * s[0])) if s.size and s[0] > 0 else 0
+
+
 def hankel_singular_values(sys):
     """Hankel singular values of the stable part, and the number of unstable poles."""
     A, B, C, D = as_abcd(sys, "sys")
@@ -96,17 +115,14 @@ def balred(sys, order, method="truncate"):
             f"the system has {nu} unstable poles; it cannot be reduced to {order} states "
             "without losing them (choose order >= the number of unstable poles)")
     ks = order - nu
-    P, Q = lyap(As, Bs)[0], lyap(As.T, Cs.T)[0]
-    Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
-    U, s, Vt = np.linalg.svd(Lq.T @ Lp)
+    factors = _sqrt_balancing(lyap(As, Bs)[0], lyap(As.T, Cs.T)[0])
+    Lp, Lq, U, s, Vt = factors
     # Hankel singular values at rounding level are not states of the system: their balancing
     # directions are noise, and keeping them gave unstable models of stable systems whenever
     # the order asked exceeded the minimal one (the ET-LF Riccati controller, 41 states,
     # minimal 19: a pole at Re +1.5…+26 for every order 21–40)
-    ks = min(ks, int(np.sum(s > _HSV_RTOL * s[0]))) if s.size and s[0] > 0 else 0
-    sk = s[:ks] ** -0.5
-    Tl = (sk[:, None] * U[:, :ks].T) @ Lq.T        # W^T
-    Tr = Lp @ Vt[:ks].T * sk[None, :]              # V, W^T V = I
+    ks = min(ks, _numerical_order(s))
+    Tl, Tr = _projection(*factors, ks)             # W^T, V with W^T V = I
     Ar, Br, Cr, Dr = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr, D.copy()
     if method == "matchdc" and ks < As.shape[0]:
         # residualise the discarded balanced states
@@ -130,9 +146,7 @@ def balred(sys, order, method="truncate"):
     # where rounding breaks it, drop the weakest kept state until it holds
     while ks > 0 and not is_hurwitz(Ar):
         ks -= 1
-        sk = s[:ks] ** -0.5
-        Tl = (sk[:, None] * U[:, :ks].T) @ Lq.T
-        Tr = Lp @ Vt[:ks].T * sk[None, :]
+        Tl, Tr = _projection(*factors, ks)
         Ar, Br, Cr, Dr = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr, D.copy()
     A_out = sla.block_diag(Ar, Au)
     B_out = np.vstack([Br, Bu])
@@ -200,15 +214,15 @@ def reduce_controller(problem, K, order, block_values=None):
     if nu > order:
         raise UnsupportedSystemError(
             f"the controller has {nu} unstable poles; it cannot be reduced to {order} states")
-    # the stable part in balanced coordinates first: its Gramians may span many decades
-    # in the given realisation (the ET-LF Riccati controller: 1e-44)
-    As, Bs, Cs, _ = as_abcd(balred(as_statespace(As, Bs, Cs, np.zeros((Cs.shape[0], Bs.shape[1]))),
-                                   max(As.shape[0] - 1, 0)) if As.shape[0] > order else
-                            as_statespace(As, Bs, Cs, np.zeros((Cs.shape[0], Bs.shape[1]))), "K")
+    # the stable part in balanced coordinates first, all its states above rounding kept: its
+    # Gramians may span many decades in the given realisation (the ET-LF Riccati controller: 1e-44)
+    if As.shape[0]:
+        factors = _sqrt_balancing(lyap(As, Bs)[0], lyap(As.T, Cs.T)[0])
+        Tl, Tr = _projection(*factors, _numerical_order(factors[3]))
+        As, Bs, Cs = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr
     if As.shape[0] + nu <= order:
         return as_statespace(sla.block_diag(As, Au), np.vstack([Bs, Bu]), np.hstack([Cs, Cu]), Dk)
     # W = (I - G K)^{-1} G: the closed loop from a disturbance at u to y (lft_matrices: u = K y)
-    Z = np.zeros
     A, B2, C2, D22 = pl.A, pl.B2, pl.C2, pl.D22
     loop = Plant((A, np.hstack([B2, B2]), np.vstack([C2, C2]), np.block([[D22, D22], [D22, D22]])),
                  pl.ny, pl.nu)
@@ -218,15 +232,11 @@ def reduce_controller(problem, K, order, block_values=None):
     if not is_hurwitz(Acl):
         raise UnsupportedSystemError("reduce_controller: K does not stabilise the loop")
     ks, nw = As.shape[0], Acl.shape[0]
-    Ac = np.block([[As, Bs @ Ccl], [Z((nw, ks)), Acl]])
+    Ac = np.block([[As, Bs @ Ccl], [np.zeros((nw, ks)), Acl]])
     Bc = np.vstack([Bs @ Dcl, Bcl])
-    P = lyap(Ac, Bc)[0][:ks, :ks]
-    Q = lyap(As.T, Cs.T)[0]
-    Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
-    U, s, Vt = np.linalg.svd(Lq.T @ Lp)
+    factors = _sqrt_balancing(lyap(Ac, Bc)[0][:ks, :ks], lyap(As.T, Cs.T)[0])
+    s = factors[3]
     k = min(order - nu, int(np.sum(s > 1e-14 * s[0])) if s.size and s[0] > 0 else 0)
-    sk = s[:k] ** -0.5
-    Tl = (sk[:, None] * U[:, :k].T) @ Lq.T
-    Tr = Lp @ Vt[:k].T * sk[None, :]
+    Tl, Tr = _projection(*factors, k)
     return as_statespace(sla.block_diag(Tl @ As @ Tr, Au), np.vstack([Tl @ Bs, Bu]),
                          np.hstack([Cs @ Tr, Cu]), Dk)
