@@ -31,10 +31,11 @@ from dataclasses import replace
 import control as ct
 import numpy as np
 from scipy.optimize import OptimizeResult
+from scipy.signal import sosfreqz
 
 import nonsmooth
-from h2hinf import (H2, H2HinfError, Problem, balred, check_float, freqresp, hinfnorm,
-                    reduce_controller, riccati_h2)
+from h2hinf import (H2, H2HinfError, Problem, balred, check_float, export_controller, freqresp,
+                    hinfnorm, reduce_controller, riccati_h2)
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
 
@@ -248,7 +249,8 @@ class Design(OptimizeResult):
         The refinement's result at the chosen order.
     K_full, order, k_min, orders, riccati, start, controller_source, start_values,
     min_decay, times
-        The full-order start, the order chosen and the lowest by truncation, the
+        The full-order start, the order chosen and the lowest whose reduced start meets
+        every goal, the
         per-order records, the Riccati start's information, where the start came
         from, the start's goal values, the damping floor, the stage times [s].
     """
@@ -287,21 +289,31 @@ def loop_spectra(E, K, Ka, f):
 
     With the paper's sign (u = −K_paper y), L = G·Ka·K_paper, S = 1/(1 + L),
     T = L/(1 + L): seismic |S|·x_m (the detailed disturbance, data), DAC channel i
-    |S G_i Ka_i| V_u, sensing |T| ε.  Returns a dict with ``L``, ``S`` and the ASDs.
+    |S G_i Ka_i| V_u, sensing |T| ε.  Returns a dict with ``L``, ``S``, the ASDs by
+    source, their ``total`` and the actuators' ASDs ``u`` [V/√Hz].
     """
+    w = 2 * np.pi * f
+    return _spectra(E, freqresp(E.G, w)[:, 0, :], -freqresp(K, w)[:, :, 0], Ka, f)
+
+
+def _spectra(E, Gj, Kj, Ka, f):
+    """:func:`loop_spectra` from the suspension's response ``Gj`` (nf, 3) and the paper-sign
+    controller's ``Kj`` (nf, 3): continuous or sampled (:func:`verify_sampled`)."""
     Ka = np.asarray(Ka, float)
     p = E.params
-    w = 2 * np.pi * f
-    Gj = freqresp(E.G, w)[:, 0, :]                                       # (nf, 3)
-    Kj = -freqresp(K, w)[:, :, 0]                                        # (nf, 3)
     L = np.einsum("fi,i,fi->f", Gj, Ka, Kj)
     S = 1.0 / (1.0 + L)
-    src = {"seismic": np.abs(S) * detailed_disturbance_asd(f, p)}
+    xm = detailed_disturbance_asd(f, p)
+    src = {"seismic": np.abs(S) * xm}
     for i, name in enumerate(("DAC top", "DAC middle", "DAC bottom")):
         src[name] = np.abs(S * Gj[:, i]) * Ka[i] * p.Vu
     src["sensing"] = np.abs(L * S) * p.eps
+    # the actuators: u = -K_paper (S y_open), y_open = x_m + DAC through G + ε n
+    y2 = (np.abs(S) * xm) ** 2 + sum(src[k] ** 2 for k in ("DAC top", "DAC middle", "DAC bottom")) \
+        + (np.abs(S) * p.eps) ** 2
     return {"f": f, "L": L, "S": S, "sources": src,
-            "total": np.sqrt(sum(a ** 2 for a in src.values()))}
+            "total": np.sqrt(sum(a ** 2 for a in src.values())),
+            "u": [np.abs(Kj[:, i]) * np.sqrt(y2) for i in range(Kj.shape[1])]}
 
 
 def _dac_against_curve(E, Ka, data_path=None):
@@ -328,7 +340,6 @@ def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
     ``requirements`` (x_rms ≤ 1e-13 m, modulus margin ≥ 0.25, u_rms ≤ 10 V, stable, every
     discrete pole with |z| ≤ exp(−min_decay/fs)).
     """
-    from h2hinf import export_controller
     Ka = np.asarray(Ka, float)
     p = E.params
     f = frequency_grid() if f is None else f
@@ -341,30 +352,18 @@ def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
     Gd = ct.c2d(ct.ss(E.G), T, method="zoh")
     Gj = np.moveaxis(ct.frequency_response(Gd, 2 * np.pi * f).complex, -1, 0)[:, 0, :]
     # the controller as it will run: each channel's second-order sections
-    from scipy.signal import sosfreqz
     Kj = np.stack([sosfreqz(c["sos"], worN=2 * np.pi * f * T)[1] for c in ex.channels], axis=1)
-    L = np.einsum("fi,i,fi->f", Gj, Ka, Kj)
-    S = 1.0 / (1.0 + L)
-    xm = detailed_disturbance_asd(f, p)
-    src = [np.abs(S) * xm] + [np.abs(S * Gj[:, i]) * Ka[i] * p.Vu for i in range(3)] + \
-        [np.abs(L * S) * p.eps]
-    total = np.sqrt(sum(a ** 2 for a in src))
+    smp = _spectra(E, Gj, Kj, Ka, f)
     lo, hi = p.band
-    # the actuators: u = -K_paper (S y_open), y_open = x_m + DAC through G + ε n
-    y2 = (np.abs(S) * xm) ** 2 + sum((np.abs(S * Gj[:, i]) * Ka[i] * p.Vu) ** 2 for i in range(3)) \
-        + (np.abs(S) * p.eps) ** 2
-    u_band = [_band_rms(np.abs(Kj[:, i]) * np.sqrt(y2), f, lo, hi) for i in range(3)]
-    Kc = -freqresp(K, 2 * np.pi * f)[:, :, 0]
-    y2c = (np.abs(cont["S"]) * xm) ** 2 + sum(a ** 2 for k, a in cont["sources"].items()
-                                              if k.startswith("DAC")) + \
-        (np.abs(cont["S"]) * p.eps) ** 2
-    u_band_c = [_band_rms(np.abs(Kc[:, i]) * np.sqrt(y2c), f, lo, hi) for i in range(3)]
+    u_band = [_band_rms(u, f, lo, hi) for u in smp["u"]]
+    u_band_c = [_band_rms(u, f, lo, hi) for u in cont["u"]]
     # the discrete closed loop: suspension (ZOH) with Ka and the exported controller
     Ld = ct.feedback(Gd * ct.ss([], [], [], np.diag(Ka), dt=T) * ex.Kd, 1)
     rho = float(np.max(np.abs(Ld.poles())))
     out = {"export": ex, "fs": fs, "prewarp_hz": wc / (2 * np.pi), "spectral_radius": rho,
-           "x_rms_m": _band_rms(total, f, lo, hi), "x_rms_m_continuous": _band_rms(cont["total"], f, lo, hi),
-           "modulus_margin": float(np.min(np.abs(1 + L))),
+           "x_rms_m": _band_rms(smp["total"], f, lo, hi),
+           "x_rms_m_continuous": _band_rms(cont["total"], f, lo, hi),
+           "modulus_margin": float(np.min(np.abs(1 + smp["L"]))),
            "modulus_margin_continuous": float(np.min(np.abs(1 + cont["L"]))),
            "u_rms_band": u_band, "u_rms_band_continuous": u_band_c}
     out["requirements"] = {
