@@ -702,6 +702,13 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     ``python -m compare lmi-hard``) every result is within 1 % of an SB10FD
     γ-bisection, in a median of 2 solves.
     """
+    if isinstance(problem, (list, tuple)) and problem and all(isinstance(p, Problem)
+                                                              for p in problem):
+        raise ArgumentError(
+            "synthesize takes one h2hinf.Problem; a common controller for a model set is not "
+            "convex in the LMI variables (each model needs its own X, Y). Synthesize on the "
+            "nominal model and tune the set from it: nonsmooth.tune(models, start="
+            "lmi.synthesize(models[0]))")
     if not isinstance(problem, Problem):
         raise ArgumentError(f"synthesize takes an h2hinf.Problem; got {type(problem).__name__}")
     if np.ndim(margin) == 0:

@@ -211,36 +211,77 @@ class _GoalEvaluator:
         return Evaluation(True, f, c, fpieces, cp)
 
 
-def _abscissa_eval(cmap):
+class _ModelSetEvaluator:
+    """The goals of several models sharing x (one controller, one set of blocks).
+
+    ``f = max_m f_m`` (the worst model's objective, systune's worst case over a model
+    array) with the union of the models' objective pieces — a max of maxes is the max
+    over all their pieces, so the tangent program sees every model at once; the
+    constraints are every model's, concatenated.  A point is admissible when every
+    model's loop is stable.
+    """
+
+    def __init__(self, evaluators):
+        self.evs = evaluators
+
+    def __call__(self, x, pieces, eps=None, reject=None):
+        outs = []
+        for e in self.evs:
+            E = e(x, pieces, eps, reject)
+            if not E.ok or E.rejected:
+                return E
+            outs.append(E)
+        if all(E.accepted for E in outs):
+            return Evaluation(True, accepted=True)
+        # values are needed: the models the fast test accepted without them are computed
+        outs = [e(x, pieces, eps, None) if E.accepted else E for e, E in zip(self.evs, outs)]
+        for E in outs:
+            if not E.ok:
+                return E
+        return Evaluation(True, max(E.f for E in outs), [c for E in outs for c in E.c],
+                          [p for E in outs for p in E.f_pieces],
+                          [p for E in outs for p in E.c_pieces])
+
+
+def _abscissa_eval(cmaps):
+    """The largest closed-loop spectral abscissa over the models, with its pieces."""
     def ev(x, pieces, eps=None, reject=None):
-        cl, aux = cmap.closed_loop(x)
-        if pieces:
-            a0 = float(np.max(np.linalg.eigvals(cl[0]).real))
-            a, ap = cmap.abscissa_pieces(cl, aux, active_abs=(eps or 1e-3) * max(1.0, abs(a0)))
-            return Evaluation(True, a, [], [(p.value, p.grad) for p in ap], [])
-        return Evaluation(True, float(np.max(np.linalg.eigvals(cl[0]).real)), [])
+        cls = [m.closed_loop(x) for m in cmaps]
+        a0 = [float(np.max(np.linalg.eigvals(cl[0]).real)) for cl, _ in cls]
+        if not pieces:
+            return Evaluation(True, max(a0), [])
+        fp = []
+        for m, (cl, aux), a in zip(cmaps, cls, a0):
+            _, ap = m.abscissa_pieces(cl, aux, active_abs=(eps or 1e-3) * max(1.0, abs(a)))
+            fp.extend((p.value, p.grad) for p in ap)
+        return Evaluation(True, max(a0), [], fp, [])
     return ev
 
 
-def _inadmissible(cmap, x):
+def _inadmissible(cmaps, x):
     """Why a stabilised point is still not admissible: marginal poles, or an infinite goal."""
-    cl, _ = cmap.closed_loop(x)
-    lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0)
-    a = float(np.max(lam.real)) if lam.size else -np.inf
-    if a >= 0 or not stable_eigs(lam):
-        return f"stabilisation reached the stability boundary only (spectral abscissa {a:.3g})"
-    bad = [cmap.prob.goal_label(j) for j in range(len(cmap.prob.goals))
-           if not np.isfinite(cmap.goal_value(j, cl))]
-    return (f"the loop is stable but {', '.join(bad) or 'a goal'} is infinite (an H2 goal "
-            "with a closed-loop feedthrough D11 + D12·Dk·D21 ≠ 0)")
+    for i, cmap in enumerate(cmaps):
+        where = f"model {i}: " if len(cmaps) > 1 else ""
+        cl, _ = cmap.closed_loop(x)
+        lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0)
+        a = float(np.max(lam.real)) if lam.size else -np.inf
+        if a >= 0 or not stable_eigs(lam):
+            return (f"{where}stabilisation reached the stability boundary only (spectral "
+                    f"abscissa {a:.3g})")
+        bad = [cmap.prob.goal_label(j) for j in range(len(cmap.prob.goals))
+               if not np.isfinite(cmap.goal_value(j, cl))]
+        if bad:
+            return (f"{where}the loop is stable but {', '.join(bad)} is infinite (an H2 goal "
+                    "with a closed-loop feedthrough D11 + D12·Dk·D21 ≠ 0)")
+    return "a goal is infinite or a loop marginal at the stabilised point"
 
 
-def _stabilise(cmap, x, maxiter=200):
-    """Minimise the closed-loop spectral abscissa until it is negative (HIFOO's phase 1)."""
-    ev = _abscissa_eval(cmap)
+def _stabilise(cmaps, x, maxiter=200):
+    """Minimise the largest closed-loop spectral abscissa until it is negative (HIFOO's phase 1)."""
+    ev = _abscissa_eval(cmaps)
     E0 = ev(x, False)
     target = -1e-3 * max(1.0, abs(E0.f))
-    out = progress_descent(ev, x, cmap.lower, cmap.upper, maxiter=maxiter, tol=1e-10,
+    out = progress_descent(ev, x, cmaps[0].lower, cmaps[0].upper, maxiter=maxiter, tol=1e-10,
                            f_ref=max(1.0, abs(E0.f)), stop=lambda E: E.f < target)
     return out["x"], out["E"].f < 0, out
 
@@ -286,14 +327,16 @@ def _random_start(rng, plant, order):
     return Ak, Bk, Ck, Dk
 
 
-def _run_start(problem, structure, K0, blocks0, label, opts):
+def _run_start(problems, structure, K0, blocks0, label, opts):
     t0 = time.perf_counter()
-    cmap = ClosedLoopMap(problem, structure, K0, blocks0)
+    cmaps = [ClosedLoopMap(p, structure, K0, blocks0) for p in problems]
+    cmap = cmaps[0]
     x = cmap.x0()
-    obj = _GoalEvaluator(cmap, opts["eps"], opts["max_abscissa"])
+    evs = [_GoalEvaluator(m, opts["eps"], a) for m, a in zip(cmaps, opts["max_abscissa"])]
+    obj = evs[0] if len(evs) == 1 else _ModelSetEvaluator(evs)
     stab_info = None
     if not obj(x, False).ok:
-        x, ok, stab_info = _stabilise(cmap, x)
+        x, ok, stab_info = _stabilise(cmaps, x)
         if not ok:
             return {"start": label, "status": UNSTABLE, "success": False, "x": x,
                     "message": "stabilisation phase found no stabilising point "
@@ -303,7 +346,7 @@ def _run_start(problem, structure, K0, blocks0, label, opts):
         # the stabilised point may still be marginal, or a goal infinite: require admissibility
         if not obj(x, False).ok:
             return {"start": label, "status": UNSTABLE, "success": False, "x": x,
-                    "message": _inadmissible(cmap, x), "nit": 0,
+                    "message": _inadmissible(cmaps, x), "nit": 0,
                     "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
     out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=opts["maxiter"],
                            tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0))
@@ -333,6 +376,39 @@ def _h2_feedthrough_mask(problem):
     return None if free.all() else {"D": free}
 
 
+def _model_set(problem):
+    """``[Problem, ...]`` from one problem or a model set, checked to share the controller's
+    dimensions and the tunable blocks (names, sizes, bounds)."""
+    if isinstance(problem, Problem):
+        return [problem]
+    if not isinstance(problem, (list, tuple)) or not problem:
+        raise ArgumentError(f"tune takes an h2hinf.Problem or a non-empty list of them (a model "
+                            f"set); got {type(problem).__name__}")
+    for i, p in enumerate(problem):
+        if not isinstance(p, Problem):
+            raise ArgumentError(f"model {i} of the model set is a {type(p).__name__}, not an "
+                                "h2hinf.Problem")
+    p0 = problem[0]
+    for i, p in enumerate(problem[1:], start=1):
+        if (p.ncon, p.nmeas) != (p0.ncon, p0.nmeas):
+            raise DimensionError(f"model {i} has {p.ncon} controls and {p.nmeas} measurements; "
+                                 f"model 0 has {p0.ncon} and {p0.nmeas} (one controller for all)")
+        sig = [(b.name, b.size, b.copies, b.log) for b in p.blocks]
+        sig0 = [(b.name, b.size, b.copies, b.log) for b in p0.blocks]
+        if sig != sig0:
+            raise GoalError(f"model {i}'s tunable blocks {sig} differ from model 0's {sig0}: the "
+                            "models share the blocks (name, size, copies, log)")
+        for b, b0 in zip(p.blocks, p0.blocks):
+            if not (np.array_equal(b.lower, b0.lower) and np.array_equal(b.upper, b0.upper)):
+                raise GoalError(f"block {b.name!r} has other bounds in model {i} than in model 0; "
+                                "the models share one block: give it the same bounds")
+    return list(problem)
+
+
+def _model_prefix(models, i):
+    return f"model {i}: " if len(models) > 1 else ""
+
+
 def _run_start_packed(args):
     return _run_start(*args)
 
@@ -359,8 +435,15 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
 
     Parameters
     ----------
-    problem : h2hinf.Problem
-        Possibly with :class:`h2hinf.TunableGain` blocks.
+    problem : h2hinf.Problem or list of h2hinf.Problem
+        Possibly with :class:`h2hinf.TunableGain` blocks.  A list is a *model set*
+        (systune's model array: parameter variations, operating points): one controller
+        and one set of blocks for all of them; the objective is the worst model's,
+        :math:`\max_m f_m`, and every model's constraints and pole region hold.  The
+        models share ``ncon``, ``nmeas`` and the blocks (names, sizes, bounds); the
+        first is the nominal one (random starts, ``values``).  (The LMI has no
+        counterpart: a common controller for several plants is not convex in its
+        variables; start it from the nominal model.)
     order : int, optional
         Controller states (0 = static output feedback).  Default: the start's order.
     start : control.StateSpace or SynthesisResult, optional
@@ -407,10 +490,14 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         max Re λ), ``goals_met`` (stable, finite objective and every constraint met, the
         pole constraint aside),
         ``status``, ``message``, ``starts`` (per start: status, objective,
-        violation, iterations, history, time), ``nit``, ``time``.
+        violation, iterations, history, time), ``nit``, ``time``.  For a model set,
+        ``values`` is the nominal model's, ``abscissa`` the largest, and
+        ``models`` holds each model's ``values``, ``stable``, ``violations``,
+        ``abscissa``, ``goals_met``, ``poles_met``; ``worst_objective`` is
+        :math:`\max_m f_m`.
     """
-    if not isinstance(problem, Problem):
-        raise ArgumentError(f"tune takes an h2hinf.Problem; got {type(problem).__name__}")
+    models = _model_set(problem)
+    problem = models[0]
     if isinstance(order, (ct.StateSpace, ct.TransferFunction, SynthesisResult, tuple)):
         raise DimensionError(f"order must be an integer; got a {type(order).__name__}: pass a "
                              "warm-start controller as start=...")
@@ -424,10 +511,13 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     ftol = check_float(ftol, "ftol", low=0.0)
     max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
                                allow_none=True)
-    if problem.poles is not None and problem.poles.min_decay > 0:
-        # the problem's pole region: its decay rate is the abscissa constraint (the stricter)
-        floor = -problem.poles.min_decay
-        max_abscissa = floor if max_abscissa is None else min(max_abscissa, floor)
+    floors = []
+    for p in models:
+        # a model's pole region: its decay rate is the abscissa constraint (the stricter)
+        a = max_abscissa
+        if p.poles is not None and p.poles.min_decay > 0:
+            a = -p.poles.min_decay if a is None else min(a, -p.poles.min_decay)
+        floors.append(a)
     if block_start is not None:
         if len(block_start) != len(problem.blocks):
             raise DimensionError(f"block_start has {len(block_start)} entries; the problem has "
@@ -447,15 +537,21 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         if start is None:
             raise DimensionError("give order=... (or a start controller to take it from)")
         order = controller_matrices(start, nu, ny)[0].shape[0]
-    for j, (g, (iw, iz, wi, wo)) in enumerate(zip(problem.goals, problem.channels)):
-        if g.kind == "H2" and np.any(problem.plant.D11[np.ix_(iz, iw)]):
-            raise GoalError(
-                f"{problem.goal_label(j)}: the channel has a direct term D11 ≠ 0; the tuner holds "
-                "the controller feedthrough Dk at zero on H2 channels, so this H2 norm would be "
-                "infinite: remove the direct term, use an Hinf goal, or lmi.synthesize (which "
-                "can cancel D11 with Dk)")
+    for i, p in enumerate(models):
+        for j, (g, (iw, iz, _, _)) in enumerate(zip(p.goals, p.channels)):
+            if g.kind == "H2" and np.any(p.plant.D11[np.ix_(iz, iw)]):
+                raise GoalError(
+                    f"{_model_prefix(models, i)}{p.goal_label(j)}: the channel has a direct term "
+                    "D11 ≠ 0; the tuner holds "
+                    "the controller feedthrough Dk at zero on H2 channels, so this H2 norm would be "
+                    "infinite: remove the direct term, use an Hinf goal, or lmi.synthesize (which "
+                    "can cancel D11 with Dk)")
     st = Structure(order, nu, ny, free=structure)
-    h2_free = _h2_feedthrough_mask(problem)
+    h2_free = None
+    for p in models:
+        m = _h2_feedthrough_mask(p)
+        if m is not None:
+            h2_free = m if h2_free is None else {"D": h2_free["D"] & m["D"]}
     if h2_free is not None:      # never free (always zero): they would make an H2 goal infinite
         st = Structure(order, nu, ny, free={**st.masks, "D": st.masks["D"] & h2_free["D"]})
     rng = np.random.default_rng(seed)
@@ -466,15 +562,15 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             Dk = np.array(K0[3], float)
             Dk[~h2_free["D"]] = 0.0       # a feedthrough there makes an H2 goal infinite
             K0 = (K0[0], K0[1], K0[2], Dk)
-        jobs.append((problem, st, K0, block_start, "warm"))
+        jobs.append((models, st, K0, block_start, "warm"))
     nrand = (0 if start is not None else DEFAULT_STARTS) if starts is None else \
         (starts if (starts or start is not None) else 1)
     for i in range(nrand):
         K0 = _random_start(np.random.default_rng([0 if seed is None else seed, i]) if seed is not None
                            else rng, problem.plant, order)
         K0[3][~st.masks["D"]] = 0.0          # fixed feedthrough entries start (and stay) at 0
-        jobs.append((problem, st, K0, block_start, f"random{i}"))
-    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": max_abscissa, "ftol": ftol}
+        jobs.append((models, st, K0, block_start, f"random{i}"))
+    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": floors, "ftol": ftol}
     jobs = [j + (opts,) for j in jobs]
     if n_jobs and n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:
@@ -490,34 +586,54 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     cmap = best["cmap"]
     K, blocks = cmap.unpack(best["x"])
     Kss = problem.plant.controller(K["A"], K["B"], K["C"], K["D"])
-    ev = problem.evaluate(Kss, block_values=blocks if problem.blocks else None)
-    res = SynthesisResult(K=Kss, values=ev["values"], stable=ev["stable"],
+    evs = [p.evaluate(Kss, block_values=blocks if p.blocks else None) for p in models]
+    ev = evs[0]
+    res = SynthesisResult(K=Kss, values=ev["values"], stable=all(e["stable"] for e in evs),
                           blocks={b.name: v for b, v in zip(problem.blocks, blocks)},
                           nit=sum(r["nit"] for r in runs), time=time.perf_counter() - t0,
                           starts=[{k: v for k, v in r.items() if k not in ("x", "cmap")} for r in runs],
                           best_start=best["start"], order=order)
-    res.abscissa = ev["abscissa"]
-    abscissa_ok = (max_abscissa is None or res.abscissa <= max_abscissa) and ev["poles_ok"]
-    finite = bool(np.isfinite(ev["values"][0]))
-    res.goals_met = bool(ev["feasible"]) and finite       # stable, f finite, constraints met
-    res.success = res.goals_met and abscissa_ok
-    if not ev["stable"]:
+    res.abscissa = max(e["abscissa"] for e in evs)
+    checks = []
+    for i, (p, e, a) in enumerate(zip(models, evs, floors)):
+        ab_ok = (a is None or e["abscissa"] <= a) and e["poles_ok"]
+        finite = bool(np.isfinite(e["values"][0]))
+        checks.append({"values": e["values"], "stable": e["stable"], "violations": e["violations"],
+                       "abscissa": e["abscissa"], "finite": finite,
+                       "goals_met": bool(e["feasible"]) and finite, "poles_met": ab_ok})
+    if len(models) > 1:
+        res.models = checks
+        res.worst_objective = max(c["values"][0] for c in checks)
+    res.goals_met = all(c["goals_met"] for c in checks)   # stable, f finite, constraints met
+    res.success = res.goals_met and all(c["poles_met"] for c in checks)
+    bad = next((i for i, c in enumerate(checks) if not c["stable"]), None)
+    if bad is not None:
         res.status = UNSTABLE
-        res.message = "no stabilising controller found: " + best["message"]
-    elif not finite:
+        res.message = f"{_model_prefix(models, bad)}no stabilising controller found: " + best["message"]
+        return res
+    bad = next((i for i, c in enumerate(checks) if not c["finite"]), None)
+    if bad is not None:
         res.status = UNSTABLE if "f" not in best else best["status"]
-        res.message = f"the objective is infinite at the best point: {best['message']}"
-    elif ev["violations"]:
+        res.message = (f"{_model_prefix(models, bad)}the objective is infinite at the best point: "
+                       f"{best['message']}")
+        return res
+    viol = [(i, j) for i, c in enumerate(checks) for j in c["violations"]]
+    if viol:
         res.status = CONSTRAINTS_VIOLATED
-        names = ", ".join(problem.goal_label(i) for i in ev["violations"])
+        names = ", ".join(_model_prefix(models, i) + models[i].goal_label(j) for i, j in viol)
         res.message = f"best point violates {names} ({best['message']})"
-    elif not abscissa_ok:
+        return res
+    bad = next((i for i, c in enumerate(checks) if not c["poles_met"]), None)
+    if bad is not None:
         res.status = CONSTRAINTS_VIOLATED
-        region = (f"spectral abscissa {res.abscissa:.3g} > max_abscissa {max_abscissa:g}"
-                  if max_abscissa is not None and res.abscissa > max_abscissa
-                  else f"closed-loop poles outside {problem.poles!r}")
-        res.message = f"best point violates the pole constraint: {region} ({best['message']})"
-    else:
-        res.status = best["status"]
-        res.message = f"{best['start']} start: {best['message']}; constraints met, loop stable"
+        c, a = checks[bad], floors[bad]
+        region = (f"spectral abscissa {c['abscissa']:.3g} > max_abscissa {a:g}"
+                  if a is not None and c["abscissa"] > a
+                  else f"closed-loop poles outside {models[bad].poles!r}")
+        res.message = (f"best point violates the pole constraint: {_model_prefix(models, bad)}"
+                       f"{region} ({best['message']})")
+        return res
+    res.status = best["status"]
+    res.message = (f"{best['start']} start: {best['message']}; constraints met, loop stable"
+                   + (f" on all {len(models)} models" if len(models) > 1 else ""))
     return res
