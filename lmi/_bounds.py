@@ -62,29 +62,59 @@ def _kernel(M, rtol=1e-10):
     return Vh[r:].T
 
 
-def _side(A, B1, C1, D11, N, solver):
-    """inf γ: N-projected bounded-real LMI in one Lyapunov matrix L ⪰ 0 (A L + L Aᵀ form)."""
+def _bounded_real(A, B1, C1, D11, N, g):
+    """The N-projected bounded-real LMI at level ``g`` (a float or a CVXPY variable)."""
     n, nw, nz = A.shape[0], B1.shape[1], C1.shape[0]
-    if N.shape[1] == 0:
-        return 0.0, OPTIMAL            # nothing to constrain: the relaxation allows γ → 0
     L = cp.Variable((n, n), symmetric=True)
-    g = cp.Variable()
     M = cp.bmat([[A @ L + L @ A.T, L @ C1.T, B1],
                  [C1 @ L, -g * np.eye(nz), D11],
                  [B1.T, D11.T, -g * np.eye(nw)]])
     T = sla.block_diag(N, np.eye(nw))
     lmi = T.T @ M @ T
-    prob = cp.Problem(cp.Minimize(g), [(lmi + lmi.T) / 2 << 0, L >> 0])
+    return [(lmi + lmi.T) / 2 << 0, L >> 0]
+
+
+def _solve(prob, solver):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)
         try:
             prob.solve(solver=solver)
         except cp.error.SolverError:
-            return np.nan, SOLVER_ERROR
-    status = SOLVER_STATUS.get(prob.status, NUMERICAL_ERROR)
+            return SOLVER_ERROR
+    return SOLVER_STATUS.get(prob.status, NUMERICAL_ERROR)
+
+
+#: Levels below an inaccurate optimum, as fractions of it, at which infeasibility is tried
+_LADDER = (0.999, 0.997, 0.99, 0.97, 0.9, 0.8, 0.7, 0.5)
+
+
+def _side(A, B1, C1, D11, N, solver):
+    """inf γ: N-projected bounded-real LMI in one Lyapunov matrix L ⪰ 0 (A L + L Aᵀ form).
+
+    Returns ``(level, status)``.  ``OPTIMAL`` means the level is the infimum to
+    the solver's accuracy.  Where the minimisation ends inaccurate (the infimum
+    sits where L turns singular, so the LMI has no interior there: Scherer's
+    example 7, γ_FC), its value is no bound; the LMI at fixed levels
+    ``value·f`` (f from 0.999 down to 0.5) is then tried instead, and the
+    highest level the solver certifies infeasible is returned as ``OPTIMAL``
+    (a proven bound, below the infimum).
+    """
+    if N.shape[1] == 0:
+        return 0.0, OPTIMAL            # nothing to constrain: the relaxation allows γ → 0
+    g = cp.Variable()
+    prob = cp.Problem(cp.Minimize(g), _bounded_real(A, B1, C1, D11, N, g))
+    status = _solve(prob, solver)
     if status not in (OPTIMAL, OPTIMAL_INACCURATE) or g.value is None:
         return np.nan, status
-    return float(g.value), status
+    value = float(g.value)
+    if status == OPTIMAL or value <= 0:
+        return value, status
+    for f in _LADDER:
+        level = f * value
+        if _solve(cp.Problem(cp.Minimize(0), _bounded_real(A, B1, C1, D11, N, level)),
+                  solver) == INFEASIBLE:
+            return level, OPTIMAL
+    return value, status
 
 
 def hinf_lower_bound(plant, solver="CLARABEL"):
@@ -100,7 +130,8 @@ def hinf_lower_bound(plant, solver="CLARABEL"):
     -------
     dict with ``bound`` (``nan`` when a side failed), ``fi``, ``fc`` (the two
     levels), ``status`` (the two solver statuses, h2hinf's constants) and ``reliable``
-    (both ``OPTIMAL``: an ``optimal_inaccurate`` primal value can lie far above the
+    (both ``OPTIMAL``, or certified by an infeasible LMI just below an inaccurate
+    optimum: an ``optimal_inaccurate`` primal value can lie far above the
     infimum — COMPleib ROC4, D12 = D21 = 0: γ_FC 20.48 against a full-order
     controller achieving 17.92 — and is then no lower bound at all).
     """

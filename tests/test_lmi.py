@@ -23,6 +23,26 @@ def case_plant(cid):
     return ct.ss(c["A"], c["B"], c["C"], c["D"]), c
 
 
+def _data_sensitivity(A, B, C, D, w):
+    """κ(ω) = (‖C‖‖(jωI − A)⁻¹‖‖B‖ + ‖D‖) / ‖G(jω)‖ after an exact (powers of two) state
+    balancing: how much rounding of the realisation's data can move σ_max G(jω), relatively."""
+    d = 2.0 ** np.round(np.log2(sla.matrix_balance(A, permute=False, separate=True)[1][0]))
+    A, B, C = A / d[:, None] * d[None, :], B / d[:, None], C * d[None, :]
+    R = np.linalg.inv(1j * w * np.eye(A.shape[0]) - A)
+    top = np.linalg.norm(C, 2) * np.linalg.norm(R, 2) * np.linalg.norm(B, 2) + np.linalg.norm(D, 2)
+    return top / np.linalg.norm(C @ R @ B + D, 2) if top > 0 else 0.0
+
+
+def _exact_sigma(A, B, C, D, w, dps=60):
+    """σ_max G(jω) of the realisation's exact (binary) data, in dps-digit arithmetic."""
+    import mpmath as mp
+    with mp.workdps(dps):
+        Am, Bm, Cm, Dm = (mp.matrix(M.tolist()) for M in (A, B, C, D))
+        G = Cm * mp.inverse(mp.mpc(0, w) * mp.eye(A.shape[0]) - Am) * Bm + Dm
+        Gn = np.array([[complex(G[i, j]) for j in range(G.cols)] for i in range(G.rows)])
+    return np.linalg.svd(Gn, compute_uv=False)[0]
+
+
 def check_verified(prob, r):
     """The result's claims, recomputed independently of the solver and of our norms."""
     assert r.success, r.message
@@ -31,15 +51,27 @@ def check_verified(prob, r):
     for i, (g, ch) in enumerate(zip(prob.goals, prob.goal_channels(r.K))):
         A, B, C, D = (np.asarray(M) for M in (ch.A, ch.B, ch.C, ch.D))
         if g.kind == "Hinf":
-            ref = slycot.ab13dd("C", "I", "S", "D", A.shape[0], B.shape[1], C.shape[0],
-                                A, np.eye(A.shape[0]), B, C, D, 1e-10)[0]
+            ref, w_pk = slycot.ab13dd("C", "I", "S", "D", A.shape[0], B.shape[1], C.shape[0],
+                                      A, np.eye(A.shape[0]), B, C, D, 1e-10)[:2]
+            # agreement to what the data allow: rounding of the loop's data moves σ_max G
+            # by eps·κ relatively (COMPleib AC12's LMI loop: κ ~ 1e18, the 60-digit value of
+            # its binary data 4.0e-7, AB13DD 5.2e-7, ours 6.7e-7)
+            kappa = _data_sensitivity(A, B, C, D, w_pk)
+            acc = max(1e-6, 10 * np.finfo(float).eps * kappa)
+            if acc > 1e-2:
+                # no digit is determined by double precision: the certificate must still hold
+                # for the exact data (60 digits on a grid through the peaks)
+                ws = np.unique(np.r_[0.0, w_pk, np.logspace(-4, 8, 61)])
+                exact = max(_exact_sigma(A, B, C, D, w) for w in ws)
+                assert exact <= r.bounds[i]
+            else:
+                assert r.values[i] == pytest.approx(ref, rel=acc)
         else:
             assert np.max(np.abs(D), initial=0.0) <= 1e-12   # strictly proper to rounding
             Pc = sla.solve_continuous_lyapunov(A, -B @ B.T)
             ref = np.sqrt(np.trace(C @ Pc @ C.T))
-        # agreement to what the data allow: eps·cond(A_cl) (3e11 on COMPleib AC12's loop)
-        acc = max(1e-6, 10 * np.finfo(float).eps * np.linalg.cond(A))
-        assert r.values[i] == pytest.approx(ref, rel=acc)
+            acc = max(1e-6, 10 * np.finfo(float).eps * np.linalg.cond(A))
+            assert r.values[i] == pytest.approx(ref, rel=acc)
         assert r.values[i] <= r.bounds[i]          # a certificate: no tolerance
 
 
