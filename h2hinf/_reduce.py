@@ -13,7 +13,7 @@ from ._exceptions import DimensionError, UnsupportedSystemError
 from ._lyapunov import lyap
 from ._lft import lft_matrices
 from ._stability import is_hurwitz
-from ._statespace import as_abcd, as_statespace
+from ._statespace import as_abcd, as_statespace, balance_states, scale_states
 from ._validate import check_choice, check_int
 
 __all__ = ["balred", "reduce_controller", "stable_unstable_split", "hankel_singular_values"]
@@ -52,6 +52,31 @@ def _psd_sqrt(M):
     return V * np.sqrt(w)[None, :]
 
 
+def _scaled_gramians(A, B, C, rounds=3):
+    """``(A', B', C', P, Q)``: the system under a diagonal state scaling (powers of two, exact)
+    that makes ``diag P ≈ diag Q``, with its controllability and observability Gramians.
+
+    The square-root method loses the Hankel singular values below ``eps·‖P‖·‖Q‖`` relative
+    to the Gramians' scale in the given coordinates, not to ``σ₁²``: on the ET-LF Riccati
+    controller ``diag P`` spans 1e-11 … 1e30, every σ below ~1e6 (of 5.5e14) was noise and no
+    truncation of it — not even the "similarity" keeping all 41 states — closed a stable loop.
+    Scaled so that ``P_ii = Q_ii`` (``d_i = (P_ii/Q_ii)^{1/4}``, after :func:`balance_states`),
+    the same σ are reproducible down to ~1e2 and the truncations keep the loop stable.
+    """
+    A, B, C = scale_states(balance_states(A, B, C), A, B, C)
+    P, Q = lyap(A, B)[0], lyap(A.T, C.T)[0]
+    for _ in range(rounds):
+        p, q = np.abs(np.diag(P)), np.abs(np.diag(Q))
+        ok = (p > 0) & (q > 0) & np.isfinite(p) & np.isfinite(q)
+        e = np.zeros(A.shape[0])
+        e[ok] = np.round(0.25 * np.log2(p[ok] / q[ok]))
+        if not np.any(e):
+            break
+        A, B, C = scale_states(2.0 ** e, A, B, C)
+        P, Q = lyap(A, B)[0], lyap(A.T, C.T)[0]
+    return A, B, C, P, Q
+
+
 def _sqrt_balancing(P, Q):
     """Square-root balancing of a controllability-type ``P`` and observability-type ``Q``:
     ``(Lp, Lq, U, σ, Vᵀ)`` with ``Lq^T Lp = U diag(σ) Vᵀ`` (Tombs & Postlethwaite 1987)."""
@@ -77,7 +102,7 @@ def hankel_singular_values(sys):
     (As, Bs, Cs), (Au, _, _) = stable_unstable_split(A, B, C)
     if As.shape[0] == 0:
         return np.zeros(0), Au.shape[0]
-    P, Q = lyap(As, Bs)[0], lyap(As.T, Cs.T)[0]
+    P, Q = _scaled_gramians(As, Bs, Cs)[3:]
     s = np.linalg.svd(_psd_sqrt(Q).T @ _psd_sqrt(P), compute_uv=False)
     return s, Au.shape[0]
 
@@ -115,7 +140,8 @@ def balred(sys, order, method="truncate"):
             f"the system has {nu} unstable poles; it cannot be reduced to {order} states "
             "without losing them (choose order >= the number of unstable poles)")
     ks = order - nu
-    factors = _sqrt_balancing(lyap(As, Bs)[0], lyap(As.T, Cs.T)[0])
+    As, Bs, Cs, P, Q = _scaled_gramians(As, Bs, Cs)
+    factors = _sqrt_balancing(P, Q)
     Lp, Lq, U, s, Vt = factors
     # Hankel singular values at rounding level are not states of the system: their balancing
     # directions are noise, and keeping them gave unstable models of stable systems whenever
@@ -214,21 +240,41 @@ def reduce_controller(problem, K, order, block_values=None):
     if nu > order:
         raise UnsupportedSystemError(
             f"the controller has {nu} unstable poles; it cannot be reduced to {order} states")
-    # the stable part in balanced coordinates first, all its states above rounding kept: its
-    # Gramians may span many decades in the given realisation (the ET-LF Riccati controller: 1e-44)
-    if As.shape[0]:
-        factors = _sqrt_balancing(lyap(As, Bs)[0], lyap(As.T, Cs.T)[0])
-        Tl, Tr = _projection(*factors, _numerical_order(factors[3]))
-        As, Bs, Cs = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr
-    if As.shape[0] + nu <= order:
-        return as_statespace(sla.block_diag(As, Au), np.vstack([Bs, Bu]), np.hstack([Cs, Cu]), Dk)
     # W = (I - G K)^{-1} G: the closed loop from a disturbance at u to y (lft_matrices: u = K y)
     A, B2, C2, D22 = pl.A, pl.B2, pl.C2, pl.D22
     loop = Plant((A, np.hstack([B2, B2]), np.vstack([C2, C2]), np.block([[D22, D22], [D22, D22]])),
                  pl.ny, pl.nu)
-    # the loop closed with K in those coordinates (the given realisation costs digits here too)
-    Acl, Bcl, Ccl, Dcl = lft_matrices(loop, sla.block_diag(As, Au), np.vstack([Bs, Bu]),
-                                      np.hstack([Cs, Cu]), Dk)
+
+    def closed(As_, Bs_, Cs_):
+        return lft_matrices(loop, sla.block_diag(As_, Au), np.vstack([Bs_, Bu]),
+                            np.hstack([Cs_, Cu]), Dk)
+
+    # the stable part in balanced coordinates first: its Gramians may span many decades in the
+    # given realisation (the ET-LF Riccati controller: 1e-44), and the weighted Gramians are then
+    # rounding.  Every state above rounding is kept — and more, while the loop closed with the
+    # pre-balanced controller is unstable: the ET-LF Riccati controller's Hankel singular values
+    # span 5e14 … 0.05 (16 decades, its tail at rounding), and dropping the states at 445 and 92
+    # (8e-13 and 2e-13 of the largest) left a pole at +19 rad/s in its 6e9-gain loop
+    Acl = None
+    if As.shape[0]:
+        As, Bs, Cs, P, Q = _scaled_gramians(As, Bs, Cs)
+        factors = _sqrt_balancing(P, Q)
+        sv = factors[3]
+        for kk in range(_numerical_order(sv), int(np.sum(sv > 0)) + 1):
+            Tl, Tr = _projection(*factors, kk)
+            cand = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr
+            if not all(np.all(np.isfinite(M)) for M in cand):
+                break
+            cl = closed(*cand)
+            if is_hurwitz(cl[0]):
+                (As, Bs, Cs), Acl = cand, cl
+                break
+    if As.shape[0] + nu <= order:
+        return as_statespace(sla.block_diag(As, Au), np.vstack([Bs, Bu]), np.hstack([Cs, Cu]), Dk)
+    if Acl is None:
+        # no pre-balanced realisation closes a stable loop: the given one decides
+        Acl = closed(As, Bs, Cs)
+    Acl, Bcl, Ccl, Dcl = Acl
     if not is_hurwitz(Acl):
         raise UnsupportedSystemError("reduce_controller: K does not stabilise the loop")
     ks, nw = As.shape[0], Acl.shape[0]

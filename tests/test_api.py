@@ -71,6 +71,28 @@ def test_hankel_singular_values_match_python_control():
     assert np.allclose(s, ct.hsvd(G), rtol=1e-8)
 
 
+@pytest.mark.parametrize("seed", [3, 8, 11])
+def test_hankel_singular_values_and_balred_do_not_depend_on_the_state_scaling(seed):
+    """A badly scaled realisation (states 10^±12 apart, as metres beside volts and a 1e12
+    controller gain) of a well-scaled system: the Hankel singular values are invariant, so
+    SLICOT's (python-control's ``hsvd``) of the well-scaled one is the reference, down to
+    1e-10 of the largest; ``balred`` of either realisation is the same system.  (Computed in
+    the given coordinates, the square-root method's σ were noise below ~1e-8 of the largest.)"""
+    G = stable_sys(seed, n=8, D=False)
+    d = 10.0 ** np.linspace(-12, 12, 8)
+    A, B, C = np.asarray(G.A), np.asarray(G.B), np.asarray(G.C)
+    Gbad = ct.ss(A * d[None, :] / d[:, None], B / d[:, None], C * d[None, :], 0)
+    ref = ct.hsvd(G)
+    s, _ = h2hinf.hankel_singular_values(Gbad)
+    keep = ref > 1e-10 * ref[0]
+    assert np.allclose(s[keep], ref[keep], rtol=1e-6)
+    w = np.logspace(-2, 2, 200)
+    for k in (3, 5):
+        Gr, Gr_bad = h2hinf.balred(G, k), h2hinf.balred(Gbad, k)
+        assert np.allclose(ct_response(Gr_bad, w), ct_response(Gr, w), rtol=1e-6,
+                           atol=1e-9 * np.abs(ct_response(G, w)).max())
+
+
 @pytest.mark.parametrize("order", [2, 3, 4])
 def test_balred_truncation_bound_and_matchdc_gain(order):
     G = stable_sys(11, n=6, D=False)
