@@ -13,7 +13,7 @@ from ._exceptions import (ArgumentError, AssumptionError, BackendMissingError, D
                           NonFiniteError, NotDetectableError, NotStabilizableError,
                           NumericalWarning, SolverError, UnknownNameError,
                           UnsupportedSystemError)
-from ._goals import H2, Goal, Hinf, Poles
+from ._goals import H2, Goal, Hinf, Margins, Poles
 from ._norms import (H2Info, HinfInfo, HinfPeak, PreparedSystem, freqresp, h2_gramians, h2norm,
                      hinf_level_decision, hinf_peaks, hinf_peaks_reusing, hinfnorm, is_stable)
 from ._lft import augment, channel_matrices, lft_matrices, static_lft
@@ -33,7 +33,7 @@ __version__ = "0.2.0"
 
 __all__ = [
     # problems and goals
-    "Plant", "Problem", "H2", "Hinf", "Goal", "Poles", "TunableGain",
+    "Plant", "Problem", "H2", "Hinf", "Goal", "Poles", "Margins", "TunableGain",
     # norms and frequency responses
     "hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "freqresp", "HinfPeak", "HinfInfo",
     "H2Info", "PreparedSystem", "hinf_peaks_reusing", "hinf_level_decision",

@@ -17,7 +17,7 @@ import numpy as np
 
 from ._exceptions import DimensionError, GoalError
 
-__all__ = ["Goal", "H2", "Hinf", "Poles"]
+__all__ = ["Goal", "H2", "Hinf", "Poles", "Margins"]
 
 
 def _as_index_list(sel, labels, what):
@@ -235,3 +235,63 @@ class Poles:
         parts += [f"min_damping={self.min_damping:g}"] if self.min_damping else []
         parts += [f"max_frequency={self.max_frequency:g}"] if np.isfinite(self.max_frequency) else []
         return f"Poles({', '.join(parts)})"
+
+
+class Margins:
+    r"""Stability margins at a loop point (systune's ``TuningGoal.Margins``), a constraint.
+
+    The loop is broken at the controls (``at="u"``, the plant input) or the measurements
+    (``at="y"``), all of them or the named channels (the other loops stay closed), and
+    with :math:`S` the sensitivity there (``u = K y``: :math:`S_u = (I - K G)^{-1}`,
+    :math:`S_y = (I - G K)^{-1}`):
+
+    * ``modulus=m``: :math:`\min_\omega |1 + L| \ge m \Leftrightarrow \|S\|_\infty \le 1/m`
+      (SISO; the distance of the Nyquist curve to -1);
+    * ``disk=α``: the balanced disk margin :math:`\ge α \Leftrightarrow
+      \|S - T\|_\infty = \|2S - I\|_\infty \le 2/α` (Seiler, Packard & Gahinet 2020):
+      gain margin :math:`[(2-α)/(2+α), (2+α)/(2-α)]` and phase margin
+      :math:`\pm 2\arctan(α/2)` at once, for MIMO loops a multiloop disk margin.
+
+    :class:`Problem` turns it into an :class:`Hinf` constraint on a channel it adds to the
+    plant (an input ``d`` at the loop point and an output ``e``), so both methods read it;
+    its ``values`` entry is that norm (the margin is ``1/value``, resp. ``2/value``).
+
+    Parameters
+    ----------
+    at : {"u", "y"} or str or sequence of str
+        The loop point: all controls, all measurements, or the named control or
+        measurement signals (all on one side).
+    modulus : float, optional
+        Minimum modulus margin ``m`` in ``(0, 1]``.
+    disk : float, optional
+        Minimum disk margin ``α`` in ``(0, 2)``.
+    name : str, optional
+    """
+
+    def __init__(self, at="u", modulus=None, disk=None, name=None):
+        from ._validate import check_float
+        if (modulus is None) == (disk is None):
+            raise GoalError("Margins takes one of modulus=m or disk=alpha")
+        if modulus is not None:
+            self.kind, self.value = "modulus", check_float(modulus, "modulus", low=0.0,
+                                                           low_open=True, high=1.0)
+            self.bound = 1.0 / self.value
+        else:
+            self.kind, self.value = "disk", check_float(disk, "disk", low=0.0, low_open=True,
+                                                        high=2.0, high_open=True)
+            self.bound = 2.0 / self.value
+        if isinstance(at, str):
+            at = [at] if at not in ("u", "y") else at
+        elif not (isinstance(at, (list, tuple)) and at and all(isinstance(a, str) for a in at)):
+            raise GoalError(f"Margins at= must be 'u', 'y' or signal names; got {at!r}")
+        if name is not None and not isinstance(name, str):
+            raise GoalError(f"goal name must be a string; got {name!r}")
+        self.at, self.name = at, name
+
+    def label(self, index=None):
+        if self.name:
+            return self.name
+        return f"{self.kind} margin >= {self.value:g} at {self.at if isinstance(self.at, str) else list(self.at)}"
+
+    def __repr__(self):
+        return f"Margins(at={self.at!r}, {self.kind}={self.value:g})"

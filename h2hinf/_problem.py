@@ -7,7 +7,7 @@ import numpy as np
 
 from ._exceptions import DimensionError, GoalError
 from ._blocks import TunableGain
-from ._goals import Goal, Poles
+from ._goals import Goal, Hinf, Margins, Poles
 from ._norms import h2norm, hinfnorm, is_stable
 from ._lft import channel_matrices, check_well_posed, lft_matrices, static_lft
 from ._plant import Plant
@@ -15,6 +15,55 @@ from ._statespace import as_abcd
 from ._validate import check_float, check_int
 
 __all__ = ["Problem", "controller_matrices"]
+
+
+def _with_loop_point(pl, m, nbl):
+    """``(Plant, Hinf goal)``: ``pl`` with the input ``d`` and output ``e`` of a
+    :class:`Margins` goal ``m`` (``e = a·s + d`` with ``s`` the loop signal without ``d``;
+    ``a = 1``: ``T_{d→e} = S``, ``a = 2``: ``2S − I``), and the goal on that channel.
+
+    ``nbl`` controls and measurements of ``pl`` are tunable-block channels (not loop points)."""
+    u_names, y_names = pl.u_labels[nbl:], pl.y_labels[nbl:]
+    if isinstance(m.at, str):
+        side, J = m.at, list(range(len(u_names if m.at == "u" else y_names)))
+    else:
+        in_u = [a in u_names for a in m.at]
+        in_y = [a in y_names for a in m.at]
+        if all(in_u):
+            side, J = "u", [u_names.index(a) for a in m.at]
+        elif all(in_y):
+            side, J = "y", [y_names.index(a) for a in m.at]
+        else:
+            raise GoalError(f"{m!r}: the loop point must name controls {u_names} or measurements "
+                            f"{y_names}, all on one side")
+    J = np.asarray(J, int) + nbl
+    k, a = J.size, (1.0 if m.kind == "modulus" else 2.0)
+    sel = np.zeros((k, pl.nu if side == "u" else pl.ny))
+    sel[np.arange(k), J] = 1.0
+    names = [(pl.u_labels if side == "u" else pl.y_labels)[j] for j in J]
+    tag = "S" if m.kind == "modulus" else "2S-I"
+    q = sum(lab.startswith("d@") for lab in pl.w_labels)    # loop points already added
+    dn = [f"d@{n}[{m.kind} {q + i}]" for i, n in enumerate(names)]
+    en = [f"e@{n}[{m.kind} {q + i}]" for i, n in enumerate(names)]
+    nw, nz = pl.nw, pl.nz
+    if side == "u":        # d enters with u_J; e = a·u_J + d
+        B1 = np.hstack([pl.B1, pl.B2 @ sel.T])
+        D11 = np.block([[pl.D11, pl.D12 @ sel.T], [np.zeros((k, nw)), np.eye(k)]])
+        D21 = np.hstack([pl.D21, pl.D22 @ sel.T])
+        C1 = np.vstack([pl.C1, np.zeros((k, pl.nx))])
+        D12 = np.vstack([pl.D12, a * sel])
+    else:                  # d adds to y_J; e = a·(y_J without d) + d
+        B1 = np.hstack([pl.B1, np.zeros((pl.nx, k))])
+        D21 = np.hstack([pl.D21, sel.T])
+        D11 = np.block([[pl.D11, np.zeros((nz, k))], [a * sel @ pl.D21, np.eye(k)]])
+        C1 = np.vstack([pl.C1, a * sel @ pl.C2])
+        D12 = np.vstack([pl.D12, a * sel @ pl.D22])
+    sys = ct.StateSpace(pl.A, np.hstack([B1, pl.B2]), np.vstack([C1, pl.C2]),
+                        np.block([[D11, D12], [D21, pl.D22]]), remove_useless_states=False,
+                        inputs=list(pl.w_labels) + dn + list(pl.u_labels),
+                        outputs=list(pl.z_labels) + en + list(pl.y_labels))
+    goal = Hinf(dn, en, bound=m.bound, name=f"{m.label()} (‖{tag}‖∞ ≤ {m.bound:.4g})")
+    return Plant(sys, pl.ny, pl.nu), goal
 
 
 def controller_matrices(K, ncon, nmeas):
@@ -40,8 +89,9 @@ class Problem:
         their signal names (the plant is reordered so that they come last).
     objective : Goal
         The goal to minimise (:class:`H2` or :class:`Hinf`).
-    constraints : sequence of Goal
-        Goals with a ``bound`` that must hold.
+    constraints : sequence of Goal or Margins
+        Goals with a ``bound`` that must hold; a :class:`Margins` goal adds its loop
+        point's channel to the plant and becomes an :class:`Hinf` constraint on it.
     blocks : sequence of TunableGain
         Tunable static plant blocks.  With blocks, ``P``'s inputs are
         ``[w, v, u]`` and outputs ``[z, r, y]``, closed by ``v = Δ r`` (see
@@ -49,6 +99,14 @@ class Problem:
     poles : Poles, optional
         A region for every closed-loop pole, read by :func:`lmi.synthesize` and
         :func:`nonsmooth.tune` alike.
+    controller_poles : Poles, optional
+        A region for the controller's own poles (systune's ``TuningGoal.ControllerPoles``):
+        e.g. ``Poles(max_frequency=0.5 * np.pi * fs)`` keeps them well below the Nyquist
+        frequency of a real-time system sampled at ``fs``; a small ``min_decay > 0`` makes the
+        controller stable (``0``, the default, leaves integrators and unstable controller
+        poles allowed).  :func:`nonsmooth.tune` imposes it as hard constraints on
+        ``eig(A_K)``; :func:`lmi.synthesize` cannot (not convex in its variables) and reports a
+        controller outside it as ``constraints_violated``; :meth:`evaluate` checks it.
 
     Attributes
     ----------
@@ -73,7 +131,8 @@ class Problem:
     [0.5]
     """
 
-    def __init__(self, P, nmeas, ncon, objective, constraints=(), blocks=(), poles=None):
+    def __init__(self, P, nmeas, ncon, objective, constraints=(), blocks=(), poles=None,
+                 controller_poles=None):
         self.blocks = [blocks] if isinstance(blocks, TunableGain) else list(blocks)
         for b in self.blocks:
             if not isinstance(b, TunableGain):
@@ -104,12 +163,22 @@ class Problem:
         else:
             self.block_plant = None
             self.plant = Plant(P, nmeas, ncon)
+        if isinstance(objective, Margins):
+            raise GoalError("a Margins goal is a constraint (constraints=[...]), not an objective")
         if not isinstance(objective, Goal):
             raise GoalError(f"objective must be an H2 or Hinf goal; got {type(objective).__name__}")
-        if isinstance(constraints, Goal):
+        if isinstance(constraints, (Goal, Margins)):
             raise GoalError("constraints must be a sequence of goals; got one goal — "
                             "write constraints=[goal]")
         constraints = list(constraints)
+        for i, c in enumerate(constraints):
+            if isinstance(c, Margins):
+                # a loop point: its channel is added to the plant, the goal is an Hinf on it
+                if nbl:
+                    self.block_plant, constraints[i] = _with_loop_point(self.block_plant, c, nbl)
+                    self.plant = self._closed_blocks_plant([b.initial for b in self.blocks])
+                else:
+                    self.plant, constraints[i] = _with_loop_point(self.plant, c, 0)
         for i, c in enumerate(constraints):
             if not isinstance(c, Goal):
                 raise GoalError(f"constraint {i} must be an H2 or Hinf goal; got {type(c).__name__}")
@@ -117,7 +186,11 @@ class Problem:
                 raise GoalError(f"constraint {i} ({c.label()}) has no bound; give bound=...")
         if poles is not None and not isinstance(poles, Poles):
             raise GoalError(f"poles must be an h2hinf.Poles region; got {type(poles).__name__}")
+        if controller_poles is not None and not isinstance(controller_poles, Poles):
+            raise GoalError(f"controller_poles must be an h2hinf.Poles region; got "
+                            f"{type(controller_poles).__name__}")
         self.poles = poles
+        self.controller_poles = controller_poles
         self.objective = objective
         self.constraints = constraints
         self.goals = [objective] + constraints
@@ -169,7 +242,8 @@ class Problem:
                                      "tunable blocks")
             return self
         pl = self._closed_blocks_plant(values)
-        return Problem(pl, pl.ny, pl.nu, self.objective, self.constraints, poles=self.poles)
+        return Problem(pl, pl.ny, pl.nu, self.objective, self.constraints, poles=self.poles,
+                       controller_poles=self.controller_poles)
 
     def goal_alone(self, j):
         """The problem with goal ``j`` as its only goal (objective, no constraints).
@@ -266,7 +340,8 @@ class Problem:
             ``feasible`` (stable and every constraint within its bound),
             ``violations`` (list of goal indices over their bound),
             ``abscissa`` (the closed loop's spectral abscissa max Re λ, ``-inf`` without states),
-            ``poles_ok`` (every pole in ``poles``; True without a region; part of ``feasible``).
+            ``poles_ok`` (every pole in ``poles``; True without a region; part of ``feasible``),
+            ``controller_poles_ok`` (every pole of ``K`` in ``controller_poles``; likewise).
         """
         tol = check_float(tol, "tol", low=0.0, low_open=True, high=0.1)
         Ak, Bk, Ck, Dk = controller_matrices(K, self.ncon, self.nmeas)
@@ -286,8 +361,12 @@ class Problem:
         lam = np.linalg.eigvals(cl[0]) if cl[0].size else np.zeros(0, complex)
         abscissa = float(np.max(lam.real)) if lam.size else -np.inf
         poles_ok = self.poles is None or self.poles.contains(lam)
-        return {"stable": stable, "values": values, "feasible": stable and not viol and poles_ok,
-                "violations": viol, "abscissa": abscissa, "poles_ok": poles_ok}
+        k_ok = self.controller_poles is None or not Ak.size or \
+            self.controller_poles.contains(np.linalg.eigvals(Ak))
+        return {"stable": stable, "values": values,
+                "feasible": stable and not viol and poles_ok and k_ok,
+                "violations": viol, "abscissa": abscissa, "poles_ok": poles_ok,
+                "controller_poles_ok": k_ok}
 
     def __repr__(self):
         cons = ", ".join(repr(c) for c in self.constraints)

@@ -58,6 +58,7 @@ which bounds the eigenvalues of ``XY`` away from 1 and so keeps ``I - XY``
 — and the reconstruction — well conditioned.
 """
 
+import copy
 import time
 import warnings
 
@@ -627,6 +628,10 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     Parameters
     ----------
     problem : h2hinf.Problem
+        One model (a model set has no convex counterpart: :func:`nonsmooth.tune` takes
+        it).  Its ``controller_poles`` region is not an LMI constraint either: the
+        controller is synthesised without it and checked against it (outside it:
+        ``constraints_violated``, ``result.controller_poles_ok``).
     regions : sequence of DecayRate, Disk or Sector
         Closed-loop pole regions (Chilali & Gahinet 1996), besides the problem's own
         ``poles`` (an :class:`h2hinf.Poles`, imposed through :func:`regions_of`); the
@@ -711,6 +716,11 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             "lmi.synthesize(models[0]))")
     if not isinstance(problem, Problem):
         raise ArgumentError(f"synthesize takes an h2hinf.Problem; got {type(problem).__name__}")
+    k_poles = problem.controller_poles
+    if k_poles is not None:
+        # not an LMI constraint (not convex in the variables): solved without it, checked after
+        problem = copy.copy(problem)
+        problem.controller_poles = None
     if np.ndim(margin) == 0:
         check_float(margin, "margin", low=0.0)
     else:
@@ -877,6 +887,15 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     best.solve_time = sum(a["seconds"] for a in attempts)
     if len(attempts) > 1:
         best.message += f" (best of {len(attempts)} solves, see result.attempts)"
+    if k_poles is not None and best.get("K") is not None and best.K.nstates:
+        best.controller_poles_ok = k_poles.contains(np.linalg.eigvals(best.K.A))
+        if best.success and not best.controller_poles_ok:
+            best.success = False
+            best.status = CONSTRAINTS_VIOLATED
+            best.message = (f"controller verified on every goal, but its poles lie outside "
+                            f"{k_poles!r}: the LMI cannot impose controller pole limits (not "
+                            "convex in its variables); refine with nonsmooth.tune(problem, "
+                            "start=result), which does. " + best.message)
     return best
 
 

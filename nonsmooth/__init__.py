@@ -4,6 +4,7 @@
 """
 
 from ._closedloop import Structure
+from ._pid import PIDF
 from ._tune import DEFAULT_MIN_DECAY, tune
 
-__all__ = ["tune", "Structure", "DEFAULT_MIN_DECAY"]
+__all__ = ["tune", "Structure", "PIDF", "DEFAULT_MIN_DECAY"]

@@ -40,7 +40,9 @@ Derivatives of the goals (in closed-loop matrices):
   approximation of the Clarke subdifferential, :func:`_directions`);
 * a function φ(λ) of the closed-loop poles (spectral abscissa φ = Re λ, damping,
   modulus; :meth:`ClosedLoopMap.pole_pieces`), at a simple eigenvalue λ with
-  right/left vectors v, w: :math:`G_A = \mathrm{Re}((\varphi_x - i\varphi_y)\, v w^* / (w^* v))^T`.
+  right/left vectors v, w: :math:`G_A = \mathrm{Re}((\varphi_x - i\varphi_y)\, v w^* / (w^* v))^T`;
+  of the controller's poles likewise with ``A_K`` for ``A_cl``
+  (:meth:`ClosedLoopMap.controller_pole_pieces`).
 """
 
 from dataclasses import dataclass
@@ -302,17 +304,26 @@ class ClosedLoopMap:
         :math:`d\lambda = w^* dA\, v / (w^* v)` (simple eigenvalue, left/right vectors),
         :math:`d\varphi = \operatorname{Re}((\varphi_x - i\varphi_y)\, d\lambda)`.
         """
-        lam, W, V = _eig_lr(cl[0])
-        val, fx, fy = phi(lam)
-        top = float(np.max(val))
+        top, active = _eig_function_gradients(cl[0], phi, active_abs)
+        return top, [Piece(val, self.grad_x(GA, None, None, None, aux), -1) for val, GA in active]
+
+    def unpack_A(self, x):
+        """The controller's ``A_K`` at ``x``."""
+        return self.unpack(x)[0]["A"]
+
+    def controller_pole_pieces(self, Ak, phi, active_abs=0.0):
+        r"""``max_i φ(λ_i)`` over the controller's poles ``eig(A_K)`` and its pieces.
+
+        As :meth:`pole_pieces`, with :math:`d\lambda = w^* dA_K\, v / (w^* v)`: the
+        gradient lives in the tunable entries of ``A_K`` only (zero when ``A_K`` is fixed).
+        """
+        top, active = _eig_function_gradients(Ak, phi, active_abs)
+        mask, sc = self.st.masks["A"], self.scale["A"]
         pieces = []
-        for i in np.nonzero(val >= top - active_abs)[0]:
-            v, w = V[:, i], W[:, i]
-            den = np.vdot(w, v)
-            if abs(den) < 1e-300:
-                continue
-            GA = np.real((fx[i] - 1j * fy[i]) * np.outer(v, w.conj()) / den).T
-            pieces.append(Piece(float(val[i]), self.grad_x(GA, None, None, None, aux), -1))
+        for val, GA in active:
+            g = np.zeros(self.dim)
+            g[:int(mask.sum())] = GA[mask] * sc[mask]
+            pieces.append(Piece(val, g, -2))
         return top, pieces
 
     def abscissa_pieces(self, cl, aux, active_abs=0.0):
@@ -340,6 +351,27 @@ def _directions(sig, gap):
                     y[a], y[b] = 1 / np.sqrt(2), ph / np.sqrt(2)
                     out.append((y, 0.5 * (sig[a] + sig[b])))
     return out
+
+
+def _eig_function_gradients(M, phi, active_abs):
+    r"""``(max_i φ(λ_i), [(φ(λ_i), ∂φ(λ_i)/∂M)])`` over the active eigenvalues of ``M``.
+
+    With :math:`d\lambda = w^* dM\, v / (w^* v)` (simple eigenvalue, left/right vectors),
+    :math:`d\varphi = \operatorname{Re}((\varphi_x - i\varphi_y)\, d\lambda)`, so
+    :math:`\partial\varphi/\partial M = \operatorname{Re}((\varphi_x - i\varphi_y)\,
+    \bar w v^T / (w^* v))`; eigenvalues within ``active_abs`` of the largest φ are active.
+    """
+    lam, W, V = _eig_lr(M)
+    val, fx, fy = phi(lam)
+    top = float(np.max(val))
+    out = []
+    for i in np.nonzero(val >= top - active_abs)[0]:
+        v, w = V[:, i], W[:, i]
+        den = np.vdot(w, v)
+        if abs(den) < 1e-300:
+            continue
+        out.append((float(val[i]), np.real((fx[i] - 1j * fy[i]) * np.outer(v, w.conj()) / den).T))
+    return top, out
 
 
 def _eig_lr(A):

@@ -13,6 +13,7 @@ from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE,
 
 from ._closedloop import ClosedLoopMap, Structure
 from ._optimizer import Evaluation, progress_descent
+from ._pid import PIDF
 
 __all__ = ["tune"]
 
@@ -55,10 +56,20 @@ def _frequency_phi(wmax):
     return phi
 
 
-def _pole_constraints(poles):
+def _decay_phi(alpha):
+    """``φ = Re λ/α + 1`` (≤ 0 ⇔ Re λ ≤ −α) and its partials."""
+    def phi(lam):
+        return lam.real / alpha + 1.0, np.full(lam.size, 1.0 / alpha), np.zeros(lam.size)
+    return phi
+
+
+def _pole_constraints(poles, decay=False):
     """The damping and frequency parts of an :class:`h2hinf.Poles` as ``[(name, φ)]``
-    (its decay rate is the abscissa constraint)."""
+    (the closed loop's decay rate is the abscissa constraint; ``decay=True`` adds it, for
+    the controller's poles)."""
     out = []
+    if decay and poles is not None and poles.min_decay > 0:
+        out.append(("min_decay", _decay_phi(poles.min_decay)))
     if poles is not None and poles.min_damping > 0:
         out.append(("min_damping", _damping_phi(poles.min_damping)))
     if poles is not None and np.isfinite(poles.max_frequency):
@@ -73,6 +84,8 @@ class _GoalEvaluator:
         self.m, self.eps_rel, self.max_abscissa = cmap, eps_rel, max_abscissa
         self.goals = cmap.prob.goals
         self.pole_constraints = _pole_constraints(cmap.prob.poles)
+        self.k_pole_constraints = _pole_constraints(cmap.prob.controller_poles, decay=True) \
+            if cmap.k else []
         self.omegas = {}          # peak frequencies of each H∞ goal at the last pieces evaluation
         self._level = None        # (x bytes, {goal: level-set result}) of the last value-only call
 
@@ -103,7 +116,7 @@ class _GoalEvaluator:
                 return True
         return False
 
-    def _decide(self, cl, a, reject):
+    def _decide(self, cl, a, reject, x):
         """The Armijo test without the values: True when every goal is proved within
         ``reject = (f_max, c_max)`` (f ≤ f_max, c_j ≤ c_max), False when one is proved
         above, None when an H∞ goal is undecided (then the values are computed).
@@ -139,6 +152,11 @@ class _GoalEvaluator:
         for _, phi in self.pole_constraints:
             if self._lam.size and float(np.max(phi(self._lam)[0])) > c_max:
                 return False
+        if self.k_pole_constraints:
+            lam_k = np.linalg.eigvals(self.m.unpack_A(x))
+            for _, phi in self.k_pole_constraints:
+                if float(np.max(phi(lam_k)[0])) > c_max:
+                    return False
         return True
 
     def __call__(self, x, pieces, eps=None, reject=None):
@@ -158,7 +176,7 @@ class _GoalEvaluator:
         if not ok:
             return Evaluation(False)
         if reject is not None and not pieces:
-            verdict = self._decide(cl, a, reject)
+            verdict = self._decide(cl, a, reject, x)
             if verdict is not None:
                 return Evaluation(True, rejected=not verdict, accepted=verdict)
         c, cp = [], []
@@ -207,6 +225,13 @@ class _GoalEvaluator:
                 cp.append([(p.value, p.grad) for p in pp])
             else:
                 v = float(np.max(phi(self._lam)[0]))
+            c.append(v)
+        for _, phi in self.k_pole_constraints:
+            if pieces:
+                v, pp = m.controller_pole_pieces(aux[2]["A"], phi, active_abs=eps_rel)
+                cp.append([(p.value, p.grad) for p in pp])
+            else:
+                v = float(np.max(phi(np.linalg.eigvals(aux[2]["A"]))[0]))
             c.append(v)
         return Evaluation(True, f, c, fpieces, cp)
 
@@ -446,9 +471,11 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         variables; start it from the nominal model.)
     order : int, optional
         Controller states (0 = static output feedback).  Default: the start's order.
-    start : control.StateSpace or SynthesisResult, optional
+    start : control.StateSpace, SynthesisResult or PIDF, optional
         Warm start (e.g. ``lmi.synthesize(problem)``): reduced to ``order`` by
-        balanced truncation that keeps its unstable part, or padded.
+        balanced truncation that keeps its unstable part, or padded.  A
+        :class:`nonsmooth.PIDF` is a tunable PID block: its start gains, its
+        structure and order, and ``result.gains`` (``Kp``, ``Ki``, ``Kd``, ``Tf``).
     starts : int, optional
         Number of random starts (each with a stabilisation phase) besides
         ``start``.  Default: 8 without a ``start`` (one random start returned
@@ -461,15 +488,16 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     structure : dict, optional
         Masks of tunable entries ``{"A", "B", "C", "D"}``, each an array or one
         ``True``/``False`` for the whole matrix (see :class:`nonsmooth.Structure`);
-        fixed entries keep the start's values (a PIDF: ``{"A": False, "B": False}``,
-        ``examples/pid_tuning.py``).
+        fixed entries keep the start's values in every start (random starts take them from
+        the warm start, or zero without one; a PIDF by hand: ``{"A": False, "B": False}``).
     max_abscissa : float or None, optional
         Every closed-loop pole at ``Re λ ≤ max_abscissa < 0``, a hard constraint (a
         minimum decay rate).  Default ``-1e-7`` rad/s, systune's ``MinDecay``: a loop
         "stable" with a pole at ``-1e-12`` is not, in practice.  ``None``: stability only.
         The problem's own region (``Problem(poles=h2hinf.Poles(...))``) is imposed too:
         its decay rate here (the stricter of the two), its damping and frequency
-        limits as further hard constraints on the closed-loop spectrum.
+        limits as further hard constraints on the closed-loop spectrum; its
+        ``controller_poles`` region as hard constraints on ``eig(A_K)``.
     maxiter, tol, eps : optional
         Iteration limit per start, stationarity tolerance, activity threshold.
     ftol : float
@@ -526,6 +554,15 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             b._vec(v, "block_start")
     t0 = time.perf_counter()
     nu, ny = problem.ncon, problem.nmeas
+    pid = None
+    if isinstance(start, PIDF):
+        if structure is not None:
+            raise ArgumentError("a PIDF start sets the structure (its masks); give a PIDF or a "
+                                "structure, not both")
+        if order is not None and order != start.order:
+            raise DimensionError(f"order={order} but the PIDF has {start.order} states")
+        pid, structure, order = start, start.structure, start.order
+        start = pid.ss()
     if start is not None and isinstance(start, SynthesisResult):
         if start.get("K") is None:
             raise H2HinfError("the start result holds no controller (its synthesis failed); "
@@ -556,19 +593,25 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         st = Structure(order, nu, ny, free={**st.masks, "D": st.masks["D"] & h2_free["D"]})
     rng = np.random.default_rng(seed)
     jobs = []
+    K_warm = None
     if start is not None:
         K0 = _reduced_start(start, order, nu, ny)
         if h2_free is not None:
             Dk = np.array(K0[3], float)
             Dk[~h2_free["D"]] = 0.0       # a feedthrough there makes an H2 goal infinite
             K0 = (K0[0], K0[1], K0[2], Dk)
+        K_warm = K0
         jobs.append((models, st, K0, block_start, "warm"))
     nrand = (0 if start is not None else DEFAULT_STARTS) if starts is None else \
         (starts if (starts or start is not None) else 1)
     for i in range(nrand):
         K0 = _random_start(np.random.default_rng([0 if seed is None else seed, i]) if seed is not None
                            else rng, problem.plant, order)
-        K0[3][~st.masks["D"]] = 0.0          # fixed feedthrough entries start (and stay) at 0
+        # the structure holds for every start: fixed entries take the warm start's values (a
+        # PIDF's A_K, B_K), or zero without one
+        for M, key, W in zip(K0, "ABCD", K_warm if K_warm is not None else (None,) * 4):
+            fixed = ~st.masks[key]
+            M[fixed] = 0.0 if W is None else np.asarray(W, float)[fixed]
         jobs.append((models, st, K0, block_start, f"random{i}"))
     opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": floors, "ftol": ftol}
     jobs = [j + (opts,) for j in jobs]
@@ -594,13 +637,16 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
                           starts=[{k: v for k, v in r.items() if k not in ("x", "cmap")} for r in runs],
                           best_start=best["start"], order=order)
     res.abscissa = max(e["abscissa"] for e in evs)
+    if pid is not None:
+        res.gains = pid.gains(Kss)
     checks = []
     for i, (p, e, a) in enumerate(zip(models, evs, floors)):
-        ab_ok = (a is None or e["abscissa"] <= a) and e["poles_ok"]
+        ab_ok = (a is None or e["abscissa"] <= a) and e["poles_ok"] and e["controller_poles_ok"]
         finite = bool(np.isfinite(e["values"][0]))
         checks.append({"values": e["values"], "stable": e["stable"], "violations": e["violations"],
                        "abscissa": e["abscissa"], "finite": finite,
-                       "goals_met": bool(e["feasible"]) and finite, "poles_met": ab_ok})
+                       "goals_met": bool(e["feasible"]) and finite,
+                       "poles_met": ab_ok, "controller_poles_ok": e["controller_poles_ok"]})
     if len(models) > 1:
         res.models = checks
         res.worst_objective = max(c["values"][0] for c in checks)
@@ -627,9 +673,12 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     if bad is not None:
         res.status = CONSTRAINTS_VIOLATED
         c, a = checks[bad], floors[bad]
-        region = (f"spectral abscissa {c['abscissa']:.3g} > max_abscissa {a:g}"
-                  if a is not None and c["abscissa"] > a
-                  else f"closed-loop poles outside {models[bad].poles!r}")
+        if a is not None and c["abscissa"] > a:
+            region = f"spectral abscissa {c['abscissa']:.3g} > max_abscissa {a:g}"
+        elif not c["controller_poles_ok"]:
+            region = f"controller poles outside {models[bad].controller_poles!r}"
+        else:
+            region = f"closed-loop poles outside {models[bad].poles!r}"
         res.message = (f"best point violates the pole constraint: {_model_prefix(models, bad)}"
                        f"{region} ({best['message']})")
         return res

@@ -169,3 +169,43 @@ def test_lmi_refuses_a_model_set_and_its_nominal_start_warm_starts_the_set():
         h2, hinf, stable = oracle(m, c, r.K)
         assert stable and hinf <= HINF_BOUND * (1 + 1e-6)
         assert rec["values"][0] == pytest.approx(h2, rel=1e-6)
+
+
+def test_controller_pole_region_holds_on_the_tuned_controller_and_lmi_reports_it():
+    """``Problem(controller_poles=...)``: the LMI controller (poles ≈ −2.69 ± 0.63j) is outside
+    |λ| ≤ 1, Re λ ≤ −0.3, ζ ≥ 0.5 and is reported so; the tune from it meets the region
+    (python-control's poles of the returned controller) and every goal (SLICOT)."""
+    import lmi
+    region = Poles(min_decay=0.3, min_damping=0.5, max_frequency=1.0)
+    p = Problem(msd(1.0, 0.2), nmeas=2, ncon=1, objective=H2(0, [0, 1]),
+                constraints=[Hinf(0, 0, bound=HINF_BOUND)], controller_poles=region)
+    r0 = lmi.synthesize(p)
+    assert not r0.success and r0.status == "constraints_violated"
+    assert not r0.controller_poles_ok and "controller pole" in r0.message
+    assert not region.contains(ct.poles(r0.K))
+    r = nonsmooth.tune(p, start=r0, maxiter=300)
+    assert r.success, r.message
+    lam = ct.poles(r.K)
+    assert np.all(lam.real <= -0.3 * (1 - 1e-9))
+    assert np.all(np.abs(lam) <= 1.0 * (1 + 1e-9))
+    assert np.all(-lam.real >= 0.5 * np.abs(lam) * (1 - 1e-9))
+    h2, hinf, stable = oracle(1.0, 0.2, r.K)
+    assert stable and hinf <= HINF_BOUND * (1 + 1e-6)
+    assert r.values[0] == pytest.approx(h2, rel=1e-6)
+    assert p.evaluate(r.K)["controller_poles_ok"]
+    # the region costs nothing on this plant (measured: 1.48771 with and without it)
+    # and can never make the objective better than the free tune's
+    free = nonsmooth.tune(Problem(msd(1.0, 0.2), nmeas=2, ncon=1, objective=H2(0, [0, 1]),
+                                  constraints=[Hinf(0, 0, bound=HINF_BOUND)]), start=r0, maxiter=300)
+    assert r.values[0] >= free.values[0] * (1 - 1e-4)
+
+
+def test_controller_pole_region_that_cannot_be_met_is_reported():
+    # A_K fixed (structure) with a pole outside the region: the tune cannot move it
+    p = Problem(msd(1.0, 0.2), nmeas=2, ncon=1, objective=H2(0, [0, 1]),
+                controller_poles=Poles(max_frequency=1.0))
+    K0 = ct.ss([[-5.0]], [[1.0, 0.0]], [[0.1]], [[-1.0, -1.0]])
+    r = nonsmooth.tune(p, start=K0, structure={"A": False}, maxiter=50)
+    assert not r.success and r.status == "constraints_violated"
+    assert "controller poles outside" in r.message
+    assert r.K.A[0, 0] == -5.0

@@ -351,3 +351,31 @@ def test_pole_region_gradients_match_finite_differences(which, seed):
         d = rng.standard_normal(x.size)
         d /= np.linalg.norm(d)
         assert g @ d == pytest.approx(fd(f, x, d, h=1e-7), rel=1e-4, abs=1e-8)
+
+
+@pytest.mark.parametrize("which", ["decay", "damping", "frequency"])
+@pytest.mark.parametrize("seed", [3, 5])
+def test_controller_pole_gradients_match_finite_differences(which, seed):
+    # h2hinf.Problem(controller_poles=...): φ over eig(A_K), gradient in the free A_K entries
+    # only (a mask fixes some; B, C, D and the other entries get zero)
+    from nonsmooth._tune import _damping_phi, _decay_phi, _frequency_phi
+    prob, K, rng = stabilised_problem(seed, 4, "Hinf")
+    k = K.nstates
+    maskA = rng.random((k, k)) < 0.7
+    st = Structure(k, prob.ncon, prob.nmeas, free={"A": maskA})
+    m = ClosedLoopMap(prob, st, (K.A, K.B, K.C, K.D))
+    x = m.x0()
+    phi = {"decay": _decay_phi(0.3), "damping": _damping_phi(0.6),
+           "frequency": _frequency_phi(5.0)}[which]
+
+    def f(xx):
+        return float(np.max(phi(np.linalg.eigvals(m.unpack_A(xx)))[0]))
+
+    top, pieces = m.controller_pole_pieces(m.unpack_A(x), phi)
+    assert top == pytest.approx(f(x), rel=1e-9, abs=1e-12)
+    g = pieces[0].grad
+    assert np.all(g[int(maskA.sum()):] == 0)
+    for _ in range(3):
+        d = rng.standard_normal(x.size)
+        d /= np.linalg.norm(d)
+        assert g @ d == pytest.approx(fd(f, x, d, h=1e-7), rel=1e-4, abs=1e-8)
