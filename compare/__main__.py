@@ -73,6 +73,19 @@ def build_parser():
                     "'{\"lambdaStar\": 1e10, \"epsilonStar\": 1e-20, \"epsilonDash\": 1e-20}'")
     el.add_argument("--margin", type=float, default=1e-6, help="LMI strictness margin of the --solver route")
     el.add_argument("--mixed", action="store_true", help="also run the mixed problem with --solver")
+    er = sub.add_parser("etlf-robust", help="ET-LF over a model set (masses ±5 %, damping ±50 %): "
+                        "the nominal design vs one tuned for every model")
+    er.add_argument("--out", default="results/etlf-robust")
+    er.add_argument("--corners", action="store_true", help="add the four mass × damping corners")
+    er.add_argument("--maxiter", type=int, default=60, help="iterations of the model-set tune")
+    er.add_argument("--seed", type=int, default=0)
+    er.add_argument("--sizes", type=float, nargs="+", default=[0.05, 0.2, 0.5, 1.0],
+                    help="continuation: the variations' size at each stage (1 = the full set)")
+    er.add_argument("--max-halvings", type=int, default=4,
+                    help="a failed stage is retried half way from the last size reached, this often")
+    er.add_argument("--order", type=int, default=None,
+                    help="order of the model-set controller (default: the nominal design's; "
+                         "higher pads it)")
     lh = sub.add_parser("lmi-hard", help="LMI on ill-conditioned plants vs SB10FD / hinfsyn / SOF (AB13DD-scored)")
     lh.add_argument("--out", default="results/lmi-hard")
     lh.add_argument("--random", type=int, default=200, help="seeded random plants")
@@ -83,7 +96,7 @@ def build_parser():
 
 #: study → module of this package whose ``main(args)`` runs it (imported on demand)
 MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_growth",
-           "etlf-lmi": "etlf_lmi", "conservatism": "conservatism", "compleib": "compleib_study",
+           "etlf-lmi": "etlf_lmi", "etlf-robust": "etlf_robust", "conservatism": "conservatism", "compleib": "compleib_study",
            "lmi-compleib": "lmi_studies", "lmi-hard": "lmi_hard", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies"}
 
 

@@ -123,3 +123,30 @@ def test_sensitivity_from_the_lft_on_a_grid():
         L = (ct.evalfr(E.G, s) @ np.diag(Ka) @ (-ct.evalfr(K, s))).item()
         S = 1.0 / (1.0 + L)
         assert ct.evalfr(ch, s).item() == pytest.approx(E.params.Wrob * S, rel=1e-8)
+
+
+@pytest.mark.parametrize("size", [1.0, 0.4])
+def test_model_set_varies_masses_and_damping_on_one_platform(monkeypatch, size):
+    """compare.etlf_robust.model_set: each model's pendulum from its masses and damping
+    (modes from the wire chain written out here, k_i = g Σ_{j≥i} m_j / l_i; every mode's
+    damping ratio ζ by python-control's ``damp``), the platform filter the nominal one;
+    ``size`` (the continuation's stages) scales every variation: f -> 1 + size (f - 1)."""
+    monkeypatch.setenv("H2HINF_DATA", str(data_file("gwinc0.6.2_seismic_models.json").parent))
+    from compare.etlf_robust import MODEL_SET, model_set
+    from h2hinf.models import SUSPENSION_SETS
+    models = model_set(size=size)
+    assert len(models) == len(MODEL_SET) >= 5
+    V0 = models[0][1].V0
+    m0, l = np.array(SUSPENSION_SETS["R"]["m"]), np.array(SUSPENSION_SETS["R"]["l"])
+    for (label, ms, zs), (lab, E) in zip(MODEL_SET, models):
+        assert lab == label
+        np.testing.assert_array_equal(E.V0.A, V0.A)
+        np.testing.assert_array_equal(E.V0.C, V0.C)
+        m = m0 * (1 + size * (np.array(ms) - 1))
+        k = 9.81 * np.cumsum(m[::-1])[::-1] / l
+        K = np.diag(k + np.r_[k[1:], 0]) - np.diag(k[1:], 1) - np.diag(k[1:], -1)
+        f = np.sort(np.sqrt(np.linalg.eigvals(np.diag(1 / m) @ K).real)) / (2 * np.pi)
+        np.testing.assert_allclose(modes_hz(E.params), f, rtol=1e-12)
+        wn, zeta, _ = ct.damp(pendulum(E.params), doprint=False)
+        np.testing.assert_allclose(zeta, 0.01 * (1 + size * (zs - 1)), rtol=1e-9)
+        np.testing.assert_allclose(np.unique(np.round(wn / (2 * np.pi), 9)), np.round(f, 9))

@@ -93,6 +93,7 @@ class ETLFParams:
 
     suspension: str = "R"
     zeta: float = 0.01                    # modal damping (≤ 0.01, SEED_MODEL)
+    mass_scale: tuple = (1.0, 1.0, 1.0)   # factors on the suspension set's masses (model sets)
     Ka_nominal: tuple = (5.2e-4, 2.3e-6, 4.9e-8)   # N/V, the paper's result (Table A3 / G(0)):
     #                                       compared with, never used as a start or a bound
     Ka_start: tuple = None                # N/V; None: the neutral start of dac_limited_gains
@@ -123,6 +124,10 @@ class ETLFParams:
                                 f"{self.band!r}") from None
         if not 0 < lo < hi < np.inf:
             raise ArgumentError(f"ETLFParams.band must have 0 < f_low < f_high; got {self.band!r}")
+        ms = np.asarray(self.mass_scale, dtype=float) if np.ndim(self.mass_scale) == 1 else None
+        if ms is None or ms.size != 3 or not np.all(np.isfinite(ms) & (ms > 0)):
+            raise ArgumentError(f"ETLFParams.mass_scale must be three positive factors (top, "
+                                f"middle, mirror); got {self.mass_scale!r}")
         for name in ("Ka_nominal", "Ka_start"):
             v = getattr(self, name)
             if v is None and name == "Ka_start":
@@ -134,7 +139,7 @@ class ETLFParams:
 
     def masses_lengths(self):
         s = SUSPENSION_SETS[self.suspension]
-        return np.array(s["m"]), np.array(s["l"])
+        return np.array(s["m"]) * np.asarray(self.mass_scale, float), np.array(s["l"])
 
 
 def _params(params):
@@ -456,7 +461,7 @@ class ETLF:
                        constraints=[goals[2]] + goals[3:])
 
 
-def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
+def etlf_problem(params=ETLFParams(), path=None, platform_fit=None, Ka_bounds=None):
     r"""The ET-LF generalized plant with Ka as a tunable block (copies = 2).
 
     Inputs ``[w_x, w_u1..3, n, d | v1..3 (Ka in the loop), v4..6 (Ka, open-loop DAC copy) | u1..3]``,
@@ -465,6 +470,10 @@ def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
     Goals (paper eq. (7)): objective H2(w_x, w_u, n → z_p) (the whole mirror
     motion, x_rms / 1e-13 m);
     constraints H∞(w_u → z_dac) ≤ 1, H∞(d → z_rob) ≤ 1, H2(w → z_u,i) ≤ 1 each.
+
+    ``platform_fit`` (default: :func:`fit_platform_filter` of ``params``) and ``Ka_bounds``
+    (``(lower, upper)`` [N/V], default from :func:`dac_limited_gains`) let the models of a
+    model set share the ground and the actuators' bounds.
     """
     params = _params(params)
     if platform_fit is None:
@@ -526,7 +535,11 @@ def etlf_problem(params=ETLFParams(), path=None, platform_fit=None):
     kmax, kstart = dac_limited_gains(p)
     if p.Ka_start is not None:
         kstart = np.asarray(p.Ka_start, float)
-    Ka = TunableGain("Ka", size=3, initial=kstart, lower=kmax / p.Ka_range, upper=kmax, copies=2)
+    lower, upper = kmax / p.Ka_range, kmax
+    if Ka_bounds is not None:           # a model set's shared bounds: the start projected into them
+        lower, upper = (np.asarray(b, float) for b in Ka_bounds)
+        kstart = np.clip(kstart, lower, upper)
+    Ka = TunableGain("Ka", size=3, initial=kstart, lower=lower, upper=upper, copies=2)
     goals = dict(
         objective=H2(["wx", "wu1", "wu2", "wu3", "n"], ["zp"],
                      name="x_rms (seismic + DAC + sensing) / 1e-13 m"),
