@@ -81,6 +81,9 @@ def build_parser():
     er.add_argument("--seed", type=int, default=0)
     er.add_argument("--sizes", type=float, nargs="+", default=[0.05, 0.2, 0.5, 1.0],
                     help="continuation: the variations' size at each stage (1 = the full set)")
+    er.add_argument("--five", action="store_true",
+                    help="the five-model set: nominal, masses ±5 %% alike, damping ±50 %% "
+                         "(without the alternating-mass models)")
     er.add_argument("--max-halvings", type=int, default=4,
                     help="a failed stage is retried half way from the last size reached, this often")
     er.add_argument("--order", type=int, default=None,

@@ -45,11 +45,13 @@ MODEL_SET = [("nominal", (1.0, 1.0, 1.0), 1.0),
              ("masses +5/-5/+5 %", (1.05, 0.95, 1.05), 1.0),
              ("masses -5/+5/-5 %", (0.95, 1.05, 0.95), 1.0),
              ("damping +50 %", (1.0, 1.0, 1.0), 1.5), ("damping -50 %", (1.0, 1.0, 1.0), 0.5)]
+#: The issue's minimal set: the nominal model, the masses ±5 % alike, the damping ±50 %.
+FIVE = [m for m in MODEL_SET if "/" not in m[0]]
 CORNERS = [(f"masses {m} %, damping {z} %", (1 + int(m) / 100,) * 3, 1 + int(z) / 100)
            for m in ("+5", "-5") for z in ("+50", "-50")]
 
 
-def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0):
+def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0, five=False):
     """``[(label, ETLF)]``: the model set, every model on the nominal platform filter.
 
     ``size`` scales every variation (a factor f becomes 1 + size·(f − 1)): the stages of the
@@ -58,7 +60,7 @@ def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0):
     E0 = etlf_problem(params, path=data_path, platform_fit=fit)
     bounds = (E0.Ka.lower, E0.Ka.upper)          # one actuator block for all models
     out = []
-    for label, ms, zs in MODEL_SET + (CORNERS if corners else []):
+    for label, ms, zs in (FIVE if five else MODEL_SET) + (CORNERS if corners else []):
         ms = 1 + size * (np.asarray(ms, float) - 1)
         p = replace(params, mass_scale=tuple(float(x) for x in
                                              ms * np.asarray(params.mass_scale, float)),
@@ -77,13 +79,13 @@ def _summary(v):
 
 
 def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, progress=print,
-        sizes=(0.05, 0.2, 0.5, 1.0), max_halvings=4, order=None):
+        sizes=(0.05, 0.2, 0.5, 1.0), max_halvings=4, order=None, five=False):
     """The study; returns the record written to ``etlf_robust.json``."""
     t0 = time.perf_counter()
     d = design(params, seed=seed, data_path=data_path, progress=lambda *a: None)
     progress(f"[nominal] order {d.order}, x_rms {verify(d.E, d.K, d.Ka, data_path=data_path)['x_rms_m']:.3e} m "
              f"({time.perf_counter() - t0:.1f} s)")
-    models = model_set(params, corners, data_path)
+    models = model_set(params, corners, data_path, five=five)
     floor = -d.min_decay if d.min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
     nominal = [_summary(verify(E, d.K, d.Ka, data_path=data_path, min_decay=d.min_decay))
                for _, E in models]
@@ -99,7 +101,7 @@ def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, 
     queue, reached, halvings = sorted(sizes), 0.0, 0
     while queue:
         size = queue[0]
-        ms = model_set(params, corners, data_path, size=size)
+        ms = model_set(params, corners, data_path, size=size, five=five)
         met = [all(verify(E, K, Ka, data_path=data_path, min_decay=d.min_decay)
                    ["requirements"].values()) for _, E in ms]
         if all(met):
@@ -206,7 +208,7 @@ def main(args):
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     rec = run(corners=args.corners, maxiter=args.maxiter, seed=args.seed, sizes=tuple(args.sizes),
-              max_halvings=args.max_halvings, order=args.order)
+              max_halvings=args.max_halvings, order=args.order, five=args.five)
     write_atomic(out / "etlf_robust.json", json.dumps(rec, indent=2, default=float))
     write_atomic(out / "etlf_robust.md", table(rec))
     _figure(rec, out)
