@@ -73,6 +73,23 @@ def test_singular_compleib_bound_reliable_only_below_the_lmi_value(name):
     if lb["reliable"]:
         assert lb["bound"] <= r.values[0] * (1 + 1e-6)
     if name == "ROC4":
-        assert lb["bound"] > r.values[0] and not lb["reliable"]
+        # the inaccurate primal (20.48 > 17.92) is never the reported reliable bound: either it
+        # is flagged unreliable, or a level certified infeasible below it replaces it
+        assert lb["bound"] <= r.values[0] * (1 + 1e-6) or not lb["reliable"]
     if name == "CSE1":                 # both sides optimal: the bound is usable here
         assert lb["reliable"] and lb["bound"] > 0
+
+
+def test_an_inaccurate_side_is_replaced_by_a_certified_level():
+    """Scherer Ex. 7's H∞ channel: the full-control SDP's infimum lies where its Lyapunov
+    matrix turns singular, and Clarabel may end it optimal_inaccurate (7.73 on one machine).
+    Whatever the solver does, a bound flagged reliable lies below the output-feedback optimum
+    (the published 9.5081 and an SB10FD γ-bisection) and above the constraint bound 5 that the
+    infeasibility diagnosis must prove impossible."""
+    from h2hinf.models import scherer_ex7
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    lb = hinf_lower_bound(prob.plant)
+    assert lb["reliable"], lb
+    gam, _ = riccati_hinf_bisection(prob.plant.sys, 1, 1, hi=1e3, rtol=1e-6)
+    assert 5.0 < lb["bound"] <= min(9.5081 * (1 + 5e-4), gam * (1 + 1e-6))
