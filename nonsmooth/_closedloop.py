@@ -307,10 +307,6 @@ class ClosedLoopMap:
         top, active = _eig_function_gradients(cl[0], phi, active_abs)
         return top, [Piece(val, self.grad_x(GA, None, None, None, aux), -1) for val, GA in active]
 
-    def unpack_A(self, x):
-        """The controller's ``A_K`` at ``x``."""
-        return self.unpack(x)[0]["A"]
-
     def controller_pole_pieces(self, Ak, phi, active_abs=0.0):
         r"""``max_i φ(λ_i)`` over the controller's poles ``eig(A_K)`` and its pieces.
 

@@ -116,7 +116,7 @@ class _GoalEvaluator:
                 return True
         return False
 
-    def _decide(self, cl, a, reject, x):
+    def _decide(self, cl, a, reject, lam_k):
         """The Armijo test without the values: True when every goal is proved within
         ``reject = (f_max, c_max)`` (f ≤ f_max, c_j ≤ c_max), False when one is proved
         above, None when an H∞ goal is undecided (then the values are computed).
@@ -152,11 +152,9 @@ class _GoalEvaluator:
         for _, phi in self.pole_constraints:
             if self._lam.size and float(np.max(phi(self._lam)[0])) > c_max:
                 return False
-        if self.k_pole_constraints:
-            lam_k = np.linalg.eigvals(self.m.unpack_A(x))
-            for _, phi in self.k_pole_constraints:
-                if float(np.max(phi(lam_k)[0])) > c_max:
-                    return False
+        for _, phi in self.k_pole_constraints:
+            if float(np.max(phi(lam_k)[0])) > c_max:
+                return False
         return True
 
     def __call__(self, x, pieces, eps=None, reject=None):
@@ -175,8 +173,11 @@ class _GoalEvaluator:
         a, ok = self.stable_abscissa(cl)
         if not ok:
             return Evaluation(False)
+        Ak = aux[2]["A"]
+        # the controller's poles, once per point, where a value (not pieces) needs them
+        lam_k = np.linalg.eigvals(Ak) if self.k_pole_constraints and not pieces else None
         if reject is not None and not pieces:
-            verdict = self._decide(cl, a, reject, x)
+            verdict = self._decide(cl, a, reject, lam_k)
             if verdict is not None:
                 return Evaluation(True, rejected=not verdict, accepted=verdict)
         c, cp = [], []
@@ -228,10 +229,10 @@ class _GoalEvaluator:
             c.append(v)
         for _, phi in self.k_pole_constraints:
             if pieces:
-                v, pp = m.controller_pole_pieces(aux[2]["A"], phi, active_abs=eps_rel)
+                v, pp = m.controller_pole_pieces(Ak, phi, active_abs=eps_rel)
                 cp.append([(p.value, p.grad) for p in pp])
             else:
-                v = float(np.max(phi(np.linalg.eigvals(aux[2]["A"]))[0]))
+                v = float(np.max(phi(lam_k)[0]))
             c.append(v)
         return Evaluation(True, f, c, fpieces, cp)
 

@@ -369,9 +369,9 @@ def test_controller_pole_gradients_match_finite_differences(which, seed):
            "frequency": _frequency_phi(5.0)}[which]
 
     def f(xx):
-        return float(np.max(phi(np.linalg.eigvals(m.unpack_A(xx)))[0]))
+        return float(np.max(phi(np.linalg.eigvals(m.unpack(xx)[0]["A"]))[0]))
 
-    top, pieces = m.controller_pole_pieces(m.unpack_A(x), phi)
+    top, pieces = m.controller_pole_pieces(m.unpack(x)[0]["A"], phi)
     assert top == pytest.approx(f(x), rel=1e-9, abs=1e-12)
     g = pieces[0].grad
     assert np.all(g[int(maskA.sum()):] == 0)
