@@ -171,14 +171,16 @@ class Problem:
             raise GoalError("constraints must be a sequence of goals; got one goal — "
                             "write constraints=[goal]")
         constraints = list(constraints)
-        for i, c in enumerate(constraints):
-            if isinstance(c, Margins):
-                # a loop point: its channel is added to the plant, the goal is an Hinf on it
-                if nbl:
-                    self.block_plant, constraints[i] = _with_loop_point(self.block_plant, c, nbl)
-                    self.plant = self._closed_blocks_plant([b.initial for b in self.blocks])
-                else:
-                    self.plant, constraints[i] = _with_loop_point(self.plant, c, 0)
+        margins = [i for i, c in enumerate(constraints) if isinstance(c, Margins)]
+        for i in margins:
+            # a loop point: its channel is added to the plant, the goal is an Hinf on it
+            if nbl:
+                self.block_plant, constraints[i] = _with_loop_point(self.block_plant,
+                                                                    constraints[i], nbl)
+            else:
+                self.plant, constraints[i] = _with_loop_point(self.plant, constraints[i], 0)
+        if margins and nbl:        # the blocks closed once, on the plant with every loop point
+            self.plant = self._closed_blocks_plant([b.initial for b in self.blocks])
         for i, c in enumerate(constraints):
             if not isinstance(c, Goal):
                 raise GoalError(f"constraint {i} must be an H2 or Hinf goal; got {type(c).__name__}")
