@@ -51,12 +51,14 @@ CORNERS = [(f"masses {m} %, damping {z} %", (1 + int(m) / 100,) * 3, 1 + int(z) 
            for m in ("+5", "-5") for z in ("+50", "-50")]
 
 
-def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0, five=False):
+def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0, five=False,
+              platform_fit=None):
     """``[(label, ETLF)]``: the model set, every model on the nominal platform filter.
 
     ``size`` scales every variation (a factor f becomes 1 + size·(f − 1)): the stages of the
-    continuation in :func:`run`."""
-    fit = fit_platform_filter(params, data_path)
+    continuation in :func:`run`.  ``platform_fit``: the nominal platform filter's fit
+    (:func:`~h2hinf.models.fit_platform_filter` of ``params``; computed when not given)."""
+    fit = fit_platform_filter(params, data_path) if platform_fit is None else platform_fit
     E0 = etlf_problem(params, path=data_path, platform_fit=fit)
     bounds = (E0.Ka.lower, E0.Ka.upper)          # one actuator block for all models
     out = []
@@ -65,7 +67,8 @@ def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0, five
         p = replace(params, mass_scale=tuple(float(x) for x in
                                              ms * np.asarray(params.mass_scale, float)),
                     zeta=params.zeta * (1 + size * (zs - 1)))
-        out.append((label, etlf_problem(p, path=data_path, platform_fit=fit, Ka_bounds=bounds)))
+        out.append((label, E0 if p == params else
+                    etlf_problem(p, path=data_path, platform_fit=fit, Ka_bounds=bounds)))
     return out
 
 
@@ -85,7 +88,8 @@ def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, 
     d = design(params, seed=seed, data_path=data_path, progress=lambda *a: None)
     progress(f"[nominal] order {d.order}, x_rms {verify(d.E, d.K, d.Ka, data_path=data_path)['x_rms_m']:.3e} m "
              f"({time.perf_counter() - t0:.1f} s)")
-    models = model_set(params, corners, data_path, five=five)
+    fit = fit_platform_filter(params, data_path)          # the same ground at every stage
+    models = model_set(params, corners, data_path, five=five, platform_fit=fit)
     floor = -d.min_decay if d.min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
     nominal = [_summary(verify(E, d.K, d.Ka, data_path=data_path, min_decay=d.min_decay))
                for _, E in models]
@@ -101,7 +105,7 @@ def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, 
     queue, reached, halvings = sorted(sizes), 0.0, 0
     while queue:
         size = queue[0]
-        ms = model_set(params, corners, data_path, size=size, five=five)
+        ms = model_set(params, corners, data_path, size=size, five=five, platform_fit=fit)
         met = [all(verify(E, K, Ka, data_path=data_path, min_decay=d.min_decay)
                    ["requirements"].values()) for _, E in ms]
         if all(met):
