@@ -100,13 +100,24 @@ def build_parser():
     lh.add_argument("--random", type=int, default=200, help="seeded random plants")
     lh.add_argument("--sof-starts", type=int, default=5, help="starts of the static-gain reference tune")
     lh.add_argument("--seed", type=int, default=0)
+    mu = sub.add_parser("mutation", help="mutation score of the norms, LMI and gradient modules (mutmut)")
+    mu.add_argument("--out", default="results/mutation")
+    mu.add_argument("--modules", nargs="+", default=["norms", "lmi", "gradients"],
+                    choices=["norms", "lmi", "gradients"])
+    mu.add_argument("--sample", type=int, default=0,
+                    help="seeded random sample of this many mutants per module (0: all)")
+    mu.add_argument("--seed", type=int, default=0)
+    mu.add_argument("--workdir", default=None, help="scratch folder for mutmut (default: a new temp dir;"
+                    " an earlier one resumes)")
+    mu.add_argument("--max-children", type=int, default=1, help="mutants run in parallel")
     return p
 
 
 #: study → module of this package whose ``main(args)`` runs it (imported on demand)
 MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_growth",
            "etlf-lmi": "etlf_lmi", "etlf-robust": "etlf_robust", "conservatism": "conservatism", "compleib": "compleib_study",
-           "lmi-compleib": "lmi_studies", "lmi-hard": "lmi_hard", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies"}
+           "lmi-compleib": "lmi_studies", "lmi-hard": "lmi_hard", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies",
+           "mutation": "mutation"}
 
 
 def main(argv=None):

@@ -256,3 +256,24 @@ def test_packages_use_each_other_only_through_public_names():
                 if private:
                     bad.append(f"{f.relative_to(root)}: from {node.module} import {private}")
     assert not bad, bad
+
+
+def test_mutation_study_interval_sorting_and_parsing(monkeypatch):
+    """compare mutation: the Wilson interval against SciPy's, the survivors' first sorting
+    on hand-made diffs, and the parser on mutmut's result lines (no mutmut run here)."""
+    from scipy.stats import binomtest
+    from compare import mutation
+    for k, n in [(0, 10), (7, 10), (163, 200), (200, 200)]:
+        ci = binomtest(k, n).proportion_ci(method="wilson")
+        np.testing.assert_allclose(mutation.wilson(k, n), (ci.low, ci.high), rtol=1e-12, atol=1e-15)
+    head = "--- h2hinf/_norms.py\n+++ h2hinf/_norms.py\n@@ -1,2 +1,2 @@\n"
+    assert mutation.kind(head + '-    check(x, "gramians")\n+    check(x, "XXgramiansXX")\n') == "string"
+    assert mutation.kind(head + "-    tol = 1e-10\n+    tol = 1.0000000001e-10\n") == "number"
+    assert mutation.kind(head + "-    if a < b:\n+    if a <= b:\n") == "code"
+    out = ("    h2hinf._norms.x_h2norm__mutmut_5: survived\n"
+           "    h2hinf._norms.xǁPreparedSystemǁpencil_eigs__mutmut_11: killed\n"
+           "    lmi._synthesis.x__lift__mutmut_2: no tests\nnot a result line\n")
+    monkeypatch.setattr(mutation, "_mutmut", lambda *a, **k: out)
+    assert mutation.results(".") == {"h2hinf._norms.x_h2norm__mutmut_5": "survived",
+                                     "h2hinf._norms.xǁPreparedSystemǁpencil_eigs__mutmut_11": "killed",
+                                     "lmi._synthesis.x__lift__mutmut_2": "no tests"}

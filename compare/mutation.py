@@ -1,0 +1,158 @@
+"""Mutation score of the numerical modules: how many deliberate small bugs the suite catches.
+
+``python -m compare mutation --out DIR [--modules norms lmi gradients] [--sample N] [--seed S]``
+copies the three packages, ``tests/`` and ``pyproject.toml`` to a scratch folder
+and runs `mutmut <https://github.com/boxed/mutmut>`_ (``pip install ".[mutation]"``)
+there with the configuration of ``[tool.mutmut]`` in ``pyproject.toml``: every
+mutant (an operator, a comparison, a constant, a string or an argument changed
+in one function of ``h2hinf/_norms.py``, ``lmi/_synthesis.py`` or
+``nonsmooth/_closedloop.py``) runs the tests of ``tests/test_norms.py``,
+``tests/test_lmi.py`` and ``tests/test_nonsmooth_gradients.py`` that call the
+mutated function (mutmut's map of tests to functions), stopping at the first
+failure.  A mutant is *killed* when a test fails (or it times out), *survived*
+when they all pass, *no tests* when no selected test calls its function.
+
+``--sample N`` runs a seeded random sample of ``N`` mutants per module
+(``0``: all of them; the LMI module's tests take seconds a mutant).  The
+score is ``killed / (killed + survived)`` with a 95 % Wilson interval when
+sampled; ``no tests`` mutants are listed apart (their functions are exercised
+by other test files).  Writes ``mutation.json`` (per module: counts, score,
+every survivor with its diff) and prints a markdown table.
+
+This is a study, not a test: it takes tens of minutes to hours, and its
+survivors need reading — an equivalent mutant (a message text, a tolerance
+that only moves the last digit, a branch that the code after it makes
+redundant) cannot be killed by any test.
+"""
+
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+
+from ._io import write_atomic
+
+#: module key → the mangled-name prefix mutmut gives its functions
+MODULES = {"norms": "h2hinf._norms.", "lmi": "lmi._synthesis.", "gradients": "nonsmooth._closedloop."}
+_ROOT = Path(__file__).resolve().parent.parent
+_COPY = ("h2hinf", "lmi", "nonsmooth", "tests", "pyproject.toml")
+_LINE = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|not checked|"
+                   r"caught by type check|segfault)\s*$")
+
+
+def _mutmut(work, *args, env=None, check=True):
+    cmd = [sys.executable, "-m", "mutmut", *args]
+    r = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
+    if check and r.returncode not in (0, 1):
+        raise RuntimeError(f"{' '.join(cmd)} exited {r.returncode}: {r.stderr[-2000:]}")
+    return r.stdout
+
+
+def results(work):
+    """``{mutant name: status}`` from ``mutmut results --all true``."""
+    out = {}
+    for line in _mutmut(work, "results", "--all", "true").splitlines():
+        m = _LINE.match(line)
+        if m:
+            out[m.group(1)] = m.group(2)
+    return out
+
+
+def wilson(k, n, z=1.959963984540054):
+    """95 % Wilson score interval of a proportion ``k/n`` (``z`` the normal 97.5 % quantile)."""
+    if n == 0:
+        return (float("nan"), float("nan"))
+    p = k / n
+    d = 1 + z * z / n
+    c = (p + z * z / (2 * n)) / d
+    h = z * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / d
+    return (float(max(c - h, 0.0)), float(min(c + h, 1.0)))
+
+
+def kind(diff):
+    """A first sorting of a survivor by what its diff changes: ``string``, ``number`` or ``code``."""
+    minus = [ln[1:] for ln in diff.splitlines() if ln.startswith("-") and not ln.startswith("---")]
+    plus = [ln[1:] for ln in diff.splitlines() if ln.startswith("+") and not ln.startswith("+++")]
+    if len(minus) == 1 and len(plus) == 1:
+        strip = lambda s, pat: re.sub(pat, "", s)
+        str_pat = r"(\"[^\"]*\"|'[^']*')"
+        if strip(minus[0], str_pat) == strip(plus[0], str_pat) and minus[0] != plus[0]:
+            return "string"
+        num_pat = r"\b\d+(\.\d*)?(e[-+]?\d+)?\b"
+        if strip(minus[0], num_pat) == strip(plus[0], num_pat) and minus[0] != plus[0]:
+            return "number"
+    return "code"
+
+
+def run(modules=tuple(MODULES), sample=0, seed=0, workdir=None, max_children=1,
+        progress=print):
+    """Run mutmut on a scratch copy and summarise per module (see the module docstring)."""
+    work = Path(workdir or tempfile.mkdtemp(prefix="h2hinf-mutation-"))
+    for name in _COPY:
+        src, dst = _ROOT / name, work / name
+        if dst.exists():
+            continue
+        (shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
+         if src.is_dir() else shutil.copy2(src, dst))
+    env = dict(os.environ, CI=os.environ.get("CI", "true"))
+    progress(f"mutmut in {work}: generating mutants and the map of tests (one run of the tests)")
+    # a pattern that matches no mutant: generation and the test map only
+    _mutmut(work, "run", "--max-children", str(max_children), "__none__", env=env, check=False)
+    status = results(work)
+    rng = np.random.default_rng(seed)
+    chosen = {}
+    for m in modules:
+        names = sorted(k for k in status if k.startswith(MODULES[m]))
+        if sample and len(names) > sample:
+            names = sorted(rng.choice(names, size=sample, replace=False).tolist())
+        chosen[m] = names
+        progress(f"{m}: {len(names)} mutants")
+    todo = [n for m in modules for n in chosen[m]]
+    for i in range(0, len(todo), 200):
+        _mutmut(work, "run", "--max-children", str(max_children), *todo[i:i + 200], env=env,
+                check=False)
+        progress(f"ran {min(i + 200, len(todo))}/{len(todo)}")
+    status = results(work)
+    summary = {}
+    for m in modules:
+        st = {n: status.get(n, "not checked") for n in chosen[m]}
+        killed = sum(s in ("killed", "timeout", "segfault") for s in st.values())
+        survived = [n for n, s in st.items() if s == "survived"]
+        lo, hi = wilson(killed, killed + len(survived))
+        surv = []
+        for n in survived:
+            diff = _mutmut(work, "show", n, check=False)
+            surv.append({"mutant": n, "kind": kind(diff), "diff": diff.strip()})
+        summary[m] = {"mutants": len(st), "killed": killed, "survived": len(survived),
+                      "no_tests": sum(s == "no tests" for s in st.values()),
+                      "not_checked": sum(s == "not checked" for s in st.values()),
+                      "score": killed / max(killed + len(survived), 1),
+                      "score_95": [lo, hi], "sampled": bool(sample),
+                      "survivors": surv}
+    return {"seed": seed, "sample": sample, "workdir": str(work), "modules": summary}
+
+
+def markdown(res):
+    out = ["| module | mutants | killed | survived (string / number / code) | no tests | score |",
+           "|---|---|---|---|---|---|"]
+    for m, s in res["modules"].items():
+        k = [sum(v["kind"] == t for v in s["survivors"]) for t in ("string", "number", "code")]
+        ci = f" ({s['score_95'][0]:.2f}–{s['score_95'][1]:.2f})" if s["sampled"] else ""
+        out.append(f"| {m} | {s['mutants']} | {s['killed']} | {s['survived']} ({k[0]} / {k[1]} / "
+                   f"{k[2]}) | {s['no_tests']} | {s['score']:.3f}{ci} |")
+    return "\n".join(out)
+
+
+def main(args):
+    res = run(modules=args.modules, sample=args.sample, seed=args.seed, workdir=args.workdir,
+              max_children=args.max_children, progress=lambda s: print(s, file=sys.stderr))
+    out = Path(args.out)
+    write_atomic(out / "mutation.json", json.dumps(res, indent=2))
+    print(markdown(res))
+    print(f"results: {out / 'mutation.json'}")
