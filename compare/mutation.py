@@ -7,7 +7,8 @@ there with the configuration of ``[tool.mutmut]`` in ``pyproject.toml``: every
 mutant (an operator, a comparison, a constant, a string or an argument changed
 in one function of ``h2hinf/_norms.py``, ``lmi/_synthesis.py`` or
 ``nonsmooth/_closedloop.py``) runs the tests of ``tests/test_norms.py``,
-``tests/test_lmi.py`` and ``tests/test_nonsmooth_gradients.py`` that call the
+``tests/test_stability.py``, ``tests/test_lmi.py`` and
+``tests/test_nonsmooth_gradients.py`` that call the
 mutated function (mutmut's map of tests to functions), stopping at the first
 failure.  A mutant is *killed* when a test fails (or it times out), *survived*
 when they all pass, *no tests* when no selected test calls its function.
@@ -46,12 +47,12 @@ _LINE = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|ski
                    r"caught by type check|segfault)\s*$")
 
 
-def _mutmut(work, *args, env=None, check=True):
+def _mutmut(work, *args, env=None, check=True, stderr=False):
     cmd = [sys.executable, "-m", "mutmut", *args]
     r = subprocess.run(cmd, cwd=work, env=env, capture_output=True, text=True)
     if check and r.returncode not in (0, 1):
         raise RuntimeError(f"{' '.join(cmd)} exited {r.returncode}: {r.stderr[-2000:]}")
-    return r.stdout
+    return r.stdout + (r.stderr if stderr else "")
 
 
 def results(work):
@@ -100,10 +101,17 @@ def run(modules=tuple(MODULES), sample=0, seed=0, workdir=None, max_children=1,
             continue
         (shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
          if src.is_dir() else shutil.copy2(src, dst))
-    env = dict(os.environ, CI=os.environ.get("CI", "true"))
+    # the tests' data folder as the tree's own tests would find it (tests/conftest.py), and CI
+    # set so that a missing file fails the map's run instead of skipping its tests
+    env = dict(os.environ, CI=os.environ.get("CI", "true"),
+               H2HINF_DATA=os.environ.get("H2HINF_DATA", str(_ROOT.parent / "shared" / "data")))
     progress(f"mutmut in {work}: generating mutants and the map of tests (one run of the tests)")
     # a pattern that matches no mutant: generation and the test map only
-    _mutmut(work, "run", "--max-children", str(max_children), "__none__", env=env, check=False)
+    out = _mutmut(work, "run", "--max-children", str(max_children), "__none__", env=env,
+                  check=False, stderr=True)
+    if "failed to collect stats" in out:
+        raise RuntimeError("mutmut: the selected tests fail on the unmutated code, so no mutant "
+                           f"can be scored; run them in {work / 'mutants'} to see why:\n{out[-2000:]}")
     status = results(work)
     rng = np.random.default_rng(seed)
     chosen = {}
