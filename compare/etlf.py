@@ -28,6 +28,7 @@ Stages (each timed):
    the *data* (the detailed disturbance x_m, the ET-D-LF DAC curve).
 """
 
+import functools
 import time
 from dataclasses import replace
 
@@ -35,6 +36,7 @@ import control as ct
 import numpy as np
 from scipy.optimize import OptimizeResult
 from scipy.signal import sosfreqz
+from threadpoolctl import threadpool_limits
 
 import nonsmooth
 from h2hinf import (H2, H2HinfError, Problem, balred, check_float,
@@ -116,6 +118,23 @@ def balance_actuators(E, K, Ka, target=0.99, iters=3):
     return ct.ss(A, B, C, D), Ka, alpha
 
 
+def _one_blas_thread(f):
+    """Run ``f`` with the BLAS libraries on one thread.
+
+    The design search branches on rounding-level differences (which order's tune first
+    meets every requirement), and a multithreaded BLAS rounds differently with the number
+    of threads: measured on this problem, the default run ended at order 10 with OpenBLAS
+    on two threads and at order 9 on one.  One thread makes the result independent of
+    the machine's core count (and was no slower here: 55 s against 66 s).
+    """
+    @functools.wraps(f)
+    def wrapper(*args, **kwargs):
+        with threadpool_limits(limits=1, user_api="blas"):
+            return f(*args, **kwargs)
+    return wrapper
+
+
+@_one_blas_thread
 def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
            lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral"):
     """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.

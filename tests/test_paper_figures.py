@@ -34,15 +34,16 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert all(a >= b for a, b in zip(edges, edges[1:])) and edges[-1] >= res["x_rms_m"] * (1 - 1e-9)
     assert res["gamma_dac_curve"] <= 1.0
     # the README's table, pinned (a real regression moves these).  Measured on AMD EPYC,
-    # OpenBLAS Haswell kernels: from the neutral sizing, the order-10 design (order 9 fails)
-    assert res["controller_order"] == 10
-    assert res["x_rms_m"] == pytest.approx(3.42e-14, rel=0.05)
-    assert res["x_rms_model"] == pytest.approx(8.57e-14, rel=0.05)
+    # OpenBLAS Haswell kernels, the design search on one BLAS thread (compare.etlf.design;
+    # on two it had ended at order 10): from the neutral sizing, the order-9 design (8 fails)
+    assert res["controller_order"] == 9
+    assert res["x_rms_m"] == pytest.approx(3.84e-14, rel=0.05)
+    assert res["x_rms_model"] == pytest.approx(9.44e-14, rel=0.05)
     assert res["gamma_dac"] == pytest.approx(0.909, abs=0.02)
     # the DAC requirement against the curve and its fit move together (both set by Ka alone)
     assert res["gamma_dac_curve"] / res["gamma_dac"] == pytest.approx(0.890, abs=3e-3)
-    assert 0.90 <= res["gamma_rob"] <= 0.98 and 0.255 <= res["modulus_margin"] <= 0.28
-    assert res["sizing"] == pytest.approx([8.33e-8, 1.76e-9, 1.18e-12], rel=0.05)
+    assert 0.80 <= res["gamma_rob"] <= 0.85 and 0.29 <= res["modulus_margin"] <= 0.32
+    assert res["sizing"] == pytest.approx([8.34e-8, 1.73e-9, 1.34e-12], rel=0.05)
     # Ka is a result: each actuator's gain and controller row rescaled together (the loop
     # unchanged) so that every DAC's range is spent, u_rms at 99 % of 10 V, whatever the
     # machine (compare.etlf.balance_actuators): the design sits on those bounds
