@@ -1,17 +1,15 @@
 """Mutation score of the numerical modules: how many deliberate small bugs the suite catches.
 
 ``python -m compare mutation --out DIR [--modules norms lmi gradients] [--sample N] [--seed S]``
-copies the three packages, ``tests/`` and ``pyproject.toml`` to a scratch folder
-and runs `mutmut <https://github.com/boxed/mutmut>`_ (``pip install ".[mutation]"``)
-there with the configuration of ``[tool.mutmut]`` in ``pyproject.toml``: every
-mutant (an operator, a comparison, a constant, a string or an argument changed
-in one function of ``h2hinf/_norms.py``, ``lmi/_synthesis.py`` or
-``nonsmooth/_closedloop.py``) runs the tests of ``tests/test_norms.py``,
-``tests/test_stability.py``, ``tests/test_lmi.py`` and
-``tests/test_nonsmooth_gradients.py`` that call the
-mutated function (mutmut's map of tests to functions), stopping at the first
-failure.  A mutant is *killed* when a test fails (or it times out), *survived*
-when they all pass, *no tests* when no selected test calls its function.
+copies the three packages, ``tests/`` and ``pyproject.toml`` to a scratch folder per
+module and runs `mutmut <https://github.com/boxed/mutmut>`_ there (``pip install
+".[mutation]"``) with a ``[tool.mutmut]`` section written for that module
+(:data:`MODULES`): every mutant (an operator, a comparison, a constant, a string or
+an argument changed in one function of the module) runs the tests of the module's
+test files that call the mutated function (mutmut's map of tests to functions),
+stopping at the first failure.  A mutant is *killed* when a test fails (or it
+times out), *survived* when they all pass, *no tests* when no selected test calls
+its function.
 
 ``--sample N`` runs a seeded random sample of ``N`` mutants per module
 (``0``: all of them; the LMI module's tests take seconds a mutant).  The
@@ -39,8 +37,16 @@ import numpy as np
 
 from ._io import write_atomic
 
-#: module key → the mangled-name prefix mutmut gives its functions
-MODULES = {"norms": "h2hinf._norms.", "lmi": "lmi._synthesis.", "gradients": "nonsmooth._closedloop."}
+#: module key → (file mutated, the mangled-name prefix mutmut gives its functions, the test
+#: files whose tests score its mutants: the norms against AB13DD, grids and 40-digit peaks,
+#: the LMI against published values and SLICOT synthesis, the gradients against finite
+#: differences)
+MODULES = {
+    "norms": ("h2hinf/_norms.py", "h2hinf._norms.", ["tests/test_norms.py", "tests/test_stability.py"]),
+    "lmi": ("lmi/_synthesis.py", "lmi._synthesis.", ["tests/test_lmi.py"]),
+    "gradients": ("nonsmooth/_closedloop.py", "nonsmooth._closedloop.",
+                  ["tests/test_nonsmooth_gradients.py"]),
+}
 _ROOT = Path(__file__).resolve().parent.parent
 _COPY = ("h2hinf", "lmi", "nonsmooth", "tests", "pyproject.toml")
 _LINE = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|not checked|"
@@ -91,59 +97,79 @@ def kind(diff):
     return "code"
 
 
-def run(modules=tuple(MODULES), sample=0, seed=0, workdir=None, max_children=1,
-        progress=print):
-    """Run mutmut on a scratch copy and summarise per module (see the module docstring)."""
-    work = Path(workdir or tempfile.mkdtemp(prefix="h2hinf-mutation-"))
+def _config(module):
+    path, _, tests = MODULES[module]
+    q = lambda xs: "[" + ", ".join(f'"{x}"' for x in xs) + "]"
+    return ("\n[tool.mutmut]\n"
+            f"source_paths = {q(['h2hinf/', 'lmi/', 'nonsmooth/'])}\n"
+            f"only_mutate = {q([path])}\n"
+            f"pytest_add_cli_args_test_selection = {q(tests)}\n"
+            f"pytest_add_cli_args = {q(['-p', 'no:cacheprovider', '-q', '-x'])}\n")
+
+
+def _prepare(work, module):
+    """A scratch copy of the tree whose ``pyproject.toml`` configures mutmut for ``module``."""
+    work.mkdir(parents=True, exist_ok=True)
     for name in _COPY:
         src, dst = _ROOT / name, work / name
         if dst.exists():
             continue
         (shutil.copytree(src, dst, ignore=shutil.ignore_patterns("__pycache__"))
          if src.is_dir() else shutil.copy2(src, dst))
+    text = (work / "pyproject.toml").read_text()
+    if "[tool.mutmut]" not in text:
+        (work / "pyproject.toml").write_text(text + _config(module))
+
+
+def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=print):
+    """Run mutmut on ``module`` in a scratch copy; its counts, score and survivors."""
+    work = Path(workdir or tempfile.mkdtemp(prefix=f"h2hinf-mutation-{module}-"))
+    _prepare(work, module)
     # the tests' data folder as the tree's own tests would find it (tests/conftest.py), and CI
     # set so that a missing file fails the map's run instead of skipping its tests
     env = dict(os.environ, CI=os.environ.get("CI", "true"),
                H2HINF_DATA=os.environ.get("H2HINF_DATA", str(_ROOT.parent / "shared" / "data")))
-    progress(f"mutmut in {work}: generating mutants and the map of tests (one run of the tests)")
+    progress(f"{module}: mutmut in {work}: generating mutants and the map of tests")
     # a pattern that matches no mutant: generation and the test map only
     out = _mutmut(work, "run", "--max-children", str(max_children), "__none__", env=env,
                   check=False, stderr=True)
     if "failed to collect stats" in out:
         raise RuntimeError("mutmut: the selected tests fail on the unmutated code, so no mutant "
                            f"can be scored; run them in {work / 'mutants'} to see why:\n{out[-2000:]}")
-    status = results(work)
-    rng = np.random.default_rng(seed)
-    chosen = {}
-    for m in modules:
-        names = sorted(k for k in status if k.startswith(MODULES[m]))
-        if sample and len(names) > sample:
-            names = sorted(rng.choice(names, size=sample, replace=False).tolist())
-        chosen[m] = names
-        progress(f"{m}: {len(names)} mutants")
-    todo = [n for m in modules for n in chosen[m]]
-    for i in range(0, len(todo), 200):
-        _mutmut(work, "run", "--max-children", str(max_children), *todo[i:i + 200], env=env,
+    prefix = MODULES[module][1]
+    names = sorted(k for k in results(work) if k.startswith(prefix))
+    total = len(names)
+    if sample and total > sample:
+        names = sorted(np.random.default_rng(seed).choice(names, size=sample, replace=False).tolist())
+    progress(f"{module}: {len(names)} of {total} mutants")
+    for i in range(0, len(names), 50):
+        _mutmut(work, "run", "--max-children", str(max_children), *names[i:i + 50], env=env,
                 check=False)
-        progress(f"ran {min(i + 200, len(todo))}/{len(todo)}")
+        progress(f"{module}: ran {min(i + 50, len(names))}/{len(names)}")
     status = results(work)
-    summary = {}
-    for m in modules:
-        st = {n: status.get(n, "not checked") for n in chosen[m]}
-        killed = sum(s in ("killed", "timeout", "segfault") for s in st.values())
-        survived = [n for n, s in st.items() if s == "survived"]
-        lo, hi = wilson(killed, killed + len(survived))
-        surv = []
-        for n in survived:
-            diff = _mutmut(work, "show", n, check=False)
-            surv.append({"mutant": n, "kind": kind(diff), "diff": diff.strip()})
-        summary[m] = {"mutants": len(st), "killed": killed, "survived": len(survived),
-                      "no_tests": sum(s == "no tests" for s in st.values()),
-                      "not_checked": sum(s == "not checked" for s in st.values()),
-                      "score": killed / max(killed + len(survived), 1),
-                      "score_95": [lo, hi], "sampled": bool(sample),
-                      "survivors": surv}
-    return {"seed": seed, "sample": sample, "workdir": str(work), "modules": summary}
+    st = {n: status.get(n, "not checked") for n in names}
+    killed = sum(s in ("killed", "timeout", "segfault") for s in st.values())
+    survived = [n for n, s in st.items() if s == "survived"]
+    lo, hi = wilson(killed, killed + len(survived))
+    surv = []
+    for n in survived:
+        diff = _mutmut(work, "show", n, check=False)
+        surv.append({"mutant": n, "kind": kind(diff), "diff": diff.strip()})
+    return {"file": MODULES[module][0], "tests": MODULES[module][2], "mutants_in_file": total,
+            "mutants": len(st), "killed": killed, "survived": len(survived),
+            "no_tests": sum(s == "no tests" for s in st.values()),
+            "not_checked": sum(s == "not checked" for s in st.values()),
+            "score": killed / max(killed + len(survived), 1), "score_95": [lo, hi],
+            "sampled": len(st) < total, "workdir": str(work), "survivors": surv}
+
+
+def run(modules=tuple(MODULES), sample=0, seed=0, workdir=None, max_children=1,
+        progress=print):
+    """:func:`run_module` for each module (scratch folders under ``workdir``)."""
+    base = Path(workdir) if workdir else None
+    return {"seed": seed, "sample": sample,
+            "modules": {m: run_module(m, sample, seed, base / m if base else None, max_children,
+                                      progress) for m in modules}}
 
 
 def markdown(res):
@@ -152,7 +178,7 @@ def markdown(res):
     for m, s in res["modules"].items():
         k = [sum(v["kind"] == t for v in s["survivors"]) for t in ("string", "number", "code")]
         ci = f" ({s['score_95'][0]:.2f}–{s['score_95'][1]:.2f})" if s["sampled"] else ""
-        out.append(f"| {m} | {s['mutants']} | {s['killed']} | {s['survived']} ({k[0]} / {k[1]} / "
+        out.append(f"| {m} | {s['mutants']} of {s['mutants_in_file']} | {s['killed']} | {s['survived']} ({k[0]} / {k[1]} / "
                    f"{k[2]}) | {s['no_tests']} | {s['score']:.3f}{ci} |")
     return "\n".join(out)
 

@@ -54,20 +54,21 @@ def test_sweep_parallel_and_resume(tmp_path, monkeypatch):
     monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
     from compare.sweep import sweep
     # the pipeline's own budget: with fewer iterations the tune cannot bring the slowest
-    # pole to the -0.01 rad/s floor, a requirement
-    first = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=2, maxiter=40,
+    # pole to the -0.01 rad/s floor, a requirement.  Two orders at and above the lowest
+    # reduced start (12): each point one tune, not the whole order search
+    first = sweep("order", ["12", "13"], tmp_path, jobs=2, maxiter=40,
                   progress=lambda *a: None)
     assert [r["cached"] for r in first] == [False, False]
     files = sorted((tmp_path / "points").glob("*.json"))
     mtimes = [f.stat().st_mtime_ns for f in files]
-    again = sweep("modulus-margin", ["0.25", "0.3"], tmp_path, jobs=1, maxiter=40,
+    again = sweep("order", ["12", "13"], tmp_path, jobs=1, maxiter=40,
                   progress=lambda *a: None)
     assert [r["cached"] for r in again] == [True, True]          # nothing recomputed
     assert [f.stat().st_mtime_ns for f in files] == mtimes
     for a, b in zip(first, again):
         assert a["x_rms_m"] == b["x_rms_m"] and a["feasible"] == b["feasible"]
-    # every point meets the requirements at these margins
-    assert all(r["feasible"] for r in first)
+    # every point meets the requirements at these orders
+    assert all(r["feasible"] for r in first) and [r["order"] for r in first] == [12, 13]
     # the lower-bound curve: no design beats the unconstrained Riccati optimum of its own cost
     assert all(r["J"] >= r["J_lower_riccati"] * (1 - 1e-9) for r in first)
 
@@ -78,12 +79,12 @@ def test_sweep_on_a_dask_local_cluster_matches_processes(tmp_path, monkeypatch):
     from conftest import data_file
     monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
     from compare.sweep import sweep
-    values = ["0.25", "0.3"]
-    local = sweep("modulus-margin", values, tmp_path / "jobs", jobs=2, maxiter=2,
+    values = ["12", "13"]
+    local = sweep("order", values, tmp_path / "jobs", jobs=2, maxiter=2,
                   progress=lambda *a: None)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
-        remote = sweep("modulus-margin", values, tmp_path / "dask", scheduler=cluster.scheduler_address,
+        remote = sweep("order", values, tmp_path / "dask", scheduler=cluster.scheduler_address,
                        maxiter=2, progress=lambda *a: None)
     assert [r["cached"] for r in remote] == [False, False]
     for a, b in zip(local, remote):
@@ -277,3 +278,12 @@ def test_mutation_study_interval_sorting_and_parsing(monkeypatch):
     assert mutation.results(".") == {"h2hinf._norms.x_h2norm__mutmut_5": "survived",
                                      "h2hinf._norms.xǁPreparedSystemǁpencil_eigs__mutmut_11": "killed",
                                      "lmi._synthesis.x__lift__mutmut_2": "no tests"}
+    # the per-module mutmut section: valid TOML naming files that exist
+    import tomllib
+    from pathlib import Path
+    root = Path(mutation.__file__).resolve().parent.parent
+    for m, (path, prefix, tests) in mutation.MODULES.items():
+        cfg = tomllib.loads(mutation._config(m))["tool"]["mutmut"]
+        assert cfg["only_mutate"] == [path] and cfg["pytest_add_cli_args_test_selection"] == tests
+        assert (root / path).exists() and all((root / t).exists() for t in tests)
+        assert prefix == path[:-3].replace("/", ".") + "."
