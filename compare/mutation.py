@@ -104,7 +104,9 @@ def _config(module):
             f"source_paths = {q(['h2hinf/', 'lmi/', 'nonsmooth/'])}\n"
             f"only_mutate = {q([path])}\n"
             f"pytest_add_cli_args_test_selection = {q(tests)}\n"
-            f"pytest_add_cli_args = {q(['-p', 'no:cacheprovider', '-q', '-x'])}\n")
+            # -n 0: in one process (the suite's addopts spread it over every core with xdist;
+            # mutmut runs and maps tests in its own process)
+            f"pytest_add_cli_args = {q(['-p', 'no:cacheprovider', '-q', '-x', '-n', '0'])}\n")
 
 
 def _prepare(work, module):

@@ -373,3 +373,79 @@ def test_riccati_h2_is_invariant_under_measurement_and_control_units():
     assert v2 == pytest.approx(v1, rel=1e-8)
     Kref = ct.h2syn(ct.ss(A, B, C, D), 1, 1)
     assert prob1.evaluate(Kref)["values"][0] == pytest.approx(v1, rel=1e-6)
+
+
+def _sv_crossings(A, B, C, D, gamma, w):
+    """Frequencies on the grid ``w`` where a singular value of G(jω) crosses γ (numpy's SVD of
+    the dense C (jωI − A)⁻¹ B + D, bracketed and refined by bisection)."""
+    n = A.shape[0]
+    sv = lambda x: np.linalg.svd(C @ np.linalg.solve(1j * x * np.eye(n) - A, B) + D, compute_uv=False)
+    s = np.array([sv(x) for x in w]) - gamma
+    out = []
+    for i in range(s.shape[1]):
+        for k in np.nonzero(np.sign(s[:-1, i]) != np.sign(s[1:, i]))[0]:
+            lo, hi = w[k], w[k + 1]
+            for _ in range(60):
+                mid = 0.5 * (lo + hi)
+                if np.sign(sv(mid)[i] - gamma) == np.sign(s[k, i]):
+                    lo = mid
+                else:
+                    hi = mid
+            out.append(0.5 * (lo + hi))
+    return np.sort(out)
+
+
+@pytest.mark.parametrize("seed", range(4))
+@pytest.mark.parametrize("route", ["hamiltonian", "pencil"])
+def test_imaginary_eigenvalues_are_the_singular_value_crossings(seed, route):
+    """Both level-set eigenproblems (the Hamiltonian of G/γ, ZDG Lemma 4.7, and the extended
+    pencil used where R = I − DᵀD/γ² is ill-conditioned): their imaginary eigenvalues jω are
+    exactly the frequencies where a singular value of G(jω) equals γ — against numpy's SVD of
+    the dense response on a grid, crossings refined by bisection."""
+    from h2hinf import PreparedSystem
+    A, B, C, D = random_stable(np.random.default_rng(500 + seed), 5, 2, 2, 0.05, 1.0, True)
+    prep = PreparedSystem(A, B, C, D)
+    w = np.logspace(-3, 3, 4000)
+    smax = np.array([np.linalg.svd(C @ np.linalg.solve(1j * x * np.eye(5) - A, B) + D,
+                                   compute_uv=False)[0] for x in w])
+    gamma = 0.5 * (smax.max() + max(np.linalg.norm(D, 2), smax.min()))
+    ref = _sv_crossings(A, B, C, D, gamma, w)
+    assert ref.size >= 1
+    ev = prep.hamiltonian_eigs(gamma) if route == "hamiltonian" else prep.pencil_eigs(gamma)
+    im = np.sort(np.abs(ev[np.abs(ev.real) < 1e-8 * np.maximum(1, np.abs(ev))].imag))
+    # each crossing appears as ±jω (the spectrum is symmetric about the imaginary axis)
+    np.testing.assert_allclose(np.unique(np.round(im, 9)), ref, rtol=1e-7)
+    # off the axis the spectrum pairs λ with −λ̄ (Hamiltonian symmetry), finite eigenvalues only
+    assert np.all(np.isfinite(ev))
+    for lam in ev[np.abs(ev.real) > 1e-6]:
+        assert np.min(np.abs(ev + np.conj(lam))) < 1e-6 * max(1, abs(lam))
+
+
+def test_level_decision_branches_against_direct_evaluations():
+    """hinf_level_decision on the cases the random systems never reach, each verdict checked
+    against an independent value: empty channels (‖G‖ = 0), an unstable system (‖G‖ = ∞ by
+    its eigenvalues), static gains (σ_max(D) by numpy's SVD), levels ≤ 0; the verdict is
+    exactly −1, 0 or +1."""
+    from h2hinf import PreparedSystem, hinf_level_decision as dec
+    A = np.array([[-1.0, 2.0], [0.0, -3.0]])
+    empty_in = PreparedSystem(A, np.zeros((2, 0)), np.ones((1, 2)), np.zeros((1, 0)))
+    empty_out = PreparedSystem(A, np.ones((2, 1)), np.zeros((0, 2)), np.zeros((0, 1)))
+    for prep in (empty_in, empty_out):
+        assert dec(prep, 1.0) == -1 and dec(prep, 0.0) == 0
+    Au = np.array([[0.5, 1.0], [0.0, -2.0]])
+    assert np.max(np.linalg.eigvals(Au).real) > 0
+    unstable = PreparedSystem(Au, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))
+    for level in (1e-3, 1.0, 1e6):
+        assert dec(unstable, level) == 1
+    Dst = np.array([[1.0, 2.0], [0.5, -1.0]])
+    smax = np.linalg.svd(Dst, compute_uv=False)[0]
+    static = PreparedSystem(np.zeros((0, 0)), np.zeros((0, 2)), np.zeros((2, 0)), Dst)
+    assert dec(static, 1.01 * smax) == -1 and dec(static, 0.99 * smax) == 1
+    stable = PreparedSystem(A, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))
+    g = hinfnorm((A, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1))))[0]
+    assert g == pytest.approx(ab13dd(A, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))[0],
+                              rel=1e-9)
+    assert dec(stable, 0.0) == 0 and dec(stable, -1.0) == 0
+    assert dec(stable, 1.01 * g) == -1 and dec(stable, 0.99 * g) == 1
+    for lv in (0.5 * g, 2 * g, 0.0):
+        assert dec(stable, lv) in (-1, 0, 1) and type(dec(stable, lv)) is int
