@@ -11,7 +11,9 @@ stopping at the first failure.  A mutant is *killed* when a test fails (or it
 times out), *survived* when they all pass, *no tests* when no selected test calls
 its function.
 
-``--sample N`` runs a seeded random sample of ``N`` mutants per module
+Mutants run in a seeded random order, ``mutation.json`` rewritten every ten, so a
+run stopped early has scored a random subset.  ``--sample N`` runs a seeded random
+sample of ``N`` mutants per module
 (``0``: all of them; the LMI module's tests take seconds a mutant).  The
 score is ``killed / (killed + survived)`` with a 95 % Wilson interval when
 sampled; ``no tests`` mutants are listed apart (their functions are exercised
@@ -123,8 +125,13 @@ def _prepare(work, module):
         (work / "pyproject.toml").write_text(text + _config(module))
 
 
-def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=print):
-    """Run mutmut on ``module`` in a scratch copy; its counts, score and survivors."""
+def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=print,
+               batch=10, on_batch=None):
+    """Run mutmut on ``module`` in a scratch copy; its counts, score and survivors.
+
+    Mutants run in batches of ``batch`` in a seeded random order; ``on_batch(summary)``
+    after each (the study writes its JSON there, so a stopped run keeps what it scored).
+    """
     work = Path(workdir or tempfile.mkdtemp(prefix=f"h2hinf-mutation-{module}-"))
     _prepare(work, module)
     # the tests' data folder as the tree's own tests would find it (tests/conftest.py), and CI
@@ -141,13 +148,24 @@ def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=
     prefix = MODULES[module][1]
     names = sorted(k for k in results(work) if k.startswith(prefix))
     total = len(names)
+    # a seeded random order (and sample): a run stopped early has scored a random subset
+    names = np.random.default_rng(seed).permutation(names).tolist()
     if sample and total > sample:
-        names = sorted(np.random.default_rng(seed).choice(names, size=sample, replace=False).tolist())
+        names = names[:sample]
     progress(f"{module}: {len(names)} of {total} mutants")
-    for i in range(0, len(names), 50):
-        _mutmut(work, "run", "--max-children", str(max_children), *names[i:i + 50], env=env,
+    res = None
+    for i in range(0, len(names), batch):
+        _mutmut(work, "run", "--max-children", str(max_children), *names[i:i + batch], env=env,
                 check=False)
-        progress(f"{module}: ran {min(i + 50, len(names))}/{len(names)}")
+        res = _summary(work, module, names[:i + batch], total)
+        progress(f"{module}: ran {res['mutants']}/{len(names)}: {res['killed']} killed, "
+                 f"{res['survived']} survived")
+        if on_batch is not None:
+            on_batch(res)
+    return res if res is not None else _summary(work, module, [], total)
+
+
+def _summary(work, module, names, total):
     status = results(work)
     st = {n: status.get(n, "not checked") for n in names}
     killed = sum(s in ("killed", "timeout", "segfault") for s in st.values())
@@ -166,12 +184,20 @@ def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=
 
 
 def run(modules=tuple(MODULES), sample=0, seed=0, workdir=None, max_children=1,
-        progress=print):
-    """:func:`run_module` for each module (scratch folders under ``workdir``)."""
+        progress=print, out=None):
+    """:func:`run_module` for each module (scratch folders under ``workdir``); with ``out``,
+    ``out/mutation.json`` is rewritten after every batch."""
     base = Path(workdir) if workdir else None
-    return {"seed": seed, "sample": sample,
-            "modules": {m: run_module(m, sample, seed, base / m if base else None, max_children,
-                                      progress) for m in modules}}
+    res = {"seed": seed, "sample": sample, "modules": {}}
+
+    def save(m, summary):
+        res["modules"][m] = summary
+        if out is not None:
+            write_atomic(Path(out) / "mutation.json", json.dumps(res, indent=2))
+    for m in modules:
+        save(m, run_module(m, sample, seed, base / m if base else None, max_children, progress,
+                           on_batch=lambda summary, m=m: save(m, summary)))
+    return res
 
 
 def markdown(res):
@@ -186,9 +212,8 @@ def markdown(res):
 
 
 def main(args):
-    res = run(modules=args.modules, sample=args.sample, seed=args.seed, workdir=args.workdir,
-              max_children=args.max_children, progress=lambda s: print(s, file=sys.stderr))
     out = Path(args.out)
-    write_atomic(out / "mutation.json", json.dumps(res, indent=2))
+    res = run(modules=args.modules, sample=args.sample, seed=args.seed, workdir=args.workdir,
+              max_children=args.max_children, progress=lambda s: print(s, file=sys.stderr), out=out)
     print(markdown(res))
     print(f"results: {out / 'mutation.json'}")
