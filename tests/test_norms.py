@@ -449,3 +449,35 @@ def test_level_decision_branches_against_direct_evaluations():
     assert dec(stable, 1.01 * g) == -1 and dec(stable, 0.99 * g) == 1
     for lv in (0.5 * g, 2 * g, 0.0):
         assert dec(stable, lv) in (-1, 0, 1) and type(dec(stable, lv)) is int
+
+
+def test_empty_channels_aliases_and_infinite_frequency():
+    """Cases the random systems never reach, each against a direct value: an empty channel
+    (no input or no output) has ‖G‖ = 0 with zero n×n Gramians and no peaks; ``gramians="QP"``
+    is ``"PQ"`` (both Gramians against SciPy's Lyapunov solver); σ_max at ω = ∞ is σ_max(D)
+    (numpy's SVD), on the stacked small-n path too."""
+    from h2hinf import PreparedSystem
+    A = np.array([[-1.0, 2.0], [0.0, -3.0]])
+    for B, C, D in [(np.zeros((2, 0)), np.ones((1, 2)), np.zeros((1, 0))),
+                    (np.ones((2, 1)), np.zeros((0, 2)), np.zeros((0, 1)))]:
+        info = h2_gramians((A, B, C, D), gramians="PQ")
+        assert info.value == 0.0
+        for M in (info.P, info.Q):
+            assert isinstance(M, np.ndarray) and M.shape == (2, 2) and not np.any(M)
+        pk = hinf_peaks((A, B, C, D))
+        assert pk.gamma == 0.0 and list(pk.peaks) == [] and pk.stable is True
+    B, C = np.array([[1.0], [1.0]]), np.array([[1.0, 0.5]])
+    a, b = h2_gramians((A, B, C, np.zeros((1, 1))), gramians="QP"), \
+        h2_gramians((A, B, C, np.zeros((1, 1))), gramians="PQ")
+    np.testing.assert_allclose(a.P, sla.solve_continuous_lyapunov(A, -B @ B.T), rtol=1e-12)
+    np.testing.assert_allclose(a.Q, sla.solve_continuous_lyapunov(A.T, -C.T @ C), rtol=1e-12)
+    np.testing.assert_allclose(a.P, b.P) and np.testing.assert_allclose(a.Q, b.Q)
+    D = np.array([[0.3, -2.0], [1.0, 0.5]])
+    Bm, Cm = np.ones((2, 2)), np.eye(2)
+    prep = PreparedSystem(A, Bm, Cm, D)
+    s = prep.smax_many([0.0, 1.0, np.inf])
+    G0 = Cm @ np.linalg.solve(-A, Bm) + D
+    G1 = Cm @ np.linalg.solve(1j * np.eye(2) - A, Bm) + D
+    np.testing.assert_allclose(s, [np.linalg.svd(G0, compute_uv=False)[0],
+                                   np.linalg.svd(G1, compute_uv=False)[0],
+                                   np.linalg.svd(D, compute_uv=False)[0]], rtol=1e-12)
