@@ -384,3 +384,19 @@ def test_controller_pole_gradients_match_finite_differences(which, seed):
         d = rng.standard_normal(x.size)
         d /= np.linalg.norm(d)
         assert g @ d == pytest.approx(fd(f, x, d, h=1e-7), rel=1e-4, abs=1e-8)
+
+
+def test_structure_masks_accept_flags_and_0_1_and_name_bad_shapes():
+    """Structure: a 0/1 integer mask is the boolean one, a scalar flag covers its matrix, a
+    mask of the wrong shape is a DimensionError that names the matrix and both shapes, other
+    values an ArgumentError; the free count is the number of True entries."""
+    from h2hinf import ArgumentError, DimensionError
+    a = Structure(2, 1, 3, free={"A": np.array([[1, 0], [0, 1]]), "D": False})
+    b = Structure(2, 1, 3, free={"A": np.eye(2, dtype=bool), "D": np.zeros((1, 3), bool)})
+    for key in "ABCD":
+        assert a.masks[key].dtype == bool and np.array_equal(a.masks[key], b.masks[key])
+    assert a.nfree == 2 + 2 * 3 + 1 * 2 + 0 == b.nfree
+    with pytest.raises(DimensionError, match=r"mask B has shape \(3, 2\); expected \(2, 3\)"):
+        Structure(2, 1, 3, free={"B": np.ones((3, 2), bool)})
+    with pytest.raises(ArgumentError, match="mask C must be boolean"):
+        Structure(2, 1, 3, free={"C": np.array([[0.5, 1.0]])})
