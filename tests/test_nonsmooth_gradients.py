@@ -400,3 +400,30 @@ def test_structure_masks_accept_flags_and_0_1_and_name_bad_shapes():
         Structure(2, 1, 3, free={"B": np.ones((3, 2), bool)})
     with pytest.raises(ArgumentError, match="mask C must be boolean"):
         Structure(2, 1, 3, free={"C": np.array([[0.5, 1.0]])})
+
+
+@pytest.mark.parametrize("block", ["real+", "real-", "imag+", "imag-", "diag"])
+def test_repeated_singular_value_directions_give_the_one_sided_derivative(block):
+    """At a repeated σ_max the directions of ``_directions`` (the octahedron's vertices) reach
+    the one-sided directional derivative λ_max(Herm(U₁* dG V₁)) for these perturbations, whose
+    maximising multiplier is a vertex — against a forward difference of numpy's σ_max."""
+    from nonsmooth._closedloop import _directions
+    rng = np.random.default_rng(3)
+    U, _ = np.linalg.qr(rng.standard_normal((3, 3)) + 1j * rng.standard_normal((3, 3)))
+    V, _ = np.linalg.qr(rng.standard_normal((3, 3)) + 1j * rng.standard_normal((3, 3)))
+    sig = np.array([2.0, 2.0, 0.7])
+    G = U @ np.diag(sig) @ V.conj().T
+    M = {"real+": [[0, 1], [1, 0]], "real-": [[0, -1], [-1, 0]], "imag+": [[0, -1j], [1j, 0]],
+         "imag-": [[0, 1j], [-1j, 0]], "diag": [[0.3, 0], [0, -0.5]]}[block]
+    Mfull = np.zeros((3, 3), complex)
+    Mfull[:2, :2] = M
+    dG = U @ Mfull @ V.conj().T
+    dirs = _directions(sig, 1e-8)
+    assert all(abs(np.linalg.norm(y) - 1) < 1e-12 for y, _ in dirs)
+    assert all(v == pytest.approx(2.0) for y, v in dirs if np.count_nonzero(y[:2]) == 2)
+    best = max(np.real(np.vdot(y, Mfull @ y)) for y, _ in dirs)
+    t = 1e-7
+    fd = (np.linalg.svd(G + t * dG, compute_uv=False)[0] - 2.0) / t
+    assert best == pytest.approx(fd, abs=1e-5)
+    assert best == pytest.approx(np.linalg.eigvalsh(0.5 * (np.array(M) + np.array(M).conj().T))[-1],
+                                 abs=1e-12)
