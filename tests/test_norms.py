@@ -481,3 +481,20 @@ def test_empty_channels_aliases_and_infinite_frequency():
     np.testing.assert_allclose(s, [np.linalg.svd(G0, compute_uv=False)[0],
                                    np.linalg.svd(G1, compute_uv=False)[0],
                                    np.linalg.svd(D, compute_uv=False)[0]], rtol=1e-12)
+
+
+@pytest.mark.parametrize("spread", [1e3, 1e8])
+def test_gramians_of_a_badly_scaled_realisation_transform_back(spread):
+    """The Gramians are computed after a diagonal state scaling and returned in the caller's
+    coordinates: for x = T x', P' = T⁻¹ P T⁻ᵀ and Q' = Tᵀ Q T, against SciPy's Lyapunov solver
+    on the well-scaled realisation (the scaling is undone on each side with its own power)."""
+    A, B, C, D = random_stable(np.random.default_rng(4), 6, 2, 2, 0.05, 1.0)
+    t = np.logspace(-np.log10(spread), np.log10(spread), 6)
+    As, Bs, Cs = A * t[None, :] / t[:, None], B / t[:, None], C * t[None, :]
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    Q = sla.solve_continuous_lyapunov(A.T, -C.T @ C)
+    info = h2_gramians((As, Bs, Cs, np.zeros((2, 2))), gramians="PQ")
+    assert info.stable is True
+    np.testing.assert_allclose(info.P * t[:, None] * t[None, :], P, rtol=1e-8, atol=1e-10 * np.abs(P).max())
+    np.testing.assert_allclose(info.Q / t[:, None] / t[None, :], Q, rtol=1e-8, atol=1e-10 * np.abs(Q).max())
+    assert info.value == pytest.approx(np.sqrt(np.trace(B.T @ Q @ B)), rel=1e-10)
