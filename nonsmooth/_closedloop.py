@@ -376,6 +376,8 @@ def _eig_function_gradients(M, phi, active_abs):
     :math:`\partial\varphi/\partial M = \operatorname{Re}((\varphi_x - i\varphi_y)\,
     \bar w v^T / (w^* v))`; eigenvalues within ``active_abs`` of the largest φ are active.
     """
+    if M.shape[0] == 0:        # no eigenvalue to place (every pole fixed, a static controller)
+        return -np.inf, []
     lam, W, V = _eig_lr(M)
     val, fx, fy = phi(lam)
     top = float(np.max(val))

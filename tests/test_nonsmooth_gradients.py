@@ -427,3 +427,36 @@ def test_repeated_singular_value_directions_give_the_one_sided_derivative(block)
     assert best == pytest.approx(fd, abs=1e-5)
     assert best == pytest.approx(np.linalg.eigvalsh(0.5 * (np.array(M) + np.array(M).conj().T))[-1],
                                  abs=1e-12)
+
+
+def test_hinf_gradient_with_the_peak_at_infinite_frequency():
+    """A static controller on a plant whose closed-loop H∞ norm is its feedthrough
+    σ_max(D11 + D12 D_K D21) (ω = ∞): the piece is at ω = ∞, names its goal, and its
+    gradient matches central differences of the goal value."""
+    A = np.array([[-1.0, 0.2], [0.0, -2.0]])
+    # the dynamics lower |G| below |D_cl| at every finite ω (DC term of the opposite sign), and
+    # the controller enters through the feedthrough alone (B2 = 0, C2 = 0; A is Hurwitz)
+    B1, B2 = -0.05 * np.ones((2, 1)), np.zeros((2, 1))
+    C1, C2 = 0.05 * np.ones((1, 2)), np.zeros((1, 2))
+    P = ct.ss(A, np.hstack([B1, B2]), np.vstack([C1, C2]), np.array([[1.0, 0.8], [0.6, 0.0]]))
+    prob = Problem(P, 1, 1, objective=Hinf())
+    m = ClosedLoopMap(prob, Structure(0, 1, 1), (np.zeros((0, 0)), np.zeros((0, 1)),
+                                                 np.zeros((1, 0)), np.array([[0.3]])))
+    x = m.x0()
+    cl, aux = m.closed_loop(x)
+    val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-9, tol=1e-13)
+    Dcl = 1.0 + 0.8 * 0.3 * 0.6
+    assert val == pytest.approx(abs(Dcl), rel=1e-12)
+    assert len(pieces) == 1 and np.isinf(pieces[0].omega) and pieces[0].goal == 0
+
+    def f(xx):
+        return m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13)
+    d = np.ones(x.size)
+    assert pieces[0].grad @ d == pytest.approx(fd(f, x, d), rel=1e-6)
+    # every plant mode is fixed (B2 = 0, C2 = 0) and the controller is static: no pole to
+    # place, so the pole constraint is empty (it raised a ValueError in the tuner before)
+    top, poles = m.pole_pieces(cl, aux, lambda lam: (lam.real, np.ones(lam.size), np.zeros(lam.size)))
+    assert top == -np.inf and poles == []
+    import nonsmooth
+    r = nonsmooth.tune(prob, order=0, start=ct.ss([], [], [], [[0.3]]), maxiter=20)
+    assert r.success and r.values[0] < abs(Dcl)
