@@ -460,3 +460,39 @@ def test_hinf_gradient_with_the_peak_at_infinite_frequency():
     import nonsmooth
     r = nonsmooth.tune(prob, order=0, start=ct.ss([], [], [], [[0.3]]), maxiter=20)
     assert r.success and r.values[0] < abs(Dcl)
+
+
+def test_movable_pole_gradient_with_a_fixed_mode_matches_finite_differences():
+    """A disturbance-filter state (pole −0.5, driven by w, uncontrollable from u) is a fixed
+    mode: the abscissa is over the movable poles eig(L A_cl R) and its gradient, mapped back
+    through the projection (G_A = Lᵀ G_M Rᵀ), matches central differences of the movable
+    poles' abscissa (numpy's eigenvalues), and the fixed pole stays put."""
+    rng = np.random.default_rng(11)
+    G = random_plant(rng, 3, nw=1, nu=1, nz=1, ny=1)
+    A, B, C, D = (np.asarray(M) for M in (G.A, G.B, G.C, G.D))
+    # states [x (3), x_f]: ẋ_f = −0.5 x_f + w, ẋ = A x + b_f x_f + B2 u; inputs [w, u], outputs [z, y]
+    bf = rng.standard_normal((3, 1))
+    Af = np.block([[A, bf], [np.zeros((1, 3)), -0.5 * np.ones((1, 1))]])
+    Bf = np.vstack([np.hstack([np.zeros((3, 1)), B[:, 1:]]), [[1.0, 0.0]]])
+    Cf = np.hstack([C, np.zeros((2, 1))])
+    prob = Problem(ct.ss(Af, Bf, Cf, D), 1, 1, objective=H2())
+    K = lmi.synthesize(Problem(G, 1, 1, objective=H2())).K
+    st = Structure(K.nstates, 1, 1, free={"D": np.zeros((1, 1), bool)})
+    m = ClosedLoopMap(prob, st, (K.A, K.B, K.C, K.D))
+    assert m.movable_projection is not None
+    x = m.x0() * (1 + 0.01 * rng.standard_normal(m.dim))
+    cl, aux = m.closed_loop(x)
+    lam_all = np.linalg.eigvals(cl[0])
+    assert np.min(np.abs(lam_all + 0.5)) < 1e-9                      # the fixed pole
+    mov = m.movable_poles(cl[0])
+    assert mov.size == lam_all.size - 1 and np.min(np.abs(mov + 0.5)) > 1e-6
+    top, pieces = m.abscissa_pieces(cl, aux)
+    assert top == pytest.approx(np.max(mov.real), rel=1e-12)
+    assert len(pieces) == 1 and pieces[0].value == pytest.approx(top, rel=1e-12)
+
+    def f(xx):
+        return float(np.max(m.movable_poles(m.closed_loop(xx)[0][0]).real))
+    for _ in range(3):
+        d = rng.standard_normal(x.size)
+        d /= np.linalg.norm(d)
+        assert pieces[0].grad @ d == pytest.approx(fd(f, x, d), rel=1e-4, abs=1e-8)
