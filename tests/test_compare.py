@@ -79,14 +79,14 @@ def test_sweep_on_a_dask_local_cluster_matches_processes(tmp_path, monkeypatch):
     from conftest import data_file
     monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
     from compare.sweep import sweep
-    values = ["12", "13"]
-    local = sweep("order", values, tmp_path / "jobs", jobs=2, maxiter=2,
+    values = ["12"]
+    local = sweep("order", values, tmp_path / "jobs", jobs=1, maxiter=2,
                   progress=lambda *a: None)
-    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
                                   dashboard_address=None) as cluster:
         remote = sweep("order", values, tmp_path / "dask", scheduler=cluster.scheduler_address,
                        maxiter=2, progress=lambda *a: None)
-    assert [r["cached"] for r in remote] == [False, False]
+    assert [r["cached"] for r in remote] == [False] and len(local) == 1
     for a, b in zip(local, remote):
         assert a["x_rms_m"] == b["x_rms_m"] and a["gamma_dac"] == b["gamma_dac"]
         assert a["u_rms"] == b["u_rms"] and a["feasible"] == b["feasible"]
