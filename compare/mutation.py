@@ -153,19 +153,20 @@ def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=
     if sample and total > sample:
         names = names[:sample]
     progress(f"{module}: {len(names)} of {total} mutants")
-    res = None
+    res, diffs = None, {}
     for i in range(0, len(names), batch):
         _mutmut(work, "run", "--max-children", str(max_children), *names[i:i + batch], env=env,
                 check=False)
-        res = _summary(work, module, names[:i + batch], total)
+        res = _summary(work, module, names[:i + batch], total, diffs)
         progress(f"{module}: ran {res['mutants']}/{len(names)}: {res['killed']} killed, "
                  f"{res['survived']} survived")
         if on_batch is not None:
             on_batch(res)
-    return res if res is not None else _summary(work, module, [], total)
+    return res if res is not None else _summary(work, module, [], total, diffs)
 
 
-def _summary(work, module, names, total):
+def _summary(work, module, names, total, diffs):
+    """Counts and survivors of ``names``; ``diffs`` caches each survivor's ``mutmut show``."""
     status = results(work)
     st = {n: status.get(n, "not checked") for n in names}
     killed = sum(s in ("killed", "timeout", "segfault") for s in st.values())
@@ -173,7 +174,9 @@ def _summary(work, module, names, total):
     lo, hi = wilson(killed, killed + len(survived))
     surv = []
     for n in survived:
-        diff = _mutmut(work, "show", n, check=False)
+        if n not in diffs:
+            diffs[n] = _mutmut(work, "show", n, check=False)
+        diff = diffs[n]
         surv.append({"mutant": n, "kind": kind(diff), "diff": diff.strip()})
     return {"file": MODULES[module][0], "tests": MODULES[module][2], "mutants_in_file": total,
             "mutants": len(st), "killed": killed, "survived": len(survived),
