@@ -45,7 +45,11 @@ from ._io import write_atomic
 #: differences)
 MODULES = {
     "norms": ("h2hinf/_norms.py", "h2hinf._norms.", ["tests/test_norms.py", "tests/test_stability.py"]),
-    "lmi": ("lmi/_synthesis.py", "lmi._synthesis.", ["tests/test_lmi.py"]),
+    # the LMI selection leaves out the three largest Riccati-agreement plants (103 s of the
+    # file's 238 s in one process; the same assertions as the other 9 regular plants): a
+    # surviving mutant then costs ~2 min instead of ~4
+    "lmi": ("lmi/_synthesis.py", "lmi._synthesis.",
+            ["tests/test_lmi.py", "-k", "not JE3 and not HE7 and not HE6"]),
     "gradients": ("nonsmooth/_closedloop.py", "nonsmooth._closedloop.",
                   ["tests/test_nonsmooth_gradients.py"]),
 }

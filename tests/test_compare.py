@@ -285,5 +285,6 @@ def test_mutation_study_interval_sorting_and_parsing(monkeypatch):
     for m, (path, prefix, tests) in mutation.MODULES.items():
         cfg = tomllib.loads(mutation._config(m))["tool"]["mutmut"]
         assert cfg["only_mutate"] == [path] and cfg["pytest_add_cli_args_test_selection"] == tests
-        assert (root / path).exists() and all((root / t).exists() for t in tests)
+        files = [t for t in tests if t.startswith("tests/")]     # the rest: pytest options
+        assert (root / path).exists() and files and all((root / t).exists() for t in files)
         assert prefix == path[:-3].replace("/", ".") + "."
