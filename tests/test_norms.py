@@ -498,3 +498,99 @@ def test_gramians_of_a_badly_scaled_realisation_transform_back(spread):
     np.testing.assert_allclose(info.P * t[:, None] * t[None, :], P, rtol=1e-8, atol=1e-10 * np.abs(P).max())
     np.testing.assert_allclose(info.Q / t[:, None] / t[None, :], Q, rtol=1e-8, atol=1e-10 * np.abs(Q).max())
     assert info.value == pytest.approx(np.sqrt(np.trace(B.T @ Q @ B)), rel=1e-10)
+
+
+def test_iterations_count_the_hamiltonian_eigenproblems(monkeypatch):
+    """``HinfInfo.iterations`` is documented as the number of Hamiltonian eigenvalue problems
+    solved: counted here by wrapping the eigensolver (an empty channel solves none)."""
+    from h2hinf import PreparedSystem
+    calls = []
+    orig = PreparedSystem.hamiltonian_eigs
+    monkeypatch.setattr(PreparedSystem, "hamiltonian_eigs",
+                        lambda self, g: calls.append(g) or orig(self, g))
+    rng = np.random.default_rng(11)
+    for _ in range(6):
+        A, B, C, D = random_stable(rng, 6, 2, 2, 1e-2, 1.0, feedthrough=True)
+        calls.clear()
+        info = hinf_peaks((A, B, C, D), tol=1e-10)
+        assert info.iterations == len(calls) >= 2       # the level set, then the active peaks
+    calls.clear()
+    info = hinf_peaks((np.eye(2) * -1.0, np.zeros((2, 0)), np.ones((1, 2)), np.zeros((1, 0))))
+    assert info.iterations == 0 == len(calls)
+
+
+def test_static_and_empty_systems_return_the_documented_shapes():
+    """A static gain (n = 0) and an empty channel, against numpy's SVD of D: the Gramians of
+    a static system are 0×0, an unrequested Gramian is None, an empty channel's norm is
+    attained at ω = 0, and σ_max of a static gain is σ_max(D) at every frequency."""
+    from h2hinf import PreparedSystem
+    E = np.zeros((0, 0))
+    D = np.array([[0.3, -2.0], [1.0, 0.5]])
+    for Dk, value in [(np.zeros((2, 2)), 0.0), (D, np.inf)]:
+        info = h2_gramians((E, np.zeros((0, 2)), np.zeros((2, 0)), Dk), gramians="PQ")
+        assert info.value == value and info.stable is True
+        assert info.P.shape == info.Q.shape == (0, 0)
+    A, B, C = np.array([[-1.0, 2.0], [0.0, -3.0]]), np.ones((2, 2)), np.eye(2)
+    only = {"Q": ("P",), "P": ("Q",), "": ("P", "Q")}
+    for which, missing in only.items():
+        info = h2_gramians((A, B, C, np.zeros((2, 2))), gramians=which)
+        assert all(getattr(info, g) is None for g in missing)
+    s = np.linalg.svd(D, compute_uv=False)
+    pk = hinf_peaks((E, np.zeros((0, 2)), np.zeros((2, 0)), D))
+    assert pk.gamma == pytest.approx(s[0], rel=1e-14) and len(pk.peaks) == 1
+    np.testing.assert_allclose(pk.peaks[0].sigma, s, rtol=1e-14)
+    prep = PreparedSystem(E, np.zeros((0, 2)), np.zeros((2, 0)), D)
+    np.testing.assert_allclose(prep.smax_many([0.0, 1.0, 7.5]), s[0], rtol=1e-14)
+    empty = (A, np.zeros((2, 0)), np.ones((1, 2)), np.zeros((1, 0)))
+    assert hinf_peaks(empty).omega == 0.0 and hinfnorm(empty) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="active_rtol"):
+        hinf_peaks((A, B, C, D), active_rtol=-0.1)
+
+
+def test_a_peak_at_infinite_frequency_is_an_active_peak():
+    """(s + 1)/(s + 2) rises to its supremum 1 as ω → ∞ (analytic): the peak list holds
+    ω = ∞ with σ = σ_max(D) = 1."""
+    pk = hinf_peaks(ct.tf([1, 1], [1, 2]))
+    assert pk.gamma == pytest.approx(1.0, rel=1e-12)
+    assert any(p.omega == np.inf and p.sigma[0] == pytest.approx(1.0, rel=1e-14) for p in pk.peaks)
+
+
+def test_modal_screen_matches_the_exact_response():
+    """Above the dense size (n > 24) the first lower bound is screened through a modal form;
+    on a well-conditioned system it is σ_max(G(jω)) itself (dense complex solves)."""
+    from h2hinf import PreparedSystem
+    A, B, C, D = random_stable(np.random.default_rng(5), 30, 2, 3, 1e-2, 1.0, feedthrough=True)
+    prep = PreparedSystem(A, B, C, D)
+    w = np.r_[0.0, np.logspace(-2, 3, 40)]
+    approx = prep.screen(w)
+    assert approx is not None
+    np.testing.assert_allclose(approx, [sigma_max_direct(A, B, C, D, x) for x in w], rtol=1e-8)
+
+
+def _second_order(wr, zeta):
+    """ω_n²/(s² + 2ζω_n s + ω_n²) with its |G| peak at ω_r = ω_n √(1 − 2ζ²) (analytic)."""
+    wn = wr / np.sqrt(1 - 2 * zeta ** 2)
+    return ct.tf([wn ** 2], [1, 2 * zeta * wn, wn ** 2]), 1 / (2 * zeta * np.sqrt(1 - zeta ** 2))
+
+
+@pytest.mark.parametrize("case", ["from_dc", "peak_on_a_sample"])
+def test_local_peaks_finds_every_maximum_of_an_interval(case):
+    """The peak search inside one super-level interval, against analytic resonance peaks:
+    an interval from ω = 0 whose σ(0) is above the level but rises to an interior peak, and a
+    sub-decade interval with two peaks, one exactly on the search grid's second sample
+    (linspace(1, 4, 16)[1] = 1.2)."""
+    from h2hinf import PreparedSystem
+    from h2hinf._norms import _local_peaks
+    if case == "from_dc":
+        G, h = _second_order(0.45, 0.3)
+        lo, hi, expected = 0.0, 0.8, [(h, 0.45)]
+    else:
+        (g1, h), (g2, _) = _second_order(1.2, 0.05), _second_order(3.0, 0.05)
+        G = ct.append(ct.ss(g1), ct.ss(g2))           # σ_max = max(|g1|, |g2|)
+        lo, hi, expected = 1.0, 4.0, [(h, 1.2), (h, 3.0)]
+    S = ct.ss(G)
+    prep = PreparedSystem(*(np.asarray(M, float) for M in (S.A, S.B, S.C, S.D)))
+    found = sorted(_local_peaks(prep, lo, hi), key=lambda p: p[1])
+    assert len(found) == len(expected)
+    for (f, w), (fe, we) in zip(found, expected):
+        assert f == pytest.approx(fe, rel=1e-9) and w == pytest.approx(we, rel=1e-4)
