@@ -594,3 +594,34 @@ def test_local_peaks_finds_every_maximum_of_an_interval(case):
     assert len(found) == len(expected)
     for (f, w), (fe, we) in zip(found, expected):
         assert f == pytest.approx(fe, rel=1e-9) and w == pytest.approx(we, rel=1e-4)
+
+
+def _stiff_lmi_loop():
+    """COMPleib ROC4 closed by its full-order LMI controller (poles from −5.9e3 to −1.2e-2):
+    the Hamiltonian's crossings come out far off the imaginary axis (``_level_set``'s notes)."""
+    import lmi
+    from conftest import data_file
+    from h2hinf import Hinf, Problem
+    from h2hinf.models import load_compleib
+    P, info = load_compleib("ROC4", path=data_file("compleib.json"))
+    prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
+    return prob.goal_channels(lmi.synthesize(prob).K)[0]
+
+
+@pytest.mark.parametrize("case", ["flat_peak_and_a_light_mode", "stiff_lmi_loop"])
+def test_level_set_checks_nearly_imaginary_crossings(case):
+    """Where no Hamiltonian eigenvalue passes the strict on-axis test, the level set evaluates
+    between the nearly imaginary ones (Re/|λ| ≤ 1e-2) before it certifies: a flat peak
+    (ζ = 0.5) beside a lightly damped mode (ζ = 1e-3, small gain) gives four of them; on
+    the stiff ROC4 loop a crossing sits at Re/|λ| ≈ 4e-4 and skipping the check certifies a
+    value 0.4 % low.  Oracle: SLICOT AB13DD."""
+    if case == "stiff_lmi_loop":
+        S = _stiff_lmi_loop()
+    else:
+        so = lambda wn, z, k: ct.tf([k * wn ** 2], [1, 2 * z * wn, wn ** 2])
+        S = ct.ss(so(1.0, 0.5, 1.0) + so(10.0, 1e-3, 1e-4))
+    A, B, C, D = (np.asarray(M, float) for M in (S.A, S.B, S.C, S.D))
+    g, w = hinfnorm((A, B, C, D), tol=1e-10)
+    ref = ab13dd(A, B, C, D, tol=1e-12)[0]
+    assert g == pytest.approx(ref, rel=1e-7)
+    assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=1e-9)   # attained at w
