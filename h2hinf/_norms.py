@@ -555,7 +555,10 @@ def _hinf_info(prep, tol, active_rtol, known=None, known_stable=False):
             w = np.r_[0.0, w]
         mid_vals = prep.smax_many(0.5 * (w[:-1] + w[1:]))
         for lo, hi, fm in zip(w[:-1], w[1:], mid_vals):
-            if fm > lev:
+            # above the level by more than rounding: a repeated singular value crosses the
+            # level twice at (nearly) the same ω, and the sliver between the two crossings,
+            # σ = lev to the last digits, holds no peak (each crossing was a "peak" before)
+            if fm > lev * (1 + 1e-12):
                 found.extend(_local_peaks(prep, lo, hi))
         if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):
             found.append((gamma, omega))
