@@ -66,7 +66,7 @@ def test_goal_gradient_matches_finite_differences(kind, seed, weighted):
 
     val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-9, tol=1e-13)
     assert val == pytest.approx(f(x), rel=1e-9)
-    assert len(pieces) == 1                          # a simple peak here
+    assert len(pieces) == 1 and pieces[0].goal == 0  # a simple peak here; goal 0's piece
     g = pieces[0].grad
     for _ in range(3):
         d = rng.standard_normal(x.size)
@@ -81,8 +81,10 @@ def test_goal_gradient_matches_finite_differences(kind, seed, weighted):
         assert g[i] == pytest.approx(fd(f, x, e), rel=1e-4, abs=1e-6 * np.linalg.norm(g))
 
 
-def test_block_gradient_with_copies_and_log_parameter():
-    # a gain block appearing twice (inside the loop and in an open-loop channel)
+@pytest.mark.parametrize("log", [True, False])
+def test_block_gradient_with_copies_and_log_parameter(log):
+    # a gain block appearing twice (inside the loop and in an open-loop channel), tuned in
+    # log10 θ or in θ itself (TunableGain(log=False))
     rng = np.random.default_rng(5)
     n = 3
     A = -np.diag([1.0, 2.0, 3.0]) + 0.3 * rng.standard_normal((n, n))
@@ -95,12 +97,13 @@ def test_block_gradient_with_copies_and_log_parameter():
     D[3, 0] = 1.0      # r2 = w
     D[4, 0] = 0.1      # y = C x + 0.1 w
     P = ct.ss(A, B, C, D)
-    Ka = TunableGain("Ka", size=1, initial=0.7, copies=2)
+    Ka = TunableGain("Ka", size=1, initial=0.7, copies=2, log=log)
     prob = Problem(P, 1, 1, objective=Hinf(0, [0, 1]), blocks=[Ka])
     st = Structure(1, 1, 1)
     m = ClosedLoopMap(prob, st, ([[-1.0]], [[0.5]], [[0.3]], [[0.2]]))
     x = m.x0()
-    assert x[-1] == pytest.approx(np.log10(0.7))
+    assert x[-1] == pytest.approx(np.log10(0.7) if log else 0.7)
+    assert m.unpack(x)[1][0] == pytest.approx([0.7])
     cl, aux = m.closed_loop(x)
 
     def f(xx):
@@ -164,6 +167,7 @@ def test_spectral_abscissa_gradient():
     x = m.x0()
     cl, aux = m.closed_loop(x)
     a, pieces = m.abscissa_pieces(cl, aux)
+    assert pieces and all(p.goal == -1 for p in pieces)      # the closed-loop poles' index
 
     def f(xx):
         return float(np.max(np.linalg.eigvals(m.closed_loop(xx)[0][0]).real))
@@ -496,3 +500,77 @@ def test_movable_pole_gradient_with_a_fixed_mode_matches_finite_differences():
         d = rng.standard_normal(x.size)
         d /= np.linalg.norm(d)
         assert pieces[0].grad @ d == pytest.approx(fd(f, x, d), rel=1e-4, abs=1e-8)
+
+
+def test_hinf_gradient_of_a_goal_on_some_of_the_inputs_matches_finite_differences():
+    """An H∞ goal on one of two disturbance inputs, with the controller's feedthrough free
+    (D_cl = D12 D_K D21 ≠ 0 enters the peak): the feedthrough partial is lifted into the
+    goal's input column only — coordinate by coordinate against central differences."""
+    rng = np.random.default_rng(21)
+    P = random_plant(rng, 4, nw=2, nu=1, nz=2, ny=1)
+    D = np.array(P.D)
+    D[2, 0] = 0.8                        # D21 = [0.8, 1]: both inputs reach the measurement
+    P = ct.ss(P.A, P.B, P.C, D)
+    K = lmi.synthesize(Problem(P, 1, 1, objective=H2())).K
+    prob = Problem(P, 1, 1, objective=Hinf(inputs=[0], outputs=[0, 1], input_weight=[1.7]))
+    m = ClosedLoopMap(prob, Structure(K.nstates, 1, 1), (K.A, K.B, K.C, K.D + 0.3))
+    x = m.x0()
+    cl, aux = m.closed_loop(x)
+    assert np.max(np.linalg.eigvals(cl[0]).real) < 0
+
+    def f(xx):
+        return m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13)
+    val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-9, tol=1e-13)
+    assert len(pieces) == 1 and pieces[0].goal == 0
+    g = pieces[0].grad
+    for i in range(x.size):
+        e = np.zeros(x.size)
+        e[i] = 1.0
+        assert g[i] == pytest.approx(fd(f, x, e), rel=1e-4, abs=1e-7 * np.linalg.norm(g))
+
+
+def test_a_repeated_peak_gives_the_octahedron_pieces_and_the_one_sided_derivative():
+    """G = diag(g, g) (the same resonance twice): σ_max is repeated at the peak, so the H∞
+    goal has the two singular-vector pieces and the four combinations of ``_directions``;
+    the control acts on the first output only, so the one-sided directional derivative (a
+    forward difference) is the largest piece's slope.  (Each crossing of the level counted
+    as a peak of its own before: 18 pieces for one peak.)"""
+    g = ct.ss(ct.tf([1], [1, 0.1, 1]))
+    G = ct.append(g, g)
+    A, Bw, Cz = G.A, G.B, G.C
+    n = A.shape[0]
+    P = ct.ss(A, np.hstack([Bw, np.zeros((n, 1))]), np.vstack([Cz, Cz[:1]]),
+              np.array([[0, 0, 1.0], [0, 0, 0], [0, 0, 0]]))
+    prob = Problem(P, 1, 1, objective=Hinf())
+    one = {"A": np.ones((0, 0)), "B": np.ones((0, 1)), "C": np.ones((1, 0)), "D": np.ones((1, 1))}
+    m = ClosedLoopMap(prob, Structure(0, 1, 1), (np.zeros((0, 0)), np.zeros((0, 1)),
+                                                 np.zeros((1, 0)), [[0.0]]), scale=one)
+    x = np.zeros(1)
+    cl, aux = m.closed_loop(x)
+    val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-6, tol=1e-13)
+    assert len(pieces) == 2 + 4 and all(p.goal == 0 for p in pieces)
+
+    def f(xx):
+        return m.goal_value(0, m.closed_loop(xx)[0], tol=1e-13)
+    for d in (np.array([1.0]), np.array([-1.0])):
+        assert one_sided(f, x, d, h=1e-7) == pytest.approx(max(p.grad @ d for p in pieces),
+                                                           rel=1e-4, abs=1e-6)
+
+
+def test_directions_use_a_gap_relative_to_the_largest_singular_value():
+    """Two singular values coalesce when σ_a − σ_b ≤ gap·σ_1: the same relative spacing gives
+    the same directions at any scale of G."""
+    from nonsmooth._closedloop import _directions
+    for scale in (1e-3, 1.0, 1e3):
+        assert len(_directions(scale * np.array([1.0, 1 - 5e-9]), 1e-8)) == 2 + 4
+        assert len(_directions(scale * np.array([1.0, 1 - 2e-8]), 1e-8)) == 2
+
+
+def test_structure_names_unknown_keys_negative_orders_and_non_numeric_masks():
+    from h2hinf import ArgumentError, DimensionError
+    with pytest.raises(ArgumentError, match=r"unknown key\(s\) \['E'\]"):
+        Structure(1, 1, 1, free={"E": True})
+    with pytest.raises(DimensionError, match="non-negative integer; got -1"):
+        Structure(-1, 1, 1)
+    with pytest.raises(ArgumentError, match="mask A must be boolean"):
+        Structure(1, 1, 1, free={"A": np.array([[1]], dtype=object)})
