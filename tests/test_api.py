@@ -241,7 +241,7 @@ def test_tune_in_parallel_gives_the_serial_result():
 def test_tune_pads_a_statespace_start_to_a_higher_order():
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
-    K1 = nonsmooth.tune(prob, order=1, seed=0, starts=2).K
+    K1 = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=100).K   # any order-1 start
     r = nonsmooth.tune(prob, order=3, start=K1, maxiter=100)
     assert r.K.nstates == 3 and r.success
     # never worse than its start (both scored by SLICOT)

@@ -15,7 +15,8 @@ slycot = pytest.importorskip("slycot")
 
 # COMPleib static output feedback, min ||T_wz||∞ (HIFOO / hinfstruct published values)
 PUBLISHED = {"AC15": 15.2919, "DLR2": 4006.6, "HF2D11": 77237, "HE4": 22.8382}
-SETTINGS = {"HE4": dict(starts=10, seed=0)}   # starts 0-4 are the default run's; 5-9 extra
+SETTINGS = {}      # per-plant tune options (HE4 needed starts=10 once; the default 5 now ends
+                   # at 22.83821 from start random4, as starts=10 does)
 
 
 def ab13dd_value(sys):

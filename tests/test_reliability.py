@@ -338,7 +338,7 @@ def test_a_pole_region_that_is_violated_is_not_success(ex7):
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]), poles=Poles(min_damping=0.99))
     K = nonsmooth.tune(Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"])), order=1,
-                       seed=0, starts=2).K
+                       seed=0, starts=2, maxiter=100).K
     ev = prob.evaluate(K)
     lam = ct.poles(P.lft(K, nu=1, ny=1))
     assert not np.all(-lam.real / np.abs(lam) >= 0.99)          # a pair at ζ ≈ 0.41
