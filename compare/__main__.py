@@ -110,6 +110,8 @@ def build_parser():
     mu.add_argument("--workdir", default=None, help="scratch folder for mutmut (default: a new temp dir;"
                     " an earlier one resumes)")
     mu.add_argument("--max-children", type=int, default=1, help="mutants run in parallel")
+    mu.add_argument("--no-second-pass", action="store_true",
+                    help="do not rerun survivors against the module's other test files")
     return p
 
 

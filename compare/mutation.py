@@ -9,12 +9,14 @@ an argument changed in one function of the module) runs the tests of the module'
 test files that call the mutated function (mutmut's map of tests to functions),
 stopping at the first failure.  A mutant is *killed* when a test fails (or it
 times out), *survived* when they all pass, *no tests* when no selected test calls
-its function.
+its function.  A survivor then runs against the other test files that exercise the module
+(:data:`SECOND_PASS`, the *second pass*): a mutant one of them catches is caught by the
+suite, and ``score_suite`` counts it as killed.
 
 Mutants run in a seeded random order, ``mutation.json`` rewritten every ten, so a
 run stopped early has scored a random subset.  ``--sample N`` runs a seeded random
 sample of ``N`` mutants per module
-(``0``: all of them; the LMI module's tests take seconds a mutant).  The
+(``0``: all of them; a surviving LMI mutant takes ~2 min of tests, a norm one ~1 min).  The
 score is ``killed / (killed + survived)`` with a 95 % Wilson interval when
 sampled; ``no tests`` mutants are listed apart (their functions are exercised
 by other test files).  Writes ``mutation.json`` (per module: counts, score,
@@ -52,6 +54,14 @@ MODULES = {
             ["tests/test_lmi.py", "-k", "not JE3 and not HE7 and not HE6"]),
     "gradients": ("nonsmooth/_closedloop.py", "nonsmooth._closedloop.",
                   ["tests/test_nonsmooth_gradients.py"]),
+}
+#: module key → the other test files that exercise it: a survivor of the module's own selection
+#: is run against them too (the *second pass*), since a mutant that one of them catches is
+#: caught by the suite
+SECOND_PASS = {
+    "norms": ["tests/test_problem.py", "tests/test_api.py"],
+    "lmi": ["tests/test_api.py", "tests/test_reliability.py", "tests/test_bounds.py"],
+    "gradients": ["tests/test_nonsmooth.py", "tests/test_fixed_modes.py"],
 }
 _ROOT = Path(__file__).resolve().parent.parent
 _COPY = ("h2hinf", "lmi", "nonsmooth", "tests", "pyproject.toml")
@@ -129,12 +139,27 @@ def _prepare(work, module):
         (work / "pyproject.toml").write_text(text + _config(module))
 
 
+def second_pass(work, mutant, tests, env=None):
+    """Run ``tests`` (pytest arguments) on one mutant in mutmut's ``mutants`` folder, the
+    mutant switched on as mutmut does (``MUTANT_UNDER_TEST``).  Returns ``(killed, first
+    failing test or None)``."""
+    env = dict(os.environ if env is None else env, MUTANT_UNDER_TEST=mutant)
+    r = subprocess.run([sys.executable, "-m", "pytest", "-q", "-x", "-p", "no:cacheprovider",
+                        "-n", "0", *tests], cwd=Path(work) / "mutants", env=env,
+                       capture_output=True, text=True)
+    failed = [ln.split(" ", 1)[1].split(" - ")[0] for ln in r.stdout.splitlines()
+              if ln.startswith(("FAILED ", "ERROR "))]
+    return r.returncode != 0, (failed[0] if failed else None)
+
+
 def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=print,
-               batch=10, on_batch=None):
+               batch=10, on_batch=None, rescore=True):
     """Run mutmut on ``module`` in a scratch copy; its counts, score and survivors.
 
     Mutants run in batches of ``batch`` in a seeded random order; ``on_batch(summary)``
     after each (the study writes its JSON there, so a stopped run keeps what it scored).
+    With ``rescore``, each survivor is then run against :data:`SECOND_PASS` (its result in
+    the survivor's ``second_pass`` entry, the suite's score in ``score_suite``).
     """
     work = Path(workdir or tempfile.mkdtemp(prefix=f"h2hinf-mutation-{module}-"))
     _prepare(work, module)
@@ -157,20 +182,27 @@ def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=
     if sample and total > sample:
         names = names[:sample]
     progress(f"{module}: {len(names)} of {total} mutants")
-    res, diffs = None, {}
+    res, diffs, passes = None, {}, {}
     for i in range(0, len(names), batch):
         _mutmut(work, "run", "--max-children", str(max_children), *names[i:i + batch], env=env,
                 check=False)
-        res = _summary(work, module, names[:i + batch], total, diffs)
+        if rescore:
+            status = results(work)
+            for n in names[i:i + batch]:
+                if status.get(n) == "survived" and n not in passes:
+                    passes[n] = second_pass(work, n, SECOND_PASS[module], env)
+        res = _summary(work, module, names[:i + batch], total, diffs, passes)
         progress(f"{module}: ran {res['mutants']}/{len(names)}: {res['killed']} killed, "
                  f"{res['survived']} survived")
         if on_batch is not None:
             on_batch(res)
-    return res if res is not None else _summary(work, module, [], total, diffs)
+    return res if res is not None else _summary(work, module, [], total, diffs, passes)
 
 
-def _summary(work, module, names, total, diffs):
-    """Counts and survivors of ``names``; ``diffs`` caches each survivor's ``mutmut show``."""
+def _summary(work, module, names, total, diffs, passes=None):
+    """Counts and survivors of ``names``; ``diffs`` caches each survivor's ``mutmut show``,
+    ``passes`` holds the second pass's ``(killed, test)`` of the survivors it ran."""
+    passes = {} if passes is None else passes
     status = results(work)
     st = {n: status.get(n, "not checked") for n in names}
     killed = sum(s in ("killed", "timeout", "segfault") for s in st.values())
@@ -181,17 +213,25 @@ def _summary(work, module, names, total, diffs):
         if n not in diffs:
             diffs[n] = _mutmut(work, "show", n, check=False)
         diff = diffs[n]
-        surv.append({"mutant": n, "kind": kind(diff), "diff": diff.strip()})
+        entry = {"mutant": n, "kind": kind(diff), "diff": diff.strip()}
+        if n in passes:
+            entry["second_pass"] = {"killed": passes[n][0], "by": passes[n][1]}
+        surv.append(entry)
+    later = sum(bool(s.get("second_pass", {}).get("killed")) for s in surv)
+    lo2, hi2 = wilson(killed + later, killed + len(survived))
     return {"file": MODULES[module][0], "tests": MODULES[module][2], "mutants_in_file": total,
             "mutants": len(st), "killed": killed, "survived": len(survived),
             "no_tests": sum(s == "no tests" for s in st.values()),
             "not_checked": sum(s == "not checked" for s in st.values()),
             "score": killed / max(killed + len(survived), 1), "score_95": [lo, hi],
+            "second_pass_tests": SECOND_PASS[module], "killed_second_pass": later,
+            "score_suite": (killed + later) / max(killed + len(survived), 1),
+            "score_suite_95": [lo2, hi2],
             "sampled": len(st) < total, "workdir": str(work), "survivors": surv}
 
 
 def run(modules=tuple(MODULES), sample=0, seed=0, workdir=None, max_children=1,
-        progress=print, out=None):
+        progress=print, out=None, rescore=True):
     """:func:`run_module` for each module (scratch folders under ``workdir``); with ``out``,
     ``out/mutation.json`` is rewritten after every batch."""
     base = Path(workdir) if workdir else None
@@ -203,24 +243,29 @@ def run(modules=tuple(MODULES), sample=0, seed=0, workdir=None, max_children=1,
             write_atomic(Path(out) / "mutation.json", json.dumps(res, indent=2))
     for m in modules:
         save(m, run_module(m, sample, seed, base / m if base else None, max_children, progress,
-                           on_batch=lambda summary, m=m: save(m, summary)))
+                           on_batch=lambda summary, m=m: save(m, summary), rescore=rescore))
     return res
 
 
 def markdown(res):
-    out = ["| module | mutants | killed | survived (string / number / code) | no tests | score |",
-           "|---|---|---|---|---|---|"]
+    out = ["| module | mutants | killed | survived (string / number / code) | no tests | score "
+           "| killed by the second pass | suite's score |",
+           "|---|---|---|---|---|---|---|---|"]
     for m, s in res["modules"].items():
         k = [sum(v["kind"] == t for v in s["survivors"]) for t in ("string", "number", "code")]
         ci = f" ({s['score_95'][0]:.2f}–{s['score_95'][1]:.2f})" if s["sampled"] else ""
+        ci2 = (f" ({s['score_suite_95'][0]:.2f}–{s['score_suite_95'][1]:.2f})"
+               if s["sampled"] and "score_suite_95" in s else "")
         out.append(f"| {m} | {s['mutants']} of {s['mutants_in_file']} | {s['killed']} | {s['survived']} ({k[0]} / {k[1]} / "
-                   f"{k[2]}) | {s['no_tests']} | {s['score']:.3f}{ci} |")
+                   f"{k[2]}) | {s['no_tests']} | {s['score']:.3f}{ci} | {s.get('killed_second_pass', 0)} "
+                   f"| {s.get('score_suite', s['score']):.3f}{ci2} |")
     return "\n".join(out)
 
 
 def main(args):
     out = Path(args.out)
     res = run(modules=args.modules, sample=args.sample, seed=args.seed, workdir=args.workdir,
-              max_children=args.max_children, progress=lambda s: print(s, file=sys.stderr), out=out)
+              max_children=args.max_children, progress=lambda s: print(s, file=sys.stderr), out=out,
+              rescore=not args.no_second_pass)
     print(markdown(res))
     print(f"results: {out / 'mutation.json'}")

@@ -1,5 +1,7 @@
 """Consistency checks of the conservatism study (checks that can fail)."""
 
+import os
+
 import numpy as np
 import pytest
 
@@ -260,6 +262,22 @@ def test_packages_use_each_other_only_through_public_names():
                 if private:
                     bad.append(f"{f.relative_to(root)}: from {node.module} import {private}")
     assert not bad, bad
+
+
+def test_mutation_second_pass_switches_the_mutant_on_and_names_the_failing_test(tmp_path):
+    """The second pass runs pytest in mutmut's ``mutants`` folder with the mutant switched on
+    (``MUTANT_UNDER_TEST``, what mutmut's trampolines read): a test that fails only for that
+    mutant kills it and is named; another mutant survives."""
+    from compare import mutation
+    tests = tmp_path / "mutants" / "tests"
+    tests.mkdir(parents=True)
+    (tests / "test_fake.py").write_text(
+        "import os\n\ndef test_ok():\n    pass\n\n"
+        "def test_catches():\n    assert os.environ.get('MUTANT_UNDER_TEST') != 'm.x_f__mutmut_1'\n")
+    env = {k: v for k, v in os.environ.items() if k != "PYTEST_ADDOPTS"}
+    assert mutation.second_pass(tmp_path, "m.x_f__mutmut_1", ["tests/test_fake.py"], env) == \
+        (True, "tests/test_fake.py::test_catches")
+    assert mutation.second_pass(tmp_path, "m.x_f__mutmut_2", ["tests/test_fake.py"], env) == (False, None)
 
 
 def test_mutation_study_interval_sorting_and_parsing(monkeypatch):
