@@ -55,14 +55,35 @@ MODULES = {
     "gradients": ("nonsmooth/_closedloop.py", "nonsmooth._closedloop.",
                   ["tests/test_nonsmooth_gradients.py"]),
 }
-#: module key → the other test files that exercise it: a survivor of the module's own selection
-#: is run against them too (the *second pass*), since a mutant that one of them catches is
-#: caught by the suite
+#: module key → (other test files that exercise it, words that mark a test calling it): a
+#: survivor of the module's own selection runs those files' tests whose source (or that of a
+#: helper of the file they call) has one of the words — the *second pass*, since a mutant
+#: that one of them catches is caught by the suite
 SECOND_PASS = {
-    "norms": ["tests/test_problem.py", "tests/test_api.py"],
-    "lmi": ["tests/test_api.py", "tests/test_reliability.py", "tests/test_bounds.py"],
-    "gradients": ["tests/test_nonsmooth.py", "tests/test_fixed_modes.py"],
+    "norms": (["tests/test_problem.py", "tests/test_api.py"],
+              ("hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "freqresp", "is_stable")),
+    "lmi": (["tests/test_api.py", "tests/test_reliability.py", "tests/test_bounds.py"],
+            ("lmi.", "synthesize")),
+    "gradients": (["tests/test_nonsmooth.py", "tests/test_fixed_modes.py"],
+                  ("nonsmooth.tune", "ClosedLoopMap")),
 }
+
+
+def second_pass_tests(module, root=None):
+    """The second pass's pytest node ids for ``module`` (see :data:`SECOND_PASS`)."""
+    import ast
+    files, words = SECOND_PASS[module]
+    root = Path(root) if root is not None else _ROOT
+    ids = []
+    for f in files:
+        src = (root / f).read_text()
+        funcs = [n for n in ast.parse(src).body if isinstance(n, ast.FunctionDef)]
+        seg = {n.name: ast.get_source_segment(src, n) for n in funcs}
+        marked = {name for name, s in seg.items() if any(w in s for w in words)}
+        helpers = {name for name in marked if not name.startswith("test_")}
+        ids += [f"{f}::{name}" for name, s in seg.items() if name.startswith("test_")
+                and (name in marked or any(h + "(" in s for h in helpers))]
+    return ids
 _ROOT = Path(__file__).resolve().parent.parent
 _COPY = ("h2hinf", "lmi", "nonsmooth", "tests", "pyproject.toml")
 _LINE = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|not checked|"
@@ -190,7 +211,7 @@ def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=
             status = results(work)
             for n in names[i:i + batch]:
                 if status.get(n) == "survived" and n not in passes:
-                    passes[n] = second_pass(work, n, SECOND_PASS[module], env)
+                    passes[n] = second_pass(work, n, second_pass_tests(module, work), env)
         res = _summary(work, module, names[:i + batch], total, diffs, passes)
         progress(f"{module}: ran {res['mutants']}/{len(names)}: {res['killed']} killed, "
                  f"{res['survived']} survived")
@@ -224,7 +245,7 @@ def _summary(work, module, names, total, diffs, passes=None):
             "no_tests": sum(s == "no tests" for s in st.values()),
             "not_checked": sum(s == "not checked" for s in st.values()),
             "score": killed / max(killed + len(survived), 1), "score_95": [lo, hi],
-            "second_pass_tests": SECOND_PASS[module], "killed_second_pass": later,
+            "second_pass_files": SECOND_PASS[module][0], "killed_second_pass": later,
             "score_suite": (killed + later) / max(killed + len(survived), 1),
             "score_suite_95": [lo2, hi2],
             "sampled": len(st) < total, "workdir": str(work), "survivors": surv}

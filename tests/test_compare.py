@@ -278,6 +278,11 @@ def test_mutation_second_pass_switches_the_mutant_on_and_names_the_failing_test(
     assert mutation.second_pass(tmp_path, "m.x_f__mutmut_1", ["tests/test_fake.py"], env) == \
         (True, "tests/test_fake.py::test_catches")
     assert mutation.second_pass(tmp_path, "m.x_f__mutmut_2", ["tests/test_fake.py"], env) == (False, None)
+    # the LMI's second pass: tests that call it, directly or through a helper of their file
+    ids = mutation.second_pass_tests("lmi")
+    assert "tests/test_reliability.py::test_synthesize_rejects_bad_arguments" in ids
+    assert "tests/test_reliability.py::test_bad_arguments_get_named_library_errors" in ids
+    assert "tests/test_api.py::test_freqresp_matches_python_control" not in ids
 
 
 def test_mutation_study_interval_sorting_and_parsing(monkeypatch):
