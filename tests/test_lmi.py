@@ -421,3 +421,14 @@ def test_infeasibility_message_claims_only_what_is_proven():
     assert "scal" not in r.message                      # no rescaling advice for an infeasible spec
     assert "proven lower bound" in r.message            # γ_opt 9.508 > 5: proven impossible
     assert r.status == INFEASIBLE and r.infeasible_goals == [1]
+
+
+def test_objective_estimate_of_an_h2_goal_with_a_cancellable_feedthrough():
+    """The SDP's objective scale comes from an H2 Riccati design with D_K = 0; when that leaves
+    the feedthrough D11 = 3 (cancellable only by D_K = −3), its H2 value is infinite and the
+    estimate is the channel's H∞ norm instead — at least σ_max(D11) = 3, not the fallback 1."""
+    from lmi._synthesis import _objective_estimate
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[3.0, 1.0], [1.0, 0.0]])
+    prob = Problem(P, 1, 1, objective=H2())
+    est = _objective_estimate(prob)
+    assert np.isfinite(est) and est >= 3.0 * (1 - 1e-9)
