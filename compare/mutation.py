@@ -62,7 +62,8 @@ MODULES = {
 SECOND_PASS = {
     "norms": (["tests/test_problem.py", "tests/test_api.py"],
               ("hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "freqresp", "is_stable")),
-    "lmi": (["tests/test_api.py", "tests/test_reliability.py", "tests/test_bounds.py"],
+    "lmi": (["tests/test_api.py", "tests/test_reliability.py", "tests/test_bounds.py",
+             "tests/test_model_set.py"],
             ("lmi.", "synthesize")),
     "gradients": (["tests/test_nonsmooth.py", "tests/test_fixed_modes.py"],
                   ("nonsmooth.tune", "ClosedLoopMap")),

@@ -432,3 +432,27 @@ def test_objective_estimate_of_an_h2_goal_with_a_cancellable_feedthrough():
     prob = Problem(P, 1, 1, objective=H2())
     est = _objective_estimate(prob)
     assert np.isfinite(est) and est >= 3.0 * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("damage", ["destabilised", "overflowed"])
+def test_a_bad_reconstruction_is_reported_not_returned_as_success(monkeypatch, damage):
+    """The reconstruction from (X, Y) is checked, never trusted: a controller made unstable
+    (A_K + 50 I, its loop's poles checked by numpy) or non-finite ends ``unstable`` with a
+    message that says which, through one solve and through the retry ladder alike."""
+    import lmi._synthesis as syn
+    from h2hinf import UNSTABLE
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    orig = syn._reconstruct
+
+    def bad(S, v):
+        (Ak, Bk, Ck, Dk), cond = orig(S, v)
+        Ak = Ak + 50.0 * np.eye(Ak.shape[0]) if damage == "destabilised" else Ak * np.inf
+        return (Ak, Bk, Ck, Dk), cond
+    monkeypatch.setattr(syn, "_reconstruct", bad)
+    for retry in (False, True):
+        r = lmi.synthesize(prob, retry=retry)
+        assert not r.success and r.status == UNSTABLE
+        assert ("does not stabilise" if damage == "destabilised" else "overflowed") in r.message
+        if damage == "destabilised":
+            assert np.max(np.linalg.eigvals(prob.closed_loop(r.K).A).real) > 0
