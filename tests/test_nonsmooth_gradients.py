@@ -568,8 +568,11 @@ def test_directions_use_a_gap_relative_to_the_largest_singular_value():
 
 def test_structure_names_unknown_keys_negative_orders_and_non_numeric_masks():
     from h2hinf import ArgumentError, DimensionError
-    with pytest.raises(ArgumentError, match=r"unknown key\(s\) \['E'\]"):
+    with pytest.raises(ArgumentError, match=r"unknown key\(s\) \['E'\]; the masks are keyed "
+                                            r"'A', 'B', 'C', 'D'$"):
         Structure(1, 1, 1, free={"E": True})
+    with pytest.raises(ArgumentError, match=r"got float64 values \[0.5 1.5 2.5 3.5\]$"):
+        Structure(5, 1, 1, free={"B": np.array([[0.5], [1.5], [2.5], [3.5], [4.5]])})
     with pytest.raises(DimensionError, match="non-negative integer; got -1"):
         Structure(-1, 1, 1)
     with pytest.raises(ArgumentError, match="mask A must be boolean"):
