@@ -625,3 +625,23 @@ def test_level_set_checks_nearly_imaginary_crossings(case):
     ref = ab13dd(A, B, C, D, tol=1e-12)[0]
     assert g == pytest.approx(ref, rel=1e-7)
     assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=1e-9)   # attained at w
+
+
+def test_hinf_peaks_reusing_gives_what_hinf_peaks_and_hinfnorm_give():
+    """The tuner's entry point: its level-set result passed back as ``known`` gives the peaks
+    :func:`hinf_peaks` computes from scratch, and ``value_only`` the norm (AB13DD) with no
+    peaks and ``stable`` True; an unstable system is infinite and not stable."""
+    from h2hinf import hinf_peaks_reusing
+    rng = np.random.default_rng(17)
+    for _ in range(4):
+        A, B, C, D = random_stable(rng, 6, 2, 2, 1e-2, 1.0, feedthrough=True)
+        val, known = hinf_peaks_reusing((A, B, C, D), 1e-10, 0.0, value_only=True)
+        assert val.gamma == pytest.approx(ab13dd(A, B, C, D, tol=1e-12)[0], rel=1e-8)
+        assert val.peaks == [] and val.stable is True and val.iterations == known[2]
+        again, _ = hinf_peaks_reusing((A, B, C, D), 1e-10, 1e-6, known=known)
+        fresh = hinf_peaks((A, B, C, D), tol=1e-10, active_rtol=1e-6)
+        assert again.gamma == fresh.gamma and again.omega == fresh.omega
+        assert [p.omega for p in again.peaks] == [p.omega for p in fresh.peaks]
+    unstable = (np.array([[0.5]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)))
+    info, known = hinf_peaks_reusing(unstable, 1e-10, 0.0, value_only=True)
+    assert info.gamma == np.inf and info.stable is False and known is None
