@@ -456,3 +456,41 @@ def test_a_bad_reconstruction_is_reported_not_returned_as_success(monkeypatch, d
         assert ("does not stabilise" if damage == "destabilised" else "overflowed") in r.message
         if damage == "destabilised":
             assert np.max(np.linalg.eigvals(prob.closed_loop(r.K).A).real) > 0
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_reconstruction_inverts_the_change_of_variables(seed):
+    """SGC97's change of variables, built from a known controller with one factorisation
+    N Mᵀ = I − XY (N = I − XY, M = I): ``_reconstruct``, with its own (SVD) factorisation,
+    returns a controller with the same transfer function (a state similarity apart;
+    python-control's frequency response) and cond(I − XY) of numpy's ``cond``."""
+    from types import SimpleNamespace
+    from lmi._synthesis import _reconstruct
+    rng = np.random.default_rng(40 + seed)
+    n, nu, ny = 4, 2, 1
+    A, B, C = rng.standard_normal((n, n)), rng.standard_normal((n, nu)), rng.standard_normal((ny, n))
+    spd = lambda: (lambda R: R @ R.T + 0.5 * np.eye(n))(rng.standard_normal((n, n)))
+    X, Y = spd(), spd()
+    Ak, Bk = rng.standard_normal((n, n)) - 3 * np.eye(n), rng.standard_normal((n, ny))
+    Ck, Dk = rng.standard_normal((nu, n)), rng.standard_normal((nu, ny))
+    N, M = np.eye(n) - X @ Y, np.eye(n)
+    v = {"X": X, "Y": Y, "Nh": Dk, "Lh": N @ Bk + X @ B @ Dk, "Mh": Ck @ M.T + Dk @ C @ Y,
+         "Kh": N @ Ak @ M.T + N @ Bk @ C @ Y + X @ B @ Ck @ M.T + X @ (A + B @ Dk @ C) @ Y}
+    (Ar, Br, Cr, Dr), cond = _reconstruct(SimpleNamespace(n=n, A=A, B2=B, C2=C), v)
+    assert cond == pytest.approx(np.linalg.cond(np.eye(n) - X @ Y), rel=1e-10)
+    w = np.array([0.0, 0.3, 1.0, 7.0])
+    ref = ct.frequency_response(ct.ss(Ak, Bk, Ck, Dk), w).complex
+    got = ct.frequency_response(ct.ss(Ar, Br, Cr, Dr), w).complex
+    np.testing.assert_allclose(got, ref, rtol=1e-8, atol=1e-10 * np.abs(ref).max())
+
+
+def test_attempts_name_their_routes():
+    """``result.attempts`` names each solve's coordinates: on a regular plant the first is
+    anchored at the Riccati solutions; with ``scale=False`` every solve is in the plant's
+    own coordinates (no anchor)."""
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    r = lmi.synthesize(prob)
+    assert r.success and r.attempts[0]["route"] == "riccati-anchor"
+    r = lmi.synthesize(prob, scale=False)
+    assert r.success and r.attempts[0]["route"] == "balanced"
