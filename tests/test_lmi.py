@@ -1,5 +1,7 @@
 """lmi.synthesize against Riccati optima, published values and its own certificates."""
 
+import re
+
 import control as ct
 import numpy as np
 import pytest
@@ -289,6 +291,30 @@ def test_infeasible_bound_names_the_goal():
     r = lmi.synthesize(prob)                  # γ_opt = 9.508 > 5
     assert not r.success and r.status == INFEASIBLE
     assert "Hinf w->zinf" in r.message and "constraint 1" in r.message
+    # the whole tail: the proof, then the attempts (nothing appended between them)
+    assert re.search(r"constraint 1 Hinf w->zinf is impossible: no controller gets it below "
+                     r"[0-9.]+ \(proven lower bound\) > bound 5 \(best of \d+ solves, see "
+                     r"result\.attempts\)$", r.message), r.message
+
+
+def test_goals_achievable_alone_are_reported_with_their_verified_values():
+    """H∞ ≤ 9.6 and H2 ≤ 7.76 on Scherer Ex. 7, each just above its own optimum (9.5081 and
+    7.74835, the reference values of the tests above): the diagnosis reports each goal
+    alone as achievable with its verified value, without claiming joint infeasibility."""
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=9.6),
+                                H2(0, part["h2_outputs"], bound=7.76)])
+    r = lmi.synthesize(prob)
+    if r.success:                                  # solved jointly: nothing to diagnose
+        check_verified(prob, r)
+        return
+    assert r.status != INFEASIBLE or "proven" in r.message
+    for j, (val, bound) in enumerate([(9.5081, "9.6"), (7.74835, "7.76")], start=1):
+        m = re.search(rf"constraint {j} .+? alone is achievable \(([0-9.]+) ≤ {bound}, verified\)",
+                      r.message)
+        assert m, r.message
+        assert float(m.group(1)) == pytest.approx(val, rel=2e-4)
 
 
 def test_not_stabilisable_raises_before_solve():
@@ -494,3 +520,15 @@ def test_attempts_name_their_routes():
     assert r.success and r.attempts[0]["route"] == "riccati-anchor"
     r = lmi.synthesize(prob, scale=False)
     assert r.success and r.attempts[0]["route"] == "balanced"
+
+
+def test_h2_goals_whose_feedthroughs_no_single_dk_cancels():
+    """Two H2 goals, each cancellable on its own (D11 = 1 by D_K = −1, D11 = 2 by D_K = −2,
+    D12 = D21 = 1) but not by one D_K: a GoalError before any solve, naming the goal."""
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0], [1.0]], [[1.0, 1.0], [2.0, 1.0], [1.0, 0.0]])
+    prob = Problem(P, 1, 1, objective=H2(outputs=[0]), constraints=[H2(outputs=[1], bound=10.0)])
+    with pytest.raises(GoalError, match="no controller feedthrough D_K makes"):
+        lmi.synthesize(prob)
+    for out, dk in ((0, -1.0), (1, -2.0)):          # alone, each is solved with that D_K
+        r = lmi.synthesize(Problem(P, 1, 1, objective=H2(outputs=[out])))
+        assert r.success and float(np.asarray(r.K.D)[0, 0]) == pytest.approx(dk, rel=1e-6)
