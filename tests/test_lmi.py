@@ -261,6 +261,9 @@ def test_robust_siso_design2_within_one_percent():
     prob = Problem(P, 1, 1, objective=Hinf())
     r = lmi.synthesize(prob)
     check_verified(prob, r)
+    # the route: the Riccati-anchored solve, then re-solves at each certificate, numbered
+    routes = [a["route"] for a in r.attempts]
+    assert routes[:2] == ["riccati-anchor", "lmi-anchor-1"] and len(routes) <= 8
     value = scored_hinf(P, 1, 1, r.K)
     assert value <= 1.01 * gam
     assert gam * (1 - 1e-4) <= grid_hinf(P, 1, 1, r.K) <= r.bounds[0]
