@@ -521,8 +521,30 @@ def test_attempts_name_their_routes():
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
     r = lmi.synthesize(prob)
     assert r.success and r.attempts[0]["route"] == "riccati-anchor"
+    keys = {"route", "obj_scale", "margin", "condition", "status", "solver_status", "bound",
+            "value", "success", "seconds"}
+    assert all(set(a) == keys for a in r.attempts)
+    assert r.attempts[0]["bound"] >= r.attempts[0]["value"] > 0
     r = lmi.synthesize(prob, scale=False)
     assert r.success and r.attempts[0]["route"] == "balanced"
+
+
+def test_max_norm_bounds_every_solve(monkeypatch):
+    """``max_norm`` reaches every SDP built, the conditioning solve's too (the LMI class
+    records what it was given)."""
+    import lmi._synthesis as syn
+    seen = []
+    orig = syn._LMI.__init__
+
+    def record(self, S, kinds, regions, margin, max_norm, *a, **k):
+        seen.append(max_norm)
+        orig(self, S, kinds, regions, margin, max_norm, *a, **k)
+    monkeypatch.setattr(syn._LMI, "__init__", record)
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)])
+    r = lmi.synthesize(prob, retry=False, condition=True, max_norm=1e6)
+    assert r.success and len(seen) == 2 and seen == [1e6, 1e6]
 
 
 def test_h2_goals_whose_feedthroughs_no_single_dk_cancels():
@@ -535,3 +557,43 @@ def test_h2_goals_whose_feedthroughs_no_single_dk_cancels():
     for out, dk in ((0, -1.0), (1, -2.0)):          # alone, each is solved with that D_K
         r = lmi.synthesize(Problem(P, 1, 1, objective=H2(outputs=[out])))
         assert r.success and float(np.asarray(r.K.D)[0, 0]) == pytest.approx(dk, rel=1e-6)
+
+
+def test_closed_loop_anchor_is_the_closed_loop_gramian_certificate():
+    """The fallback anchor of the refinement, ``(X0, Y0)`` from a verified controller's
+    closed loop: Y0 = P11 and X0 = (P⁻¹)11 of the controllability Gramian P of the loop
+    driven by the goals' normalised inputs — against SciPy's Lyapunov solver on
+    python-control's LFT (states ordered plant, then controller)."""
+    from lmi._synthesis import _closed_loop_anchor
+    from compare.problems import random_plant
+    # two disturbances into a 3-state plant: a well-conditioned Gramian (the anchor
+    # regularises a nearly singular one at 1e-12 of its largest eigenvalue)
+    P = random_plant(np.random.default_rng(6), 3, nw=2, nu=1, nz=2, ny=1)
+    prob = Problem(P, 1, 1, objective=Hinf())
+    r = lmi.synthesize(prob)
+    g = 1.7                                             # the objective's scale
+    X0, Y0 = _closed_loop_anchor(prob, r.K, [g])
+    cl = P.lft(r.K, nu=1, ny=1)
+    Bw = np.asarray(cl.B) / np.sqrt(g)
+    Pg = sla.solve_continuous_lyapunov(np.asarray(cl.A), -Bw @ Bw.T)
+    assert np.linalg.cond(Pg) < 1e8
+    n = P.nstates
+    np.testing.assert_allclose(Y0, Pg[:n, :n], rtol=1e-7, atol=1e-12 * np.abs(Pg).max())
+    np.testing.assert_allclose(X0, np.linalg.inv(Pg)[:n, :n], rtol=1e-6)
+
+
+def test_objective_estimate_of_a_regular_h2_goal_is_the_riccati_optimum():
+    """On a regular plant the estimate is the H2 objective under the H2 Riccati controller,
+    i.e. the H2 optimum: python-control's h2syn (SB10HD) controller scored by SLICOT AB13BD,
+    with measurement and control scales far from 1 (the estimate normalises both)."""
+    from conftest import ab13bd
+    from compare.problems import random_plant
+    from lmi._synthesis import _objective_estimate
+    P = random_plant(np.random.default_rng(12), 4, nw=2, nu=1, nz=2, ny=1)
+    B, C, D = np.array(P.B), np.array(P.C), np.array(P.D)
+    B[:, 2] *= 30.0                                  # control input 30× stronger
+    C[2], D[2] = C[2] / 40.0, D[2] / 40.0            # measurement in other units
+    P = ct.ss(P.A, B, C, D)
+    est = _objective_estimate(Problem(P, 1, 1, objective=H2()))
+    K = ct.h2syn(P, 1, 1)
+    assert est == pytest.approx(ab13bd(P.lft(K, nu=1, ny=1)), rel=1e-6)
