@@ -527,6 +527,9 @@ def test_attempts_name_their_routes():
     assert r.attempts[0]["bound"] >= r.attempts[0]["value"] > 0
     r = lmi.synthesize(prob, scale=False)
     assert r.success and r.attempts[0]["route"] == "balanced"
+    # a given objective scale is the first solve's (instead of the Riccati estimate)
+    r = lmi.synthesize(prob, obj_scale=3.0)
+    assert r.success and r.attempts[0]["obj_scale"] == 3.0
 
 
 def test_max_norm_bounds_every_solve(monkeypatch):
@@ -597,3 +600,24 @@ def test_objective_estimate_of_a_regular_h2_goal_is_the_riccati_optimum():
     est = _objective_estimate(Problem(P, 1, 1, objective=H2()))
     K = ct.h2syn(P, 1, 1)
     assert est == pytest.approx(ab13bd(P.lft(K, nu=1, ny=1)), rel=1e-6)
+
+
+def test_riccati_state_scaling_balances_the_riccati_diagonals():
+    """``lmi.riccati_state_scaling``'s factors s (powers of two), applied on top of the
+    balancing D of ``synthesize`` (x = D S x̃), make the diagonals of the H2 Riccati solutions
+    equal within the rounding: X̃_ii / Ỹ_ii ∈ [1/4, 4] — X and Y from SciPy's CARE solver on
+    a plant whose states span six decades (before: up to 38)."""
+    from h2hinf import balance_states
+    from compare.problems import random_plant
+    P = random_plant(np.random.default_rng(3), 5, nw=2, nu=1, nz=2, ny=1)
+    t = np.logspace(-3, 3, 5)
+    P = ct.ss(np.diag(1 / t) @ P.A @ np.diag(t), np.diag(1 / t) @ P.B, P.C @ np.diag(t), P.D)
+    s = lmi.riccati_state_scaling(Problem(P, 1, 1, objective=H2()), [0, 1], [0, 1])
+    assert np.all(np.log2(s) == np.round(np.log2(s)))
+    A, B, C, D = (np.asarray(M) for M in (P.A, P.B, P.C, P.D))
+    B1, B2, C1, C2, D12, D21 = B[:, :2], B[:, 2:], C[:2], C[2:], D[:2, 2:], D[2:, :2]
+    X = sla.solve_continuous_are(A, B2, C1.T @ C1, D12.T @ D12, s=C1.T @ D12)
+    Y = sla.solve_continuous_are(A.T, C2.T, B1 @ B1.T, D21 @ D21.T, s=B1 @ D21.T)
+    T = balance_states(A, B, C) * s
+    ratio = np.diag(X) * T ** 2 / (np.diag(Y) / T ** 2)
+    assert np.all((ratio >= 0.25) & (ratio <= 4.0)), ratio
