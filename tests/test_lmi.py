@@ -559,7 +559,7 @@ def test_h2_goals_whose_feedthroughs_no_single_dk_cancels():
         lmi.synthesize(prob)
     for out, dk in ((0, -1.0), (1, -2.0)):          # alone, each is solved with that D_K
         r = lmi.synthesize(Problem(P, 1, 1, objective=H2(outputs=[out])))
-        assert r.success and float(np.asarray(r.K.D)[0, 0]) == pytest.approx(dk, rel=1e-6)
+        assert r.success and float(np.asarray(r.K.D)[0, 0]) == pytest.approx(dk, rel=1e-13)
 
 
 def test_closed_loop_anchor_is_the_closed_loop_gramian_certificate():
