@@ -390,9 +390,9 @@ def test_tune_tol_and_eps_options():
     session-8 note.)"""
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
-    a = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=200)
-    b = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=400, tol=1e-10)
-    c = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=200, eps=0.3)
+    a = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=100)
+    b = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=150, tol=1e-10)
+    c = nonsmooth.tune(prob, order=1, seed=0, starts=2, maxiter=100, eps=0.3)
     for r in (a, b, c):
         assert r.success
         assert ab13dd(P.lft(r.K, nu=1, ny=1)[part["hinf_outputs"], 0]) == \

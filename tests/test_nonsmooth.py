@@ -15,8 +15,10 @@ slycot = pytest.importorskip("slycot")
 
 # COMPleib static output feedback, min ||T_wz||∞ (HIFOO / hinfstruct published values)
 PUBLISHED = {"AC15": 15.2919, "DLR2": 4006.6, "HF2D11": 77237, "HE4": 22.8382}
-SETTINGS = {}      # per-plant tune options (HE4 needed starts=10 once; the default 5 now ends
-                   # at 22.83821 from start random4, as starts=10 does)
+# per-plant tune options (default: 5 starts, seed 0).  HE4 needed 10 starts once; 5 now end at
+# 22.83821 from start random4, as 10 do.  DLR2 and AC15 end at the same value from 2 starts as
+# from 5 (4006.5606 from random0, 15.168709 from random1); HF2D11 needs random3.
+SETTINGS = {"DLR2": dict(starts=2, seed=0), "AC15": dict(starts=2, seed=0)}
 
 
 def ab13dd_value(sys):
