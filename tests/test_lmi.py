@@ -621,3 +621,81 @@ def test_riccati_state_scaling_balances_the_riccati_diagonals():
     T = balance_states(A, B, C) * s
     ratio = np.diag(X) * T ** 2 / (np.diag(Y) / T ** 2)
     assert np.all((ratio >= 0.25) & (ratio <= 4.0)), ratio
+
+
+class _ForcedAttempts:
+    """A stand-in for ``_attempt`` that records each call and fails the calls ``fail(i, kw)``
+    picks (the real solve's result, with its solution and verification taken away)."""
+
+    def __init__(self, monkeypatch, fail, nan_bound=()):
+        import lmi._synthesis as syn
+        self.calls, self.fail, self.nan_bound, self.orig = [], fail, nan_bound, syn._attempt
+        monkeypatch.setattr(syn, "_attempt", self)
+
+    def __call__(self, problem, kinds, **kw):
+        from h2hinf import SOLVER_ERROR
+        i = len(self.calls)
+        self.calls.append(kw)
+        r = self.orig(problem, kinds, **kw)
+        if i in self.nan_bound:             # a solution whose bound came out non-finite
+            r.bounds = [np.nan] + list(r.bounds[1:])
+            r.success, r.status = False, OPTIMAL_INACCURATE
+        elif self.fail(i, kw):
+            r.X = r.Y = r.K = None
+            r.bounds = [np.nan] * len(r.bounds)
+            r.values = [np.inf] * len(r.values)
+            r.success, r.status, r.message = False, SOLVER_ERROR, "forced failure"
+        return r
+
+
+def test_the_retry_ladder_runs_its_rungs_in_order(monkeypatch):
+    """Every solve failing: the ladder's rungs in the documented order, each named, and a
+    result that is not success (its message the first solve's and the count of solves)."""
+    forced = _ForcedAttempts(monkeypatch, lambda i, kw: True)
+    P, part = scherer_ex7()
+    r = lmi.synthesize(Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"])))
+    assert not r.success
+    assert [a["route"] for a in r.attempts] == [
+        "riccati-anchor", "conditioned", "balanced", "plain", "plain-rescaled",
+        "plain-riccati-anchor", "larger-margin"]
+    assert re.fullmatch(r"forced failure \(best of 7 solves, see result\.attempts\)", r.message)
+    assert len(forced.calls) == 7
+
+
+def test_a_refinement_that_fails_falls_back_to_the_closed_loop_certificate(monkeypatch):
+    """The first solve verified at a bound far from its scale (obj_scale = 100, so it is
+    refined), the refinement's solve failing: the next rung is anchored at the verified
+    controller's closed-loop certificate (its Lyapunov pair passed to the solve), and when
+    that fails too, the coordinates-only re-solve; the first solve's controller is kept."""
+    forced = _ForcedAttempts(monkeypatch, lambda i, kw: i in (1, 2))
+    P, part = scherer_ex7()
+    r = lmi.synthesize(Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"])), obj_scale=100.0)
+    routes = [a["route"] for a in r.attempts]
+    assert routes[:4] == ["riccati-anchor", "lmi-anchor-1", "lmi-anchor-closed-loop-1",
+                          "lmi-anchor-coordinates-1"]
+    assert forced.calls[1]["lyap"] is not None and forced.calls[2]["lyap"] is not None
+    assert forced.calls[3]["lyap"] is None
+    assert r.success
+
+
+def test_a_first_solve_with_a_non_finite_bound_is_not_refined(monkeypatch):
+    """A solution whose bound is not finite is no certificate to anchor at: the ladder goes on
+    to the conditioning solve instead of a refinement."""
+    _ForcedAttempts(monkeypatch, lambda i, kw: False, nan_bound=(0,))
+    P, part = scherer_ex7()
+    r = lmi.synthesize(Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"])))
+    assert [a["route"] for a in r.attempts][:2] == ["riccati-anchor", "conditioned"]
+
+
+def test_a_diagnosis_with_nothing_to_report_adds_nothing(monkeypatch):
+    """Two goals, every solve failing (the goal-alone solves of the diagnosis too) and the
+    H∞ constraint loose (not provably impossible): the message is the first solve's and the
+    count of solves, nothing between them."""
+    _ForcedAttempts(monkeypatch, lambda i, kw: True)
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=1e3)])
+    r = lmi.synthesize(prob)
+    assert not r.success
+    assert re.fullmatch(r"forced failure \(best of \d+ solves, see result\.attempts\)", r.message), \
+        r.message
