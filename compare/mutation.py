@@ -69,6 +69,11 @@ SECOND_PASS = {
                   ("nonsmooth.tune", "ClosedLoopMap")),
 }
 
+_ROOT = Path(__file__).resolve().parent.parent
+_COPY = ("h2hinf", "lmi", "nonsmooth", "tests", "pyproject.toml")
+_LINE = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|not checked|"
+                   r"caught by type check|segfault)\s*$")
+
 
 def second_pass_tests(module, root=None):
     """The second pass's pytest node ids for ``module`` (see :data:`SECOND_PASS`)."""
@@ -85,10 +90,6 @@ def second_pass_tests(module, root=None):
         ids += [f"{f}::{name}" for name, s in seg.items() if name.startswith("test_")
                 and (name in marked or any(h + "(" in s for h in helpers))]
     return ids
-_ROOT = Path(__file__).resolve().parent.parent
-_COPY = ("h2hinf", "lmi", "nonsmooth", "tests", "pyproject.toml")
-_LINE = re.compile(r"^\s*(\S+): (killed|survived|no tests|timeout|suspicious|skipped|not checked|"
-                   r"caught by type check|segfault)\s*$")
 
 
 def _mutmut(work, *args, env=None, check=True, stderr=False):
@@ -205,6 +206,7 @@ def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=
         names = names[:sample]
     progress(f"{module}: {len(names)} of {total} mutants")
     res, diffs, passes = None, {}, {}
+    rerun = second_pass_tests(module, work) if rescore else []
     for i in range(0, len(names), batch):
         _mutmut(work, "run", "--max-children", str(max_children), *names[i:i + batch], env=env,
                 check=False)
@@ -212,7 +214,7 @@ def run_module(module, sample=0, seed=0, workdir=None, max_children=1, progress=
             status = results(work)
             for n in names[i:i + batch]:
                 if status.get(n) == "survived" and n not in passes:
-                    passes[n] = second_pass(work, n, second_pass_tests(module, work), env)
+                    passes[n] = second_pass(work, n, rerun, env)
         res = _summary(work, module, names[:i + batch], total, diffs, passes)
         progress(f"{module}: ran {res['mutants']}/{len(names)}: {res['killed']} killed, "
                  f"{res['survived']} survived")
@@ -276,11 +278,10 @@ def markdown(res):
     for m, s in res["modules"].items():
         k = [sum(v["kind"] == t for v in s["survivors"]) for t in ("string", "number", "code")]
         ci = f" ({s['score_95'][0]:.2f}–{s['score_95'][1]:.2f})" if s["sampled"] else ""
-        ci2 = (f" ({s['score_suite_95'][0]:.2f}–{s['score_suite_95'][1]:.2f})"
-               if s["sampled"] and "score_suite_95" in s else "")
+        ci2 = f" ({s['score_suite_95'][0]:.2f}–{s['score_suite_95'][1]:.2f})" if s["sampled"] else ""
         out.append(f"| {m} | {s['mutants']} of {s['mutants_in_file']} | {s['killed']} | {s['survived']} ({k[0]} / {k[1]} / "
-                   f"{k[2]}) | {s['no_tests']} | {s['score']:.3f}{ci} | {s.get('killed_second_pass', 0)} "
-                   f"| {s.get('score_suite', s['score']):.3f}{ci2} |")
+                   f"{k[2]}) | {s['no_tests']} | {s['score']:.3f}{ci} | {s['killed_second_pass']} "
+                   f"| {s['score_suite']:.3f}{ci2} |")
     return "\n".join(out)
 
 
