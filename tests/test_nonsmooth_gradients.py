@@ -123,27 +123,26 @@ def test_block_gradient_with_copies_and_log_parameter(log):
     assert prob.evaluate(Kss, block_values=blocks)["values"][0] == pytest.approx(val, rel=1e-9)
 
 
+def _static_gain_map(G, u_to, dk):
+    """The map of a static gain D_K = dk on the plant w (2) → z (2) through the 2×2 ``G``,
+    the control added to the outputs ``u_to``, y = G's first output (unit parameter scale)."""
+    A, Bw, Cz = G.A, G.B, G.C
+    n = A.shape[0]
+    D = np.zeros((3, 3))
+    D[list(u_to), 2] = 1.0
+    P = ct.ss(A, np.hstack([Bw, np.zeros((n, 1))]), np.vstack([Cz, Cz[:1]]), D)
+    one = {"A": np.ones((0, 0)), "B": np.ones((0, 1)), "C": np.ones((1, 0)), "D": np.ones((1, 1))}
+    return ClosedLoopMap(Problem(P, 1, 1, objective=Hinf()), Structure(0, 1, 1),
+                         (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[dk]]), scale=one)
+
+
 def test_two_equal_peaks_directional_derivative():
     # G = diag(g1, g2) with equal resonance peaks: the H∞ norm is a max of two
     # smooth branches; its one-sided directional derivative is max_i g_i·d.
     z = 0.05
     g1 = ct.ss(ct.tf([1], [1, 2 * z, 1]))
     g2 = ct.ss(ct.tf([100], [1, 2 * z * 10, 100]))
-    G = ct.append(g1, g2)
-    # plant: w (2) -> z (2) through G, u adds to both outputs, y = G output 1
-    A, Bw, Cz = G.A, G.B, G.C
-    n = A.shape[0]
-    Bu = np.zeros((n, 1))
-    B = np.hstack([Bw, Bu])
-    C = np.vstack([Cz, Cz[:1]])
-    D = np.zeros((3, 3))
-    D[0, 2] = D[1, 2] = 1.0
-    P = ct.ss(A, B, C, D)
-    prob = Problem(P, 1, 1, objective=Hinf())
-    st = Structure(0, 1, 1)
-    m = ClosedLoopMap(prob, st, (np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), [[1e-9]]),
-                      scale={"A": np.ones((0, 0)), "B": np.ones((0, 1)), "C": np.ones((1, 0)),
-                             "D": np.ones((1, 1))})
+    m = _static_gain_map(ct.append(g1, g2), u_to=(0, 1), dk=1e-9)
     x = np.zeros(1)
     cl, aux = m.closed_loop(x)
     val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-6, tol=1e-13)
@@ -536,15 +535,7 @@ def test_a_repeated_peak_gives_the_octahedron_pieces_and_the_one_sided_derivativ
     forward difference) is the largest piece's slope.  (Each crossing of the level counted
     as a peak of its own before: 18 pieces for one peak.)"""
     g = ct.ss(ct.tf([1], [1, 0.1, 1]))
-    G = ct.append(g, g)
-    A, Bw, Cz = G.A, G.B, G.C
-    n = A.shape[0]
-    P = ct.ss(A, np.hstack([Bw, np.zeros((n, 1))]), np.vstack([Cz, Cz[:1]]),
-              np.array([[0, 0, 1.0], [0, 0, 0], [0, 0, 0]]))
-    prob = Problem(P, 1, 1, objective=Hinf())
-    one = {"A": np.ones((0, 0)), "B": np.ones((0, 1)), "C": np.ones((1, 0)), "D": np.ones((1, 1))}
-    m = ClosedLoopMap(prob, Structure(0, 1, 1), (np.zeros((0, 0)), np.zeros((0, 1)),
-                                                 np.zeros((1, 0)), [[0.0]]), scale=one)
+    m = _static_gain_map(ct.append(g, g), u_to=(0,), dk=0.0)
     x = np.zeros(1)
     cl, aux = m.closed_loop(x)
     val, pieces = m.goal_pieces(0, cl, aux, active_rtol=1e-6, tol=1e-13)
