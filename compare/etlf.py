@@ -22,7 +22,9 @@ Stages (each timed):
 4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka on the true model,
    every closed-loop pole at Re ≤ −``min_decay`` (0.01 rad/s by default).
 5. ``search``: continuation to lower orders — the order-k design, reduced by one state,
-   starts the order-(k−1) tune — while the designs meet every requirement (:func:`design`).
+   starts the order-(k−1) tune — while the designs meet every requirement; a failed step
+   is retried from other starts (a longer tune, the higher orders' designs and the
+   full-order start reduced to that order; :func:`design`).
 6. ``verify``: every goal recomputed twice — state space (our norms) and a frequency
    grid (no closed-loop state-space matrix) — and every requirement checked against
    the *data* (the detailed disturbance x_m, the ET-D-LF DAC curve).
@@ -123,8 +125,8 @@ def _one_blas_thread(f):
 
     The design search branches on rounding-level differences (which order's tune first
     meets every requirement), and a multithreaded BLAS rounds differently with the number
-    of threads: measured on this problem, the default run ended at order 10 with OpenBLAS
-    on two threads and at order 9 on one.  One thread makes the result independent of
+    of threads: measured on this problem (the earlier platform fit), the default run ended
+    at order 10 with OpenBLAS on two threads and at order 9 on one.  One thread makes the result independent of
     the machine's core count (and was no slower here: 55 s against 66 s).
     """
     @functools.wraps(f)
@@ -136,7 +138,7 @@ def _one_blas_thread(f):
 
 @_one_blas_thread
 def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
-           lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral"):
+           lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral", retry=3):
     """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.
 
     Parameters
@@ -149,6 +151,12 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         ``k_min`` design, padded, starts the tune at ``order``.
     maxiter : int
         Iterations of :func:`nonsmooth.tune` per order.
+    retry : int
+        Other starts tried when a step down of the continuation fails a requirement (at
+        most this many, each with ``retry × maxiter`` iterations, the first that meets
+        every requirement taken): the same start (unless it was unstable), the designs of
+        the higher orders (nearest first, the parent excluded) and the full-order start,
+        each reduced to the order.  0: stop at the first failure.
     min_decay : float
         Damping floor [rad/s]: every closed-loop pole at Re ≤ −min_decay, a hard
         constraint of the tune and a requirement of :func:`verify` (0: only the tuner's
@@ -160,9 +168,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         Sensing noise [m/√Hz] of the model the full-order Riccati start is computed on
         (``None``: the true ε of ``params``).  A homotopy in the noise level: with more
         sensing noise the H2 controller has a lower bandwidth and reduces to fewer states
-        (the ET-LF default model: the lowest order whose reduced start meets every goal
-        is 13 from ε = 1e-18 and 10 from 1e-13); the design is then tuned and verified on
-        the true model.
+        (on the ET-LF model with the earlier, degenerate platform fit: the lowest order whose
+        reduced start meets every goal was 13 from ε = 1e-18 and 10 from 1e-13; 13 from
+        1e-13 on the current fit); the design is then tuned and verified on the true model.
     lmi_options : dict, optional
         Keyword arguments of :func:`lmi.synthesize` (e.g. ``solver="SDPA"``) for a
         full-order LMI start on the start model's :func:`lmi_problem`; where it fails or
@@ -182,8 +190,12 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     loop's stability weight) to the lowest order ``k_min`` whose loop meets every goal; the
     tune at ``k_min`` keeps K and Ka feasible; then the order-k design, reduced by one state,
     starts the order-(k − 1) tune while the designs meet every requirement (:func:`verify`,
-    against the data curves).
+    against the data curves).  A truncation by one state can drop what the loop needs
+    (on the default model the order-10 tune from the order-11 design ends infeasible after
+    40 and 120 iterations; from the full-order start reduced to 10 it meets every
+    requirement): a failed step is retried from the other starts of ``retry``.
     """
+    retry = int(check_float(retry, "retry", low=0))
     min_decay = check_float(min_decay, "min_decay", low=0.0)
     start_eps = check_float(start_eps, "start_eps", low=0.0, low_open=True, allow_none=True)
     times = {}
@@ -269,9 +281,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     floor = -min_decay if min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
     orders = []
 
-    def run(k, K0, Ka0):
+    def run(k, K0, Ka0, budget=maxiter):
         tk = time.perf_counter()
-        r = nonsmooth.tune(prob, order=k, start=K0, seed=seed, maxiter=maxiter,
+        r = nonsmooth.tune(prob, order=k, start=K0, seed=seed, maxiter=budget,
                            block_start=[Ka0], max_abscissa=floor)
         if r.goals_met:
             # the tuner stops before the flat direction of each actuator's scaling: taken exactly
@@ -285,10 +297,26 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         v = verify(E, r.K, r.blocks["Ka"], data_path=data_path, min_decay=min_decay) \
             if r.goals_met else None
         met = v is not None and all(v["requirements"].values())
-        orders.append(_order_record(k, r, time.perf_counter() - tk) | {"requirements_met": met})
-        progress(f"[tune] order {k}: {r.status}, every requirement met: {met} "
-                 f"({orders[-1]['seconds']:.1f} s)")
+        orders.append(_order_record(k, r, time.perf_counter() - tk) | {"requirements_met": met,
+                                                                        "maxiter": budget})
+        progress(f"[tune] order {k} ({budget} iterations): {r.status}, every requirement met: "
+                 f"{met} ({orders[-1]['seconds']:.1f} s)")
         return r, met
+
+    def _alternatives(k, failed):
+        """Other starts of a failed step down to order k, at most ``retry`` of them: the same
+        start with ``retry`` × the budget (unless it was unstable: the budget does not
+        change that), then the met designs of higher orders (nearest first, the parent
+        excluded) and the full-order start, each reduced to k."""
+        out = []
+        if failed.status != "unstable":
+            out.append((K_k, Ka_k, retry * maxiter))
+        parents = [(r.K, r.blocks["Ka"]) for kk, r, m in reversed(chain) if m][1:]
+        for Kp, Kap in parents + [(K_full, Ka)]:
+            Kr = reduced(Kp, Kap, k)
+            if Kr is not None:
+                out.append((Kr, Kap, retry * maxiter))
+        return out[:retry]
 
     # continuation: the order-k design, reduced by one state with the loop's weight, starts the
     # order-(k - 1) tune, while the designs meet every requirement (or down to a given order)
@@ -296,6 +324,12 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     chain = []
     while k >= 1:
         rk, met = run(k, K_k, Ka_k)
+        if not met and k < first:
+            for K_alt, Ka_alt, budget in _alternatives(k, rk):
+                r2, met2 = run(k, K_alt, Ka_alt, budget=budget)
+                if met2:
+                    rk, met = r2, met2
+                    break
         chain.append((k, rk, met))
         if (target is None and not met) or (target is not None and k <= target) or \
                 (target is not None and target > first):
@@ -348,6 +382,37 @@ class Design(OptimizeResult):
         per-order records, the Riccati start's information, where the start came
         from, the start's goal values, the damping floor, the stage times [s].
     """
+
+
+def platform_filter_report(E, data_path=None):
+    """The fitted platform filter V0 of ``E``: form, states, shape error of the fit, the
+    realised (RMS-scaled) filter against the data on a dense grid of the fit band, and the
+    conditioning of its realisation (pole separation, eigenvector condition, Hankel
+    singular values)."""
+    from h2hinf import hankel_singular_values
+    from h2hinf.models import fit_platform_filter, platform_asd
+    p = E.params
+    fit = fit_platform_filter(p, data_path)
+    f = np.logspace(np.log10(0.0116), np.log10(3.0), 2000)
+    V = freqresp(E.V0, 2 * np.pi * f)[:, 0, 0] * np.sqrt(2)          # undo the 1/√2 convention
+    err = 20 * np.log10(np.abs(V) / platform_asd(f, data_path))
+    A = np.asarray(E.V0.A)
+    lam = np.linalg.eigvals(A)
+    sep = min(abs(a - b) / max(abs(a), abs(b)) for i, a in enumerate(lam) for b in lam[i + 1:])
+    hsv = hankel_singular_values(E.V0)[0]
+    out = {"form": p.platform_model, "states": int(E.V0.nstates),
+           "fit_error_db": {"worst": fit[3], "rms": fit[4]},
+           "realised_vs_data_db": {"min": float(err.min()), "median": float(np.median(err)),
+                                   "max": float(err.max())},
+           "min_relative_pole_separation": float(sep),
+           "eigenvector_condition": float(np.linalg.cond(np.linalg.eig(A)[1])),
+           "hankel_sv_smallest_ratio": float(hsv[-1] / hsv[0])}
+    if p.platform_model == "corners":
+        out.update(zeros_hz=[float(z) for z in fit[1]], poles_hz=[float(q) for q in fit[2]])
+    else:
+        out.update(zero_sections=np.asarray(fit[1]).tolist(),
+                   pole_sections=np.asarray(fit[2]).tolist())
+    return out
 
 
 def _order_record(k, res, seconds):

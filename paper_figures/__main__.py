@@ -55,9 +55,9 @@ def main(argv=None):
                     help="damping floor: every closed-loop pole at Re <= -min_decay [rad/s] "
                          "(0: only the tuner's 1e-7)")
     ap.add_argument("--platform-model", choices=["corners", "sections"], default="corners",
-                    help="form of the fitted platform filter: real corners (default; degenerate "
-                         "optimum, 16.5 dB worst error) or second-order sections (1.3 dB, 12 "
-                         "states; the search ends at order 14)")
+                    help="form of the fitted platform filter: five real zeros and poles at least "
+                         "1.3x apart (default; 9 states, 16.5 dB worst / 6.3 dB RMS error) or "
+                         "four second-order sections (12 states, 1.3 dB / 0.4 dB)")
     ap.add_argument("--sizing", choices=["neutral", "paper"], default="neutral",
                     help="start of the actuator gains Ka: each in proportion to what its DAC noise "
                          "allows (neutral), or the paper's Table A3 scaled into the DAC bound; "
@@ -90,7 +90,7 @@ def _run(args):
         import os
         os.environ["H2HINF_DATA"] = args.data
     from . import figures
-    from compare.etlf import PAPER, design, verify, verify_sampled
+    from compare.etlf import PAPER, design, platform_filter_report, verify, verify_sampled
 
     t_all = time.perf_counter()
     params = ETLFParams(suspension=args.suspension, safety=args.safety, Wrob=args.modulus_margin,
@@ -155,6 +155,7 @@ def _run(args):
         | {"controller": [{"output": c["output"], "zpk_hz": c["foton"],
                            "sos": np.asarray(c["sos"]).tolist()} for c in sv["export"].channels],
            "convention": "u = -K y (the paper's); second-order sections b0 b1 b2 a0 a1 a2"},
+        "platform_filter": platform_filter_report(E),
         "files": files,
     })
     (out / "results.json").write_text(json.dumps(_jsonable(res), indent=2))

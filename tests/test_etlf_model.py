@@ -157,7 +157,7 @@ def test_balance_actuators_keeps_the_loop_and_spends_each_dac_range():
     the seismic motion unchanged (python-control's responses), scales u_i to 99 % of its
     bound; here the combined DAC goal falls (top gain up by 1/0.76, middle and bottom down 5×
     and 59×).  (python-control's H2 norm returns inf and its
-    frequency response 1e-9 on these 41-state channels; the u_rms are checked by our
+    frequency response 1e-9 on these 37-state channels; the u_rms are checked by our
     Gramian h2norm, itself tested against SLICOT, and by a grid of our freqresp.)"""
     from compare.etlf import U_GOALS, balance_actuators
     from h2hinf import riccati_h2
@@ -193,10 +193,61 @@ def test_balance_actuators_keeps_the_loop_and_spends_each_dac_range():
     assert v1 == pytest.approx(v0, rel=1e-5)
 
 
+def test_corners_platform_fit_is_minimal_and_well_conditioned():
+    """The default ``"corners"`` V0 (issue 14: the earlier fit had 7 coincident zeros,
+    4 + 4 coincident poles and Hankel singular values down to 7.6e-9 of the largest):
+    distinct corners at least 1.3× apart; the realisation's poles are the corners and
+    SciPy's Butterworth-4 high-pass poles, its eigenvectors well conditioned, its Hankel
+    singular values (SciPy's Lyapunov solutions) above 1e-4 of the largest; the realised
+    filter's shape (python-control's response) against the ISI_6D data."""
+    import scipy.linalg as sla
+    import scipy.signal as sig
+    from h2hinf.models import fit_platform_filter, platform_asd
+    from h2hinf.models._etlf import PLATFORM_HP_HZ, PLATFORM_HP_LEAK
+    path = data_file("gwinc0.6.2_seismic_models.json")
+    k, fz, fp, worst, rms = fit_platform_filter(ETLFParams(), path)
+    assert fz.size == fp.size == 5
+    assert np.all(fz[1:] / fz[:-1] >= 1.3 * (1 - 1e-9)) and np.all(fp[1:] / fp[:-1] >= 1.3 * (1 - 1e-9))
+    assert np.all((fp >= 0.01 * (1 - 1e-9)) & (fp <= 30)) and np.all((fz >= 0.01 * (1 - 1e-9)) & (fz <= 30))
+    E = etlf_problem(path=path)
+    V0 = E.V0
+    assert V0.nstates == 9 and E.plant.nstates == 37
+    A, B, C = (np.asarray(M) for M in (V0.A, V0.B, V0.C))
+    wc = 2 * np.pi * PLATFORM_HP_HZ
+    hp = sig.butter(4, wc, btype="high", analog=True, output="zpk")[1]
+    expected = np.r_[-2 * np.pi * fp, hp]
+    lam = np.linalg.eigvals(A)
+
+    def matched(got, want, rtol):          # every wanted root has its own computed one
+        d = np.abs(got[:, None] - want[None, :]) / np.abs(want)[None, :]
+        return got.size == want.size and np.all(d.min(axis=0) < rtol) and \
+            len(set(np.argmin(d, axis=0))) == want.size
+
+    assert matched(lam, expected, 1e-9)
+    # the high-pass's zeros: the same Butterworth roots at the leak
+    zeros = ct.zeros(ct.ss(A, B, C, np.asarray(V0.D)))
+    hz = sig.butter(4, wc * PLATFORM_HP_LEAK, btype="high", analog=True, output="zpk")[1]
+    assert matched(zeros, np.r_[-2 * np.pi * fz, hz], 1e-5)
+    sep = min(abs(a - b) / abs(a) for i, a in enumerate(lam) for b in lam[i + 1:])
+    assert sep >= 0.1
+    assert np.linalg.cond(np.linalg.eig(A)[1]) < 1e4
+    P = sla.solve_continuous_lyapunov(A, -B @ B.T)
+    Q = sla.solve_continuous_lyapunov(A.T, -C.T @ C)
+    hsv = np.sort(np.sqrt(np.abs(np.linalg.eigvals(P @ Q))))[::-1]
+    assert hsv[-1] / hsv[0] > 1e-4
+    # the fit's reported error is the realised filter's shape error (the RMS scaling moves the
+    # level: the spread of the error is its worst twice at most), on a grid of its own
+    f = np.logspace(np.log10(0.0116), np.log10(3.0), 3000)
+    ratio_db = 20 * np.log10(np.abs(np.squeeze(ct.frequency_response(V0, 2 * np.pi * f).complex))
+                             / (np.sqrt(0.5) * platform_asd(f, path)))
+    assert worst <= 17.0 and rms <= 6.5
+    assert np.ptp(ratio_db) <= 2 * worst + 1e-6
+
+
 def test_sections_platform_fit_is_close_minimal_and_not_degenerate():
     """``platform_model="sections"``: the realised V0 (python-control's response of the
     cascade) against the ISI_6D data, not the fit's own residual; distinct sections (the
-    ``"corners"`` default has 7 coincident zeros and 4 + 4 coincident poles)."""
+    earlier real-corner fit had 7 coincident zeros and 4 + 4 coincident poles)."""
     from h2hinf.models import fit_platform_filter, platform_asd
     path = data_file("gwinc0.6.2_seismic_models.json")
     params = ETLFParams(platform_model="sections")

@@ -34,16 +34,22 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert all(a >= b for a, b in zip(edges, edges[1:])) and edges[-1] >= res["x_rms_m"] * (1 - 1e-9)
     assert res["gamma_dac_curve"] <= 1.0
     # the README's table, pinned (a real regression moves these).  Measured on AMD EPYC,
-    # OpenBLAS Haswell kernels, the design search on one BLAS thread (compare.etlf.design;
-    # on two it had ended at order 10): from the neutral sizing, the order-9 design (8 fails)
-    assert res["controller_order"] == 9
-    assert res["x_rms_m"] == pytest.approx(3.84e-14, rel=0.05)
-    assert res["x_rms_model"] == pytest.approx(9.44e-14, rel=0.05)
-    assert res["gamma_dac"] == pytest.approx(0.909, abs=0.02)
+    # OpenBLAS Haswell kernels, the design search on one BLAS thread (compare.etlf.design):
+    # from the neutral sizing, on the distinct-corner platform fit, the order-6 design (5
+    # fails from every start tried)
+    assert res["controller_order"] == 6
+    assert res["x_rms_m"] == pytest.approx(7.36e-16, rel=0.05)
+    assert res["x_rms_model"] == pytest.approx(1.78e-15, rel=0.05)
+    assert res["gamma_dac"] == pytest.approx(0.823, abs=0.02)
     # the DAC requirement against the curve and its fit move together (both set by Ka alone)
     assert res["gamma_dac_curve"] / res["gamma_dac"] == pytest.approx(0.890, abs=3e-3)
-    assert 0.80 <= res["gamma_rob"] <= 0.85 and 0.29 <= res["modulus_margin"] <= 0.32
-    assert res["sizing"] == pytest.approx([8.34e-8, 1.73e-9, 1.34e-12], rel=0.05)
+    assert 0.97 <= res["gamma_rob"] <= 1.0 and 0.25 <= res["modulus_margin"] <= 0.26
+    assert res["sizing"] == pytest.approx([7.60e-8, 1.31e-10, 5.21e-13], rel=0.05)
+    # the platform filter is the well-conditioned one (issue 14), its error reported
+    pf = res["platform_filter"]
+    assert pf["form"] == "corners" and pf["states"] == 9
+    assert pf["min_relative_pole_separation"] >= 0.1 and pf["hankel_sv_smallest_ratio"] > 1e-4
+    assert pf["fit_error_db"]["worst"] <= 17.0
     # Ka is a result: each actuator's gain and controller row rescaled together (the loop
     # unchanged) so that every DAC's range is spent, u_rms at 99 % of 10 V, whatever the
     # machine (compare.etlf.balance_actuators): the design sits on those bounds

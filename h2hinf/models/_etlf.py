@@ -259,9 +259,22 @@ def _section_response(s, f0, zeta):
     return 1 + 2 * zeta * s / f0 + (s / f0) ** 2
 
 
+def _highpass_sections(unit=1.0):
+    """The leaky high-pass below the band as second-order sections ``[(num, den), ...]`` in
+    ``s / unit`` (``unit = 1``: s in Hz, ``2π``: rad/s): a 4th-order Butterworth at
+    ``PLATFORM_HP_HZ`` over the same Butterworth polynomial at ``PLATFORM_HP_LEAK`` of it,
+    so that its four poles and its four zeros are distinct (two equal 2nd-order sections
+    had made every V0 defective)."""
+    fc, fl = unit * PLATFORM_HP_HZ, unit * PLATFORM_HP_HZ * PLATFORM_HP_LEAK
+    return [(np.array([1.0, c * fl, fl ** 2]), np.array([1.0, c * fc, fc ** 2]))
+            for c in _BUTTER4_2ZETA]
+
+
 def _highpass_response(s):
-    fc, fl = PLATFORM_HP_HZ, PLATFORM_HP_HZ * PLATFORM_HP_LEAK
-    return ((s + fl) ** 2 / (s ** 2 + np.sqrt(2) * s * fc + fc ** 2)) ** PLATFORM_HP_SECTIONS
+    H = 1.0
+    for num, den in _highpass_sections():
+        H = H * np.polyval(num, s) / np.polyval(den, s)
+    return H
 
 
 def _filter_response(k, zeros, poles, f):
@@ -374,55 +387,85 @@ def _fit_sections(params, path, nsec=4, starts=8):
     return k * rms_xm / rms_model, zeros, poles, err_max, err_rms
 
 
-def _fit_corners(params, path, npole=9, nzero=8):
-    """The default ``"corners"`` fit: V0(s) = k Π(1 + s/ωz)/Π(1 + s/ωp) · H_hp(s).
+def _fit_corners(params, path, ncorner=5, ratio=1.3, starts=16):
+    r"""The default ``"corners"`` fit: distinct real corners,
 
-    Returns ``(k, fz, fp, max_error_dB)`` (corner frequencies in Hz).  Its optimum is
-    degenerate (issue 14: 7 coincident zeros at 0.6916 Hz, 4 + 4 coincident poles at
-    0.01 Hz and 0.1622 Hz, 16.5 dB worst error); it stays the default because the design
-    search reaches order 10 on it, order 14 on the ``"sections"`` fit.
+    .. math::
+        V_0(s) = k \prod_{i=1}^{n} \frac{1 + s/\omega_{z,i}}{1 + s/\omega_{p,i}}\,H_{hp}(s),
+        \qquad \omega_{\cdot,i+1} \ge \rho\,\omega_{\cdot,i},
+
+    ``n = ncorner`` zeros and poles (biproper: the platform spectrum is flat above 1 Hz),
+    each corner at least ``ρ = ratio`` above the one before and within [0.01, 30] Hz: the
+    fit is parametrised by its lowest corners and the log-gaps (bounded below by
+    log ρ), fitted by least squares of the log-magnitude (300 log-spaced points) from
+    ``starts`` seeded starts.  Five and five corners 1.3× apart fit to 16.5 dB worst,
+    6.3 dB RMS (on a 2000-point grid; the worst at the band's lower edge, where the
+    high-pass ends the model), with 9 states, poles ≥ 23 % apart (eigenvector condition
+    ≈ 4e2) and Hankel singular values ≥ 1.8e-4 of the largest.  (The earlier
+    unconstrained real-corner fit — 9 poles, 8 zeros, 13 states, the same 16.5 dB — had
+    its optimum at 7 coincident zeros and 4 + 4 coincident poles, a nearly defective
+    realisation, its smallest Hankel singular value 7.6e-9.)
+
+    Returns ``(k, fz, fp, max_error_dB, rms_error_dB)`` (corners in Hz, ascending).
     """
-    key = ("corners", repr(params), str(path), npole, nzero)
+    key = ("corners", repr(params), str(path), ncorner, ratio, starts)
     if key in _FIT_CACHE:
         return _FIT_CACHE[key]
     from scipy.optimize import least_squares
+    n, gap = ncorner, np.log10(ratio)
     f = np.logspace(np.log10(_FIT_BAND[0]), np.log10(_FIT_BAND[1]), 300)
     target = np.log10(platform_asd(f, path))
+    fmin, fmax = np.log10(0.01), np.log10(30.0)
 
-    def model(q):
-        lk, lz, lp = q[0], q[1:1 + nzero], q[1 + nzero:]
-        s = 1j * f
-        num = np.prod([1 + s / 10 ** z for z in lz], axis=0) if nzero else 1.0
-        den = np.prod([1 + s / 10 ** p for p in lp], axis=0)
-        return lk + np.log10(np.abs(num / den * _highpass_response(s)))
+    def corners(q):         # q = [log10 k, log10 fz_1, gaps of fz, log10 fp_1, gaps of fp]
+        return (q[0], q[1] + np.r_[0.0, np.cumsum(q[2:1 + n])],
+                q[1 + n] + np.r_[0.0, np.cumsum(q[2 + n:])])
 
-    # interleaved corners from 0.01 Hz to 3 Hz, kept within [0.01, 30] Hz so that the
-    # filter is flat below the band (no spurious low-frequency plateau in the H2 norm)
-    q0 = np.r_[target[0] + 4 * np.log10(0.0116 / 0.01),
-               np.linspace(np.log10(0.015), np.log10(2.0), nzero),
-               np.linspace(np.log10(0.01), np.log10(3.0), npole)]
-    q0[1 + nzero:1 + nzero + 4] = np.log10(0.01)
-    lo = np.r_[-30.0, np.full(nzero + npole, -2.0)]
-    hi = np.r_[30.0, np.full(nzero + npole, np.log10(30.0))]
-    sol = least_squares(lambda q: model(q) - target, np.clip(q0, lo + 1e-9, hi - 1e-9),
-                        bounds=(lo, hi))
-    k, fz, fp = 10 ** sol.x[0], 10 ** sol.x[1:1 + nzero], 10 ** sol.x[1 + nzero:]
-    fit_err_db = 20 * np.max(np.abs(model(sol.x) - target))
-    V0 = _corners_ss(k, fz, fp)
-    rms_xm, rms_model = _mirror_rms(params, path, V0)
-    _FIT_CACHE[key] = (k * rms_xm / rms_model, fz, fp, fit_err_db)
+    def response(q, s):
+        lk, lz, lp = corners(q)
+        return 10 ** lk * np.prod((1 + s / 10 ** lz[:, None]) / (1 + s / 10 ** lp[:, None]),
+                                  axis=0) * _highpass_response(s)
+
+    def resid(q):
+        lz, lp = corners(q)[1:]
+        # the highest corners stay below 30 Hz (a penalty: the gaps carry the order)
+        over = np.maximum(np.r_[lz[-1], lp[-1]] - fmax, 0.0)
+        return np.r_[np.log10(np.abs(response(q, 1j * f))) - target, 10 * over]
+
+    lo = np.r_[-30.0, fmin, np.full(n - 1, gap), fmin, np.full(n - 1, gap)]
+    hi = np.r_[30.0, fmax, np.full(n - 1, 4.0), fmax, np.full(n - 1, 4.0)]
+    rng = np.random.default_rng(0)
+    best = None
+    for _ in range(starts):
+        lz0 = np.sort(rng.uniform(-1.8, 0.3, n))
+        lp0 = np.sort(rng.uniform(-2.0, 0.3, n))
+        q0 = np.r_[0.0, lz0[0], np.maximum(np.diff(lz0), gap + 1e-3),
+                   lp0[0], np.maximum(np.diff(lp0), gap + 1e-3)]
+        q0[0] = -np.mean(resid(q0)[:f.size])
+        sol = least_squares(resid, np.clip(q0, lo + 1e-9, hi - 1e-9), bounds=(lo, hi))
+        if best is None or sol.cost < best.cost:
+            best = sol
+    lk, lz, lp = corners(best.x)
+    fd = np.logspace(np.log10(_FIT_BAND[0]), np.log10(_FIT_BAND[1]), 2000)
+    err = 20 * np.log10(np.abs(response(best.x, 1j * fd)) / platform_asd(fd, path))
+    k, fz, fp = 10 ** lk, 10 ** lz, 10 ** lp
+    rms_xm, rms_model = _mirror_rms(params, path, _corners_ss(k, fz, fp))
+    _FIT_CACHE[key] = (k * rms_xm / rms_model, fz, fp, float(np.max(np.abs(err))),
+                       float(np.sqrt(np.mean(err ** 2))))
     return _FIT_CACHE[key]
 
 
 def fit_platform_filter(params=ETLFParams(), path=None):
     """Fit the platform filter V0 to ISI_6D over 0.0116–3 Hz, RMS-matched.
 
-    ``params.platform_model`` chooses the form: ``"corners"`` (default; real corners,
+    ``params.platform_model`` chooses the form: ``"corners"`` (default; five real zeros
+    and poles at least 1.3× apart, 9 states, 16.5 dB worst / 6.3 dB RMS error,
     :func:`_fit_corners`) or ``"sections"`` (second-order sections in cascade, 1.3 dB
     worst error with 12 states, :func:`_fit_sections`).  Returns the parameters that
-    :func:`etlf_problem` realises, the worst fit error [dB] last but one or last:
-    ``(k, fz, fp, max_error_dB)`` or ``(k, zeros, poles, max_error_dB, rms_error_dB)``,
-    with ``k`` scaled so that the mirror RMS over ``params.band`` equals that of x_m.
+    :func:`etlf_problem` realises and the fit's shape error:
+    ``(k, fz, fp, max_error_dB, rms_error_dB)`` or ``(k, zeros, poles, max_error_dB,
+    rms_error_dB)``, with ``k`` scaled so that the mirror RMS over ``params.band`` equals
+    that of x_m.
     """
     params = _params(params)
     if params.platform_model == "sections":
@@ -435,25 +478,23 @@ def _platform_ss(params, k, a, b):
     return (_sections_ss if params.platform_model == "sections" else _corners_ss)(k, a, b)
 
 
-#: Corner [Hz] of the 2nd-order Butterworth high-pass that ends the disturbance
+#: Corner [Hz] of the 4th-order Butterworth high-pass that ends the disturbance
 #: model below the RMS band: an H2 norm integrates 0…∞, the requirement the band.
 PLATFORM_HP_HZ = 0.0116
-#: The high-pass is "leaky" (zeros at -0.1·ω_c: a floor of 1e-4 below the band, two
-#: sections): zeros at s = 0 would violate the H2 synthesis assumption on
-#: (A, B1, C2, D21).  Measured: with one section and a 0.3 leak the model's
+#: The high-pass is "leaky" (its zeros the Butterworth roots at 0.1·ω_c: a floor of 1e-4
+#: below the band): zeros at s = 0 would violate the H2 synthesis assumption on
+#: (A, B1, C2, D21).  Measured: with one 2nd-order section and a 0.3 leak the model's
 #: below-band motion raised the top actuator's minimum RMS from 6.2 V (band) to 18 V.
 PLATFORM_HP_LEAK = 0.1
-PLATFORM_HP_SECTIONS = 2
+#: 2ζ of the two sections of a 4th-order Butterworth: 2 sin(π/8), 2 sin(3π/8)
+_BUTTER4_2ZETA = (2 * np.sin(np.pi / 8), 2 * np.sin(3 * np.pi / 8))
 
 
 def _sections_ss(k, zeros, poles):
     """The platform filter in cascade: the high-pass sections, then one 2-state block per
     pair of zero and pole sections (each realised on its own: no high-degree polynomial,
     no nearly defective companion matrix)."""
-    wc = 2 * np.pi * PLATFORM_HP_HZ
-    wl = wc * PLATFORM_HP_LEAK       # zeros off s = 0: (A, B1) must have no jω-axis zeros
-    parts = [ct.tf([1.0, 2 * wl, wl ** 2], [1.0, np.sqrt(2) * wc, wc ** 2])
-             for _ in range(PLATFORM_HP_SECTIONS)]
+    parts = [ct.tf(num, den) for num, den in _highpass_sections(2 * np.pi)]
     for (fz, zz), (fp, zp) in zip(zeros, poles):
         wz, wp = 2 * np.pi * fz, 2 * np.pi * fp
         parts.append(ct.tf(np.array([1.0, 2 * zz * wz, wz ** 2]) / wz ** 2,
@@ -465,17 +506,17 @@ def _sections_ss(k, zeros, poles):
 
 
 def _corners_ss(k, fz, fp):
-    wc = 2 * np.pi * PLATFORM_HP_HZ
-    wl = wc * PLATFORM_HP_LEAK       # zeros off s = 0: (A, B1) must have no jω-axis zeros
-    num, den = np.array([1.0]), np.array([1.0])
-    for _ in range(PLATFORM_HP_SECTIONS):
-        num = np.polymul(num, [1.0, 2 * wl, wl ** 2])
-        den = np.polymul(den, [1.0, np.sqrt(2) * wc, wc ** 2])
-    for z in fz:
-        num = np.polymul(num, [1 / (2 * np.pi * z), 1.0])
-    for p in fp:
-        den = np.polymul(den, [1 / (2 * np.pi * p), 1.0])
-    return tf_to_ss(ct.tf(k * num, den))
+    r"""The ``"corners"`` platform filter in cascade: the high-pass sections, then one
+    1-state block :math:`(1 + s/\omega_{z,i})/(1 + s/\omega_{p,i})` per pair of corners
+    (each realised on its own: distinct real poles, no companion matrix)."""
+    parts = [ct.tf(num, den) for num, den in _highpass_sections(2 * np.pi)]
+    for z, p in zip(fz, fp):
+        wz, wp = 2 * np.pi * z, 2 * np.pi * p
+        parts.append(ct.tf([1 / wz, 1.0], [1 / wp, 1.0]))
+    sys = ct.ss([], [], [], [[k]])
+    for part in parts:
+        sys = tf_to_ss(part) * sys
+    return ct.ss(sys.A, sys.B, sys.C, sys.D)
 
 
 def wdac(params=ETLFParams()):
