@@ -62,7 +62,19 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     goals = res["values_state_space"][1:]
     assert max(goals) >= 0.95
     below = [o for o in res["orders"] if o["order"] == res["controller_order"] - 1]
-    assert not below or not below[0]["requirements_met"]
+    assert below and not any(o["requirements_met"] for o in below)
+    # the continuation's retries (design(retry=3)): a failed step is tuned again from at most
+    # three other starts, each with three times the iterations, until one meets every
+    # requirement; on this run one did (at order 12 and at order 6: the search would
+    # otherwise have stopped at 13)
+    by_order = {}
+    for o in res["orders"]:
+        by_order.setdefault(o["order"], []).append(o)
+    for recs in by_order.values():
+        assert len(recs) <= 4 and recs[0]["maxiter"] == 40
+        assert all(r["maxiter"] == 120 for r in recs[1:])
+        assert not any(r["requirements_met"] for r in recs[:-1])
+    assert sum(len(r) > 1 and r[-1]["requirements_met"] for r in by_order.values()) >= 1
     # state-space norms agree with the frequency-domain LFT grid (ratio form)
     ss, grid = np.array(res["values_state_space"]), np.array(res["values_grid"])
     assert np.all(np.abs(ss / grid - 1) < 0.02)
