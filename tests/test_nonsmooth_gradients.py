@@ -300,7 +300,8 @@ def test_tangent_qp_with_a_constant_piece_matches_an_interior_point_solver():
 
 def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
     """The seed's H2 objective (mirror motion, ~1e-20 of the upper stages' variance in the
-    Gramian) at an 18-state truncated Riccati controller: without refinement of the Lyapunov
+    Gramian) at the Riccati controller balanced to its minimal 15 states (every truncation
+    below is unstable; on the earlier platform fit: 18 of 23 states): without refinement of the Lyapunov
     solutions its value jittered by 1e-4 relative between neighbouring points and its
     gradient was off by 2× against central differences (|g| 44 against 4.75).  Checked
     against finite differences and against a dense frequency grid of the same channel."""
@@ -312,8 +313,8 @@ def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
     p = ETLFParams(eps=1e-15)
     E = etlf_problem(p, path=data_file("gwinc0.6.2_seismic_models.json"))
     Ka = np.array(p.Ka_nominal) * 0.905
-    K = balred(_riccati_start(E, Ka)[0], 18)
-    st = Structure(18, 3, 1, free={"D": np.zeros((3, 1), bool)})
+    K = balred(_riccati_start(E, Ka)[0], 15)
+    st = Structure(15, 3, 1, free={"D": np.zeros((3, 1), bool)})
     m = ClosedLoopMap(E.problem, st, (K.A, K.B, K.C, K.D), block0=[Ka])
     x = m.x0()
     cl, aux = m.closed_loop(x)
@@ -325,13 +326,15 @@ def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
     assert val == pytest.approx(np.sqrt(2 * np.trapezoid(S, f)), rel=1e-5)
     g = pieces[0].grad
     rng = np.random.default_rng(0)
-    # the value is rounding-noisy at ~1e-8 relative and strongly curved along x (a central
-    # difference moves by 5 % between h = 1e-6 and 1e-7): the reference slope is a
-    # least-squares quartic through 33 points on ±4e-6, not one difference quotient
-    ts = np.linspace(-4e-6, 4e-6, 33)
-    for _ in range(2):
-        d = rng.standard_normal(x.size)
-        d /= np.linalg.norm(d)
+    # the value is rounding-noisy at ~6e-9 relative and strongly curved along x (a central
+    # difference along g moves from 0.0151 to 0.0181 between h = 1e-5 and 1e-7): the
+    # reference slope is a least-squares quartic through 33 points on ±4e-5, not one
+    # difference quotient; the directions are g itself (a slope of |g| = 0.0174: a wrong
+    # block of g shows there) and one random direction (its slope, -3.6e-5, is small
+    # against |g|: checked to 1e-3·|g|)
+    ts = np.linspace(-4e-5, 4e-5, 33)
+    for d in (g / np.linalg.norm(g), rng.standard_normal(x.size)):
+        d = d / np.linalg.norm(d)
         v = [m.goal_value(0, m.closed_loop(x + t * d)[0], tol=1e-13) for t in ts]
         ref = np.polyfit(ts, v, 4)[-2]
         assert g @ d == pytest.approx(ref, rel=0.02, abs=1e-3 * np.linalg.norm(g))
