@@ -62,6 +62,7 @@ from .._exceptions import ArgumentError, DataMissingError, UnknownNameError
 from .._statespace import tf_to_ss
 from .._validate import check_float
 from .._goals import H2, Hinf
+from .._norms import freqresp
 from .._problem import Problem
 from ._compleib import default_data_dir
 
@@ -231,13 +232,15 @@ def platform_asd(f, path=None):
 
 
 def _mag(sys, f):
-    """|G(j2πf)| of a SISO system.
+    """|G(j2πf)| of a SISO system (:func:`h2hinf.freqresp`).
 
-    python-control's response, not :func:`h2hinf.freqresp`: the fitted platform gain
-    depends on it in its last bit, and the ET-LF design downstream is sensitive to that
-    (with ours: x_rms +0.1 %, bottom u_rms -4.7 %, one run) — the model stays as measured.
+    Ours, not python-control's response: python-control evaluates through slycot's TB05AD
+    when slycot is installed and through NumPy otherwise, which differ in the last bit, and
+    the fitted platform gain (:func:`_mirror_rms`) carries that bit into the design: the
+    README's figures command (no slycot) and the tests (slycot) had branched apart at the
+    first tune (order 7, x_rms 7.6e-14 m against order 6, 7.4e-16 m).
     """
-    return np.abs(np.squeeze(ct.frequency_response(sys, 2 * np.pi * np.asarray(f)).complex))
+    return np.abs(freqresp(sys, 2 * np.pi * np.asarray(f, float))[:, 0, 0])
 
 
 def detailed_disturbance_asd(f, params=ETLFParams(), path=None):
