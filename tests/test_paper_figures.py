@@ -35,16 +35,17 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert res["gamma_dac_curve"] <= 1.0
     # the README's table, pinned (a real regression moves these).  Measured on AMD EPYC,
     # OpenBLAS Haswell kernels, the design search on one BLAS thread (compare.etlf.design):
-    # from the neutral sizing, on the distinct-corner platform fit, the order-6 design (5
-    # fails from every start tried)
-    assert res["controller_order"] == 6
-    assert res["x_rms_m"] == pytest.approx(7.36e-16, rel=0.05)
-    assert res["x_rms_model"] == pytest.approx(1.78e-15, rel=0.05)
-    assert res["gamma_dac"] == pytest.approx(0.823, abs=0.02)
+    # from the neutral sizing, on the distinct-corner platform fit, the order-5 design (4
+    # fails from every start tried); the same bits with and without slycot (the README's two
+    # commands)
+    assert res["controller_order"] == 5
+    assert res["x_rms_m"] == pytest.approx(7.65e-16, rel=0.05)
+    assert res["x_rms_model"] == pytest.approx(2.69e-15, rel=0.05)
+    assert res["gamma_dac"] == pytest.approx(0.831, abs=0.02)
     # the DAC requirement against the curve and its fit move together (both set by Ka alone)
     assert res["gamma_dac_curve"] / res["gamma_dac"] == pytest.approx(0.890, abs=3e-3)
     assert 0.97 <= res["gamma_rob"] <= 1.0 and 0.25 <= res["modulus_margin"] <= 0.26
-    assert res["sizing"] == pytest.approx([7.60e-8, 1.31e-10, 5.21e-13], rel=0.05)
+    assert res["sizing"] == pytest.approx([7.66e-8, 5.33e-10, 2.98e-12], rel=0.05)
     # the platform filter is the well-conditioned one (issue 14), its error reported
     pf = res["platform_filter"]
     assert pf["form"] == "corners" and pf["states"] == 9
@@ -65,8 +66,8 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert below and not any(o["requirements_met"] for o in below)
     # the continuation's retries (design(retry=3)): a failed step is tuned again from at most
     # three other starts, each with three times the iterations, until one meets every
-    # requirement; on this run one did (at order 12 and at order 6: the search would
-    # otherwise have stopped at 13)
+    # requirement; on this run one did at every order but 10 (without them the search
+    # stops at 13)
     by_order = {}
     for o in res["orders"]:
         by_order.setdefault(o["order"], []).append(o)
