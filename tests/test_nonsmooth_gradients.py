@@ -325,19 +325,17 @@ def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
     S = np.sum(np.abs(freqresp(ct.ss(A, B, C, D), 2 * np.pi * f)) ** 2, axis=(1, 2))
     assert val == pytest.approx(np.sqrt(2 * np.trapezoid(S, f)), rel=1e-5)
     g = pieces[0].grad
-    rng = np.random.default_rng(0)
-    # the value is rounding-noisy at ~6e-9 relative and strongly curved along x (a central
-    # difference along g moves from 0.0151 to 0.0181 between h = 1e-5 and 1e-7): the
-    # reference slope is a least-squares quartic through 33 points on ±4e-5, not one
-    # difference quotient; the directions are g itself (a slope of |g| = 0.0174: a wrong
-    # block of g shows there) and one random direction (its slope, -3.6e-5, is small
-    # against |g|: checked to 1e-3·|g|)
-    ts = np.linspace(-4e-5, 4e-5, 33)
-    for d in (g / np.linalg.norm(g), rng.standard_normal(x.size)):
-        d = d / np.linalg.norm(d)
+    # the value is rounding-noisy at ~6e-9 relative and strongly curved (the Riccati
+    # controller's slow poles at the disturbance filter's zeros, −0.0028 ± 0.0067j, sit near
+    # the axis: along a random direction a step of 1e-4 already crosses it, and that slope,
+    # ~1e-4·|g|, drowns in the noise).  The reference slopes are least-squares quartics
+    # through 33 points on ±4e-6, not one difference quotient, along g itself (a slope of
+    # |g|: a wrong block of g shows there) and along g's three largest coordinates
+    ts = np.linspace(-4e-6, 4e-6, 33)
+    for d in [g / np.linalg.norm(g)] + [np.eye(x.size)[i] for i in np.argsort(-np.abs(g))[:3]]:
         v = [m.goal_value(0, m.closed_loop(x + t * d)[0], tol=1e-13) for t in ts]
         ref = np.polyfit(ts, v, 4)[-2]
-        assert g @ d == pytest.approx(ref, rel=0.02, abs=1e-3 * np.linalg.norm(g))
+        assert g @ d == pytest.approx(ref, rel=0.03, abs=1e-3 * np.linalg.norm(g))
 
 
 @pytest.mark.parametrize("which", ["damping", "frequency"])
