@@ -54,10 +54,11 @@ def main(argv=None):
     ap.add_argument("--min-decay", type=float, default=0.01,
                     help="damping floor: every closed-loop pole at Re <= -min_decay [rad/s] "
                          "(0: only the tuner's 1e-7)")
-    ap.add_argument("--platform-model", choices=["corners", "sections"], default="corners",
-                    help="form of the fitted platform filter: five real zeros and poles at least "
-                         "1.3x apart (default; 9 states, 16.5 dB worst / 6.3 dB RMS error) or "
-                         "four second-order sections (12 states, 1.3 dB / 0.4 dB)")
+    ap.add_argument("--platform-model", choices=["sections", "corners"], default="sections",
+                    help="form of the fitted platform filter: four second-order sections of "
+                         "zeros and poles (default; 12 states, 1.3 dB worst / 0.4 dB RMS error) "
+                         "or five real zeros and poles at least 1.3x apart (9 states, 16.5 dB / "
+                         "6.3 dB)")
     ap.add_argument("--sizing", choices=["neutral", "paper"], default="neutral",
                     help="start of the actuator gains Ka: each in proportion to what its DAC noise "
                          "allows (neutral), or the paper's Table A3 scaled into the DAC bound; "

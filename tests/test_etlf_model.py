@@ -157,7 +157,7 @@ def test_balance_actuators_keeps_the_loop_and_spends_each_dac_range():
     the seismic motion unchanged (python-control's responses), scales u_i to 99 % of its
     bound; here the combined DAC goal falls (top gain up by 1/0.76, middle and bottom down 5×
     and 59×).  (python-control's H2 norm returns inf and its
-    frequency response 1e-9 on these 37-state channels; the u_rms are checked by our
+    frequency response 1e-9 on these 40-state channels; the u_rms are checked by our
     Gramian h2norm, itself tested against SLICOT, and by a grid of our freqresp.)"""
     from compare.etlf import U_GOALS, balance_actuators
     from h2hinf import riccati_h2
@@ -194,7 +194,7 @@ def test_balance_actuators_keeps_the_loop_and_spends_each_dac_range():
 
 
 def test_corners_platform_fit_is_minimal_and_well_conditioned():
-    """The default ``"corners"`` V0 (issue 14: the earlier fit had 7 coincident zeros,
+    """The ``"corners"`` V0 (issue 14: the earlier real-corner fit had 7 coincident zeros,
     4 + 4 coincident poles and Hankel singular values down to 7.6e-9 of the largest):
     distinct corners at least 1.3× apart; the realisation's poles are the corners and
     SciPy's Butterworth-4 high-pass poles, its eigenvectors well conditioned, its Hankel
@@ -205,11 +205,12 @@ def test_corners_platform_fit_is_minimal_and_well_conditioned():
     from h2hinf.models import fit_platform_filter, platform_asd
     from h2hinf.models._etlf import PLATFORM_HP_HZ, PLATFORM_HP_LEAK
     path = data_file("gwinc0.6.2_seismic_models.json")
-    k, fz, fp, worst, rms = fit_platform_filter(ETLFParams(), path)
+    params = ETLFParams(platform_model="corners")
+    k, fz, fp, worst, rms = fit_platform_filter(params, path)
     assert fz.size == fp.size == 5
     assert np.all(fz[1:] / fz[:-1] >= 1.3 * (1 - 1e-9)) and np.all(fp[1:] / fp[:-1] >= 1.3 * (1 - 1e-9))
     assert np.all((fp >= 0.01 * (1 - 1e-9)) & (fp <= 30)) and np.all((fz >= 0.01 * (1 - 1e-9)) & (fz <= 30))
-    E = etlf_problem(path=path)
+    E = etlf_problem(params, path=path)
     V0 = E.V0
     assert V0.nstates == 9 and E.plant.nstates == 37
     A, B, C = (np.asarray(M) for M in (V0.A, V0.B, V0.C))

@@ -180,7 +180,7 @@ def test_movable_pole_gradients_match_finite_differences():
 
 
 def test_etlf_fixed_modes_are_everything_but_the_suspension():
-    # on the seed the controller and Ka move the suspension's 6 modes only: the other 31 states
+    # on the seed the controller and Ka move the suspension's 6 modes only: the other 34 states
     # are the disturbance and weight models' (the platform filter, the pendulum copy that
     # shapes x_m, the weights), with the suspension's own modes among them (the copy's)
     from conftest import data_file
@@ -192,7 +192,7 @@ def test_etlf_fixed_modes_are_everything_but_the_suspension():
     fm = E.problem.fixed_modes
     susp = ct.poles(ct.ss(E.G))                           # python-control, the model's own G
     pl = E.problem.block_plant
-    assert fm.poles.size == pl.nx - susp.size == 31
+    assert fm.poles.size == pl.nx - susp.size == 34
     assert _match(np.linalg.eigvals(fm.movable(pl.A)), susp, 1e-9 * np.abs(susp).max())
     # an observer-based controller puts poles of its own on fixed modes; the split is still
     # eig(A_cl) = eig(L A_cl R) ∪ fixed
@@ -200,6 +200,7 @@ def test_etlf_fixed_modes_are_everything_but_the_suspension():
     Acl = E.problem.closed_loop(_riccati_start(E, Ka)[0], block_values=[Ka]).A
     lam = np.linalg.eigvals(Acl)
     # (with the earlier platform fit's 4-fold coincident poles — defective clusters, their
-    # computed eigenvalues good to ~ε^(1/4)·|λ| only — this needed 1e-5 · max|λ|)
+    # computed eigenvalues good to ~ε^(1/4)·|λ| only — this needed 1e-5 · max|λ|; the
+    # distinct-pole fits match to 1e-8, "corners" to 1e-9)
     assert _match(np.r_[np.linalg.eigvals(fm.movable(Acl)), fm.poles], lam,
-                  1e-9 * np.abs(lam).max())
+                  1e-8 * np.abs(lam).max())

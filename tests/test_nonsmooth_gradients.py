@@ -310,7 +310,7 @@ def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
     from compare.etlf import _riccati_start
     from h2hinf import balred, freqresp
     from h2hinf.models import ETLFParams, etlf_problem
-    p = ETLFParams(eps=1e-15)
+    p = ETLFParams(eps=1e-15, platform_model="corners")
     E = etlf_problem(p, path=data_file("gwinc0.6.2_seismic_models.json"))
     Ka = np.array(p.Ka_nominal) * 0.905
     K = balred(_riccati_start(E, Ka)[0], 15)

@@ -35,22 +35,23 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert res["gamma_dac_curve"] <= 1.0
     # the README's table, pinned (a real regression moves these).  Measured on AMD EPYC,
     # OpenBLAS Haswell kernels, the design search on one BLAS thread (compare.etlf.design):
-    # from the neutral sizing, on the distinct-corner platform fit, the order-5 design (4
-    # fails from every start tried); the same bits with and without slycot (the README's two
-    # commands)
-    assert res["controller_order"] == 5
-    assert res["x_rms_m"] == pytest.approx(7.65e-16, rel=0.05)
-    assert res["x_rms_model"] == pytest.approx(2.69e-15, rel=0.05)
-    assert res["gamma_dac"] == pytest.approx(0.831, abs=0.02)
+    # from the neutral sizing, on the second-order-sections platform fit, the order-9 design
+    # (8 fails from every start tried); the same bits with and without slycot (the README's
+    # two commands)
+    assert res["controller_order"] == 9
+    assert res["x_rms_m"] == pytest.approx(7.69e-14, rel=0.05)
+    assert res["x_rms_model"] == pytest.approx(7.70e-14, rel=0.05)
+    assert res["gamma_dac"] == pytest.approx(0.847, abs=0.02)
     # the DAC requirement against the curve and its fit move together (both set by Ka alone)
     assert res["gamma_dac_curve"] / res["gamma_dac"] == pytest.approx(0.890, abs=3e-3)
     assert 0.97 <= res["gamma_rob"] <= 1.0 and 0.25 <= res["modulus_margin"] <= 0.26
-    assert res["sizing"] == pytest.approx([7.66e-8, 5.33e-10, 2.98e-12], rel=0.05)
+    assert res["sizing"] == pytest.approx([7.79e-8, 1.18e-9, 7.75e-13], rel=0.05)
     # the platform filter is the well-conditioned one (issue 14), its error reported
     pf = res["platform_filter"]
-    assert pf["form"] == "corners" and pf["states"] == 9
-    assert pf["min_relative_pole_separation"] >= 0.1 and pf["hankel_sv_smallest_ratio"] > 1e-4
-    assert pf["fit_error_db"]["worst"] <= 17.0
+    assert pf["form"] == "sections" and pf["states"] == 12
+    assert pf["min_relative_pole_separation"] >= 0.1 and pf["hankel_sv_smallest_ratio"] > 1e-6
+    assert pf["fit_error_db"]["worst"] <= 1.5
+    assert -1.5 <= pf["realised_vs_data_db"]["min"] and pf["realised_vs_data_db"]["max"] <= 1.5
     # Ka is a result: each actuator's gain and controller row rescaled together (the loop
     # unchanged) so that every DAC's range is spent, u_rms at 99 % of 10 V, whatever the
     # machine (compare.etlf.balance_actuators): the design sits on those bounds
@@ -66,8 +67,8 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert below and not any(o["requirements_met"] for o in below)
     # the continuation's retries (design(retry=3)): a failed step is tuned again from at most
     # three other starts, each with three times the iterations, until one meets every
-    # requirement; on this run one did at every order but 10 (without them the search
-    # stops at 13)
+    # requirement; on this run one did at orders 15, 14 and 9 (without them the search
+    # stops at 16)
     by_order = {}
     for o in res["orders"]:
         by_order.setdefault(o["order"], []).append(o)

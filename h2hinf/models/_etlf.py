@@ -10,7 +10,8 @@ Model set (every choice a named parameter of :class:`ETLFParams`):
   damping ζ on the motion relative to the platform.  The input derivative is
   removed by :math:`v = \dot p - M^{-1}D\mathbf 1 x_0`.  The mirror
   displacement is the state :math:`p_3`.
-* **Platform motion** :math:`x_0 = V_0(s)\, w_x`: a real-pole/zero filter
+* **Platform motion** :math:`x_0 = V_0(s)\, w_x`: four second-order sections of
+  zeros and poles (distinct; default) or five distinct real corners, in cascade,
   fitted (log least squares) to pygwinc's 6D-isolated platform spectrum over
   0.0116–3 Hz and scaled so that the mirror RMS over [0.0116, 100] Hz equals
   that of the detailed disturbance :math:`x_m = |T_{pend}|\cdot ISI_{6D}`.
@@ -108,7 +109,7 @@ class ETLFParams:
     safety: float = 6.0                   # W_dac^{-1} = h L / safety
     L: float = 1.0e4                      # m, arm length
     band: tuple = (0.0116, 100.0)         # Hz, RMS band
-    platform_model: str = "corners"       # platform filter's form: "corners" | "sections"
+    platform_model: str = "sections"      # platform filter's form: "sections" | "corners"
     wdac: dict = field(default_factory=lambda: dict(WDAC_FIT))
 
     def __post_init__(self):
@@ -391,7 +392,7 @@ def _fit_sections(params, path, nsec=4, starts=8):
 
 
 def _fit_corners(params, path, ncorner=5, ratio=1.3, starts=16):
-    r"""The default ``"corners"`` fit: distinct real corners,
+    r"""The ``"corners"`` fit: distinct real corners,
 
     .. math::
         V_0(s) = k \prod_{i=1}^{n} \frac{1 + s/\omega_{z,i}}{1 + s/\omega_{p,i}}\,H_{hp}(s),
@@ -461,10 +462,10 @@ def _fit_corners(params, path, ncorner=5, ratio=1.3, starts=16):
 def fit_platform_filter(params=ETLFParams(), path=None):
     """Fit the platform filter V0 to ISI_6D over 0.0116–3 Hz, RMS-matched.
 
-    ``params.platform_model`` chooses the form: ``"corners"`` (default; five real zeros
-    and poles at least 1.3× apart, 9 states, 16.5 dB worst / 6.3 dB RMS error,
-    :func:`_fit_corners`) or ``"sections"`` (second-order sections in cascade, 1.3 dB
-    worst error with 12 states, :func:`_fit_sections`).  Returns the parameters that
+    ``params.platform_model`` chooses the form: ``"sections"`` (default; four
+    second-order sections of zeros and of poles in cascade, 12 states, 1.3 dB worst /
+    0.40 dB RMS error, :func:`_fit_sections`) or ``"corners"`` (five real zeros and poles
+    at least 1.3× apart, 9 states, 16.5 dB worst / 6.3 dB RMS error, :func:`_fit_corners`).  Returns the parameters that
     :func:`etlf_problem` realises and the fit's shape error:
     ``(k, fz, fp, max_error_dB, rms_error_dB)`` or ``(k, zeros, poles, max_error_dB,
     rms_error_dB)``, with ``k`` scaled so that the mirror RMS over ``params.band`` equals
