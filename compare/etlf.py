@@ -191,9 +191,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     tune at ``k_min`` keeps K and Ka feasible; then the order-k design, reduced by one state,
     starts the order-(k − 1) tune while the designs meet every requirement (:func:`verify`,
     against the data curves).  A truncation by one state can drop what the loop needs
-    (on the default model the order-11 tune from the order-12 design's truncation is
-    unstable; from the order-13 design reduced to 11 it meets every requirement): a failed
-    step is retried from the other starts of ``retry``.
+    (on the default model the order-15 tune from the order-16 design's truncation ends
+    infeasible after 40 and 120 iterations; from the full-order start reduced to 15 it meets
+    every requirement): a failed step is retried from the other starts of ``retry``.
     """
     retry = int(check_float(retry, "retry", low=0))
     min_decay = check_float(min_decay, "min_decay", low=0.0)

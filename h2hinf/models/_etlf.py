@@ -22,8 +22,9 @@ Model set (every choice a named parameter of :class:`ETLFParams`):
   infimum 0 at infinite bandwidth) at 1e-18 m/√Hz: interferometric readout of the
   arm, still 100× above ET-LF's in-band sensitivity × L, and small enough that the
   seismic term dominates the budget (measured on the default design, in band with
-  x_m: seismic 2.8e-17 m, sensing 7.8e-18 m; at 3e-18 they were 3.5e-17 / 2.4e-17,
-  at the earlier 1e-15 sensing set x_rms, 4.95e-15 m against a seismic 6.1e-16 m).
+  x_m: seismic 7.7e-14 m, sensing 3.8e-18 m; on an earlier design, at 3e-18 they were
+  3.5e-17 / 2.4e-17, and the earlier 1e-15 sensing set x_rms, 4.95e-15 m against a
+  seismic 6.1e-16 m).
 * **Band**: the RMS requirement applies over ``band`` = 0.0116–100 Hz.  The paper
   does not state the lower edge; 0.0116 Hz is the edge at which this model
   reproduces the paper's top-actuator effort (≥ 5.96 V to cancel the in-band
