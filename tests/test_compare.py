@@ -58,21 +58,22 @@ def test_sweep_parallel_and_resume(tmp_path, monkeypatch):
     # two orders above the lowest reduced start (each point one short tune, not the whole
     # order search): the sweep's machinery — two processes, files per point, resume — is
     # what is tested here; that the designs meet the requirements is test_paper_figures'
-    first = sweep("order", ["12", "13"], tmp_path, jobs=2, maxiter=2,
+    first = sweep("order", ["17", "18"], tmp_path, jobs=2, maxiter=2,
                   progress=lambda *a: None)
     assert [r["cached"] for r in first] == [False, False]
     files = sorted((tmp_path / "points").glob("*.json"))
     mtimes = [f.stat().st_mtime_ns for f in files]
-    again = sweep("order", ["12", "13"], tmp_path, jobs=1, maxiter=2,
+    again = sweep("order", ["17", "18"], tmp_path, jobs=1, maxiter=2,
                   progress=lambda *a: None)
     assert [r["cached"] for r in again] == [True, True]          # nothing recomputed
     assert [f.stat().st_mtime_ns for f in files] == mtimes
     for a, b in zip(first, again):
         assert a["x_rms_m"] == b["x_rms_m"] and a["feasible"] == b["feasible"]
-    assert [r["value"] for r in first] == [12, 13]
-    # (two iterations do not make the lowest reduced start feasible, so the order-13 point is
-    # not padded: design() returns that order-12 design, as documented)
-    assert all(isinstance(r["feasible"], bool) and r["x_rms_m"] > 0 and r["order"] <= 13
+    assert [r["value"] for r in first] == [17, 18]
+    # (the lowest reduced start is 16 on the default model; where two iterations leave it short
+    # of a requirement the points are not padded: design() returns that order-16 design, as
+    # documented)
+    assert all(isinstance(r["feasible"], bool) and r["x_rms_m"] > 0 and 16 <= r["order"] <= 18
                for r in first)
     # the lower-bound curve: no design beats the unconstrained Riccati optimum of its own cost
     assert all(r["J"] >= r["J_lower_riccati"] * (1 - 1e-9) for r in first)
@@ -84,7 +85,7 @@ def test_sweep_on_a_dask_local_cluster_matches_processes(tmp_path, monkeypatch):
     from conftest import data_file
     monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
     from compare.sweep import sweep
-    values = ["12"]
+    values = ["17"]
     local = sweep("order", values, tmp_path / "jobs", jobs=1, maxiter=2,
                   progress=lambda *a: None)
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True,
