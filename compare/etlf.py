@@ -152,11 +152,12 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     maxiter : int
         Iterations of :func:`nonsmooth.tune` per order.
     retry : int
-        Other starts tried when a step down of the continuation fails a requirement (at
-        most this many, each with ``retry × maxiter`` iterations, the first that meets
-        every requirement taken): the same start (unless it was unstable), the designs of
-        the higher orders (nearest first, the parent excluded) and the full-order start,
-        each reduced to the order.  0: stop at the first failure.
+        Other starts tried when a tune of the continuation fails a requirement (at most
+        this many, each with ``retry × maxiter`` iterations, the first that meets every
+        requirement taken): the same start (unless it was unstable), the designs of the
+        higher orders (nearest first, the parent excluded) and the full-order start, each
+        reduced to the order (at ``k_min`` itself: the same start only).  0: stop at the
+        first failure.
     min_decay : float
         Damping floor [rad/s]: every closed-loop pole at Re ≤ −min_decay, a hard
         constraint of the tune and a requirement of :func:`verify` (0: only the tuner's
@@ -312,7 +313,8 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         if failed.status != "unstable":
             out.append((K_k, Ka_k, retry * maxiter))
         parents = [(r.K, r.blocks["Ka"]) for kk, r, m in reversed(chain) if m][1:]
-        for Kp, Kap in parents + [(K_full, Ka)]:
+        # (at the lowest reduced start itself the full-order start's reduction is that start)
+        for Kp, Kap in parents + ([(K_full, Ka)] if k < first else []):
             Kr = reduced(Kp, Kap, k)
             if Kr is not None:
                 out.append((Kr, Kap, retry * maxiter))
@@ -324,7 +326,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     chain = []
     while k >= 1:
         rk, met = run(k, K_k, Ka_k)
-        if not met and k < first:
+        if not met:
             for K_alt, Ka_alt, budget in _alternatives(k, rk):
                 r2, met2 = run(k, K_alt, Ka_alt, budget=budget)
                 if met2:
