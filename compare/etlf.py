@@ -126,8 +126,9 @@ def _one_blas_thread(f):
     The design search branches on rounding-level differences (which order's tune first
     meets every requirement), and a multithreaded BLAS rounds differently with the number
     of threads: measured on this problem (the earlier platform fit), the default run ended
-    at order 10 with OpenBLAS on two threads and at order 9 on one.  One thread makes the result independent of
-    the machine's core count (and was no slower here: 55 s against 66 s).
+    at order 10 with OpenBLAS on two threads and at order 9 on one.  One thread makes the
+    result independent of the machine's core count (and was no slower here: 55 s against
+    66 s).
     """
     @functools.wraps(f)
     def wrapper(*args, **kwargs):

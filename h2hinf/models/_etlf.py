@@ -466,8 +466,8 @@ def fit_platform_filter(params=ETLFParams(), path=None):
     ``params.platform_model`` chooses the form: ``"sections"`` (default; four
     second-order sections of zeros and of poles in cascade, 12 states, 1.3 dB worst /
     0.40 dB RMS error, :func:`_fit_sections`) or ``"corners"`` (five real zeros and poles
-    at least 1.3× apart, 9 states, 16.5 dB worst / 6.3 dB RMS error, :func:`_fit_corners`).  Returns the parameters that
-    :func:`etlf_problem` realises and the fit's shape error:
+    at least 1.3× apart, 9 states, 16.5 dB worst / 6.3 dB RMS error, :func:`_fit_corners`).
+    Returns the parameters that :func:`etlf_problem` realises and the fit's shape error:
     ``(k, fz, fp, max_error_dB, rms_error_dB)`` or ``(k, zeros, poles, max_error_dB,
     rms_error_dB)``, with ``k`` scaled so that the mirror RMS over ``params.band`` equals
     that of x_m.
@@ -495,33 +495,32 @@ PLATFORM_HP_LEAK = 0.1
 _BUTTER4_2ZETA = (2 * np.sin(np.pi / 8), 2 * np.sin(3 * np.pi / 8))
 
 
-def _sections_ss(k, zeros, poles):
-    """The platform filter in cascade: the high-pass sections, then one 2-state block per
-    pair of zero and pole sections (each realised on its own: no high-degree polynomial,
-    no nearly defective companion matrix)."""
-    parts = [ct.tf(num, den) for num, den in _highpass_sections(2 * np.pi)]
-    for (fz, zz), (fp, zp) in zip(zeros, poles):
-        wz, wp = 2 * np.pi * fz, 2 * np.pi * fp
-        parts.append(ct.tf(np.array([1.0, 2 * zz * wz, wz ** 2]) / wz ** 2,
-                           np.array([1.0, 2 * zp * wp, wp ** 2]) / wp ** 2))
+def _cascade_ss(k, blocks):
+    """``k`` through the high-pass sections, then through each of ``blocks`` (transfer
+    functions in rad/s), every part realised on its own (:func:`tf_to_ss`): no
+    high-degree polynomial, no nearly defective companion matrix."""
     sys = ct.ss([], [], [], [[k]])
-    for part in parts:
+    for part in [ct.tf(num, den) for num, den in _highpass_sections(2 * np.pi)] + blocks:
         sys = tf_to_ss(part) * sys
     return ct.ss(sys.A, sys.B, sys.C, sys.D)
+
+
+def _sections_ss(k, zeros, poles):
+    """The platform filter in cascade (:func:`_cascade_ss`): one 2-state block per pair of
+    zero and pole sections."""
+    blocks = []
+    for (fz, zz), (fp, zp) in zip(zeros, poles):
+        wz, wp = 2 * np.pi * fz, 2 * np.pi * fp
+        blocks.append(ct.tf(np.array([1.0, 2 * zz * wz, wz ** 2]) / wz ** 2,
+                            np.array([1.0, 2 * zp * wp, wp ** 2]) / wp ** 2))
+    return _cascade_ss(k, blocks)
 
 
 def _corners_ss(k, fz, fp):
-    r"""The ``"corners"`` platform filter in cascade: the high-pass sections, then one
-    1-state block :math:`(1 + s/\omega_{z,i})/(1 + s/\omega_{p,i})` per pair of corners
-    (each realised on its own: distinct real poles, no companion matrix)."""
-    parts = [ct.tf(num, den) for num, den in _highpass_sections(2 * np.pi)]
-    for z, p in zip(fz, fp):
-        wz, wp = 2 * np.pi * z, 2 * np.pi * p
-        parts.append(ct.tf([1 / wz, 1.0], [1 / wp, 1.0]))
-    sys = ct.ss([], [], [], [[k]])
-    for part in parts:
-        sys = tf_to_ss(part) * sys
-    return ct.ss(sys.A, sys.B, sys.C, sys.D)
+    r"""The ``"corners"`` platform filter in cascade (:func:`_cascade_ss`): one 1-state
+    block :math:`(1 + s/\omega_{z,i})/(1 + s/\omega_{p,i})` per pair of corners."""
+    return _cascade_ss(k, [ct.tf([1 / (2 * np.pi * z), 1.0], [1 / (2 * np.pi * p), 1.0])
+                           for z, p in zip(fz, fp)])
 
 
 def wdac(params=ETLFParams()):
