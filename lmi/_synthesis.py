@@ -875,6 +875,19 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         best = min(verified, key=lambda x: x.bounds[0])
     else:
         best = first
+        if (len(kinds) == 1 and not regions and max_norm is None and best.status == INFEASIBLE
+                and max(_margins(margin)) < 0.5):
+            # one goal, no pole region, no norm cap, margins below the unit blocks' 1: the LMI
+            # is feasible for every stabilisable, detectable plant (checked above; a large
+            # enough bound admits any stabilising controller),
+            # so a solver's infeasibility certificate here is a numerical failure, not a proof
+            # (ET-LF, pure H2 with a diagonal Riccati state scaling: Clarabel 'infeasible')
+            best.status = NUMERICAL_ERROR
+            best.message = (f"the solver reported '{best.solver_status}', but with one goal and "
+                            "no pole region the LMI is feasible for every stabilisable and "
+                            "detectable plant (checked): a numerical failure of the solver, "
+                            "not a property of the problem; try other coordinates (scale=, "
+                            "anchor=, obj_scale=) or another solver")
         if len(kinds) > 1 and first.status in (INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
                                                 SOLVER_ERROR):
             _explain_infeasibility(problem, best, base)

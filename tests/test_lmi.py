@@ -300,6 +300,31 @@ def test_infeasible_bound_names_the_goal():
                      r"result\.attempts\)$", r.message), r.message
 
 
+def test_a_solver_infeasibility_claim_on_one_goal_is_not_reported_as_infeasible(monkeypatch):
+    """One goal, no region: the LMI is feasible for every stabilisable plant (any stabilising
+    controller at a large enough bound), so a solver's 'infeasible' there (Clarabel on ET-LF's
+    pure H2 with a diagonal Riccati state scaling) is a numerical failure: never INFEASIBLE.
+    With a constraint the claim stays the LMI's (and is explained); see the test above."""
+    import lmi._synthesis as syn
+    from h2hinf import NUMERICAL_ERROR
+    calls = []
+
+    def claims_infeasible(prob, solver, options=None, verbose=False):
+        calls.append(solver)
+        return INFEASIBLE, "infeasible", 0.0
+
+    monkeypatch.setattr(syn, "solve", claims_infeasible)
+    P, part = scherer_ex7()
+    for goal in (H2(0, part["h2_outputs"]), Hinf(0, part["hinf_outputs"])):
+        r = lmi.synthesize(Problem(P, 1, 1, objective=goal))
+        assert not r.success and r.status == NUMERICAL_ERROR, r.status
+        assert "numerical failure" in r.message and "'infeasible'" in r.message
+        assert len(r.attempts) > 1                     # the ladder ran: the claim is not taken
+    # a norm cap X, Y ≼ max_norm·I can make the LMI infeasible: the claim is then kept
+    r = lmi.synthesize(Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"])), max_norm=1e-3)
+    assert r.status == INFEASIBLE
+
+
 def test_goals_achievable_alone_are_reported_with_their_verified_values():
     """H∞ ≤ 9.6 and H2 ≤ 7.76 on Scherer Ex. 7, each just above its own optimum (9.5081 and
     7.74835, the reference values of the tests above): the diagnosis reports each goal
