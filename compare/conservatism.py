@@ -10,7 +10,8 @@
 * ``lower-*``: lower bounds no controller meeting the constraints can beat —
   each goal minimised alone at full order (single-goal LMIs are exact, no
   common-Lyapunov conservatism; for the H2 objective also the Riccati optimum
-  where the channel is regular).
+  where the channel is regular, and the Lagrangian bound of the H2 constraints
+  that share its inputs, :func:`h2_dual_lower_bound`).
 
 ``python -m compare conservatism --problem scherer-ex7|etlf|compleib:NAME --out DIR``
 writes ``conservatism.json``, ``conservatism.csv`` and a plot.
@@ -39,6 +40,79 @@ def _rows(method, order, problem, values, bounds, stable, seconds):
                               else None),
                     "stable": bool(stable), "seconds": float(seconds)})
     return out
+
+
+def h2_dual_lower_bound(problem, maxiter=200):
+    r"""Lagrangian lower bound of the objective under the H2 constraints that share its inputs.
+
+    For multipliers :math:`\lambda_j \ge 0` and every controller meeting the H2 constraints
+    :math:`\|T_j\|_2 \le b_j` (weak duality),
+
+    .. math::
+        \|T_0\|_2^2 \;\ge\; \|T_0\|_2^2 + \sum_j \lambda_j (\|T_j\|_2^2 - b_j^2)
+        \;\ge\; \min_K \Big\|\begin{bmatrix} z_0 \\ \sqrt{\lambda_j}\, z_j
+        \end{bmatrix}\Big\|_2^2 - \sum_j \lambda_j b_j^2 ,
+
+    the inner minimum an H2 Riccati problem (Zhou, Doyle & Glover, Thm. 14.7) over every
+    stabilising controller of any order; the H∞ constraints are dropped (a relaxation, still
+    a bound).  Maximised over :math:`\log \lambda` (Nelder–Mead; the dual function is
+    concave in λ).  Applies where every H2 constraint has the objective's inputs and
+    weights (the sum is then one H2 norm) and the weighted channel is regular; returns
+    ``None`` otherwise, else ``(bound, lambdas)`` with ``bound`` on the norm.
+    """
+    from scipy.optimize import minimize
+    import control as ct
+    g0 = problem.goals[0]
+    iw0, iz0, wi0, wo0 = problem.channels[0]
+    if g0.kind != "H2":
+        return None
+    cons = []
+    for j, g in enumerate(problem.goals[1:], start=1):
+        iw, iz, wi, wo = problem.channels[j]
+        if g.kind != "H2":
+            continue
+        if not (np.array_equal(iw, iw0) and np.allclose(wi, wi0, rtol=0, atol=0)):
+            return None
+        cons.append((iz, wo, g.bound))
+    if not cons:
+        return None
+    pl = problem.plant
+
+    def dual(loglam):
+        lam = np.exp(np.clip(loglam, -60, 60))
+        rows = [(iz0, wo0)] + [(iz, wo * np.sqrt(l)) for (iz, wo, _), l in zip(cons, lam)]
+        C1 = np.vstack([w[:, None] * pl.C1[iz] for iz, w in rows])
+        D11 = np.vstack([w[:, None] * pl.D11[iz] for iz, w in rows])
+        D12 = np.vstack([w[:, None] * pl.D12[iz] for iz, w in rows])
+        B1, D21 = pl.B1[:, iw0] * wi0[None, :], pl.D21[:, iw0] * wi0[None, :]
+        sysw = ct.ss(pl.A, np.hstack([B1, pl.B2]), np.vstack([C1, pl.C2]),
+                     np.block([[D11[:, iw0] * wi0[None, :], D12], [D21, pl.D22]]))
+        nz = C1.shape[0]
+        prob = Problem(sysw, pl.ny, pl.nu, objective=H2(list(range(len(iw0))), list(range(nz))))
+        try:
+            K = riccati_h2(prob.plant).K
+        except H2HinfError:
+            return -np.inf
+        ev = prob.evaluate(K)
+        if not ev["stable"] or not np.isfinite(ev["values"][0]):
+            return -np.inf
+        return ev["values"][0] ** 2 - sum(l * b ** 2 for (_, _, b), l in zip(cons, lam))
+
+    best = {"v": -np.inf, "x": None}
+
+    def f(x):
+        v = dual(x)
+        if v > best["v"]:
+            best.update(v=v, x=np.array(x))
+        return -v if np.isfinite(v) else 1e300
+
+    x0 = np.zeros(len(cons))
+    minimize(f, x0, method="Nelder-Mead",
+             options={"maxiter": maxiter, "xatol": 1e-3, "fatol": 1e-9, "initial_simplex":
+                      np.vstack([x0, x0 + 2.0 * np.eye(len(cons))])})
+    if not np.isfinite(best["v"]) or best["v"] <= 0:
+        return None
+    return float(np.sqrt(best["v"])), [float(np.exp(v)) for v in best["x"]]
 
 
 def lower_bounds(problem):
@@ -73,6 +147,13 @@ def lower_bounds(problem):
                                  "goal": problem.goal_label(0), "value": float(ev["values"][0]),
                                  "bound": None, "stable": True,
                                  "seconds": time.perf_counter() - t0})
+            t0 = time.perf_counter()
+            dual = h2_dual_lower_bound(problem)
+            if dual is not None:
+                rows.append({"method": "lower-h2-dual", "order": problem.plant.nx,
+                             "goal": problem.goal_label(0), "value": dual[0], "bound": None,
+                             "stable": True, "multipliers": dual[1],
+                             "seconds": time.perf_counter() - t0})
     return rows
 
 

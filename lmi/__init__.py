@@ -6,7 +6,7 @@
 
 from ._bounds import hinf_lower_bound
 from ._regions import DecayRate, Disk, Sector, regions_of
-from ._synthesis import riccati_state_scaling, synthesize
+from ._synthesis import matched_input_scales, riccati_state_scaling, synthesize
 
-__all__ = ["synthesize", "riccati_state_scaling", "hinf_lower_bound", "DecayRate", "Disk", "Sector",
+__all__ = ["synthesize", "matched_input_scales", "riccati_state_scaling", "hinf_lower_bound", "DecayRate", "Disk", "Sector",
            "regions_of"]

@@ -75,7 +75,7 @@ from ._regions import regions_of
 from ._solve import solve
 
 
-__all__ = ["synthesize"]
+__all__ = ["synthesize", "matched_input_scales"]
 
 def _sym(M):
     return (M + M.T) / 2
@@ -110,7 +110,7 @@ class _Scaled:
     ``Y_phys = W Y Wᵀ``.
     """
 
-    def __init__(self, problem, goal_scales, T=None, scale=True, split=True):
+    def __init__(self, problem, goal_scales, T=None, scale=True, split=True, input_scales=None):
         P = problem.plant
         A, B1, B2, C1, C2 = P.A, P.B1, P.B2, P.C1, P.C2
         D11, D12, D21 = P.D11, P.D12, P.D21
@@ -137,8 +137,9 @@ class _Scaled:
         # Lyapunov matrix by a_j² in goal j's LMI only, which is not the same problem
         # (Scherer Ex. 7, H2 s.t. H∞ ≤ 15: 12.77 instead of 11.4)
         r0 = np.sqrt(gs[0]) if split else 1.0
+        a = np.ones(len(gs)) if input_scales is None else np.asarray(input_scales, float)
         for j, (iw, iz, wi, wo) in enumerate(problem.channels):
-            ri, ro = r0, gs[j] / r0
+            ri, ro = r0 / a[j], gs[j] * a[j] / r0
             ch.append(dict(Bj=B1[:, iw] * wi[None, :] / ri, Cj=wo[:, None] * C1[iz] / ro,
                            Dj=wo[:, None] * D11[np.ix_(iz, iw)] * wi[None, :] / gs[j],
                            Ej=wo[:, None] * D12[iz] / ro, Fj=D21[:, iw] * wi[None, :] / ri))
@@ -203,7 +204,7 @@ def _balancing_map(Q, P, floor=1e-14):
     return R @ U / np.sqrt(sig)[None, :], sig
 
 
-def _riccati_anchor(problem, goal_scales, reg=1e-8):
+def _riccati_anchor(problem, goal_scales, reg=1e-8, input_scales=None):
     r"""State map from the H2 Riccati solutions of all goals' normalised channels.
 
     LQG balancing (Jonckheere & Silverman, IEEE TAC 28(10), 1983): with the
@@ -223,7 +224,7 @@ def _riccati_anchor(problem, goal_scales, reg=1e-8):
     P = problem.plant
     if P.nx == 0:
         return None
-    S = _Scaled(problem, goal_scales, None, True)
+    S = _Scaled(problem, goal_scales, None, True, input_scales=input_scales)
     A, B2, C2 = S.A, S.B2, S.C2
     B1 = np.hstack([c["Bj"] for c in S.channels])
     C1 = np.vstack([c["Cj"] for c in S.channels])
@@ -250,7 +251,7 @@ def _lmi_anchor(X, Y):
     return T if np.all(np.isfinite(T)) else None
 
 
-def _closed_loop_anchor(problem, K, goal_scales):
+def _closed_loop_anchor(problem, K, goal_scales, input_scales=None):
     r"""``(X0, Y0)`` from the closed loop of a verified controller ``K``.
 
     The controllability Gramian ``P`` of ``lft(P, K)`` driven by every goal's
@@ -269,7 +270,9 @@ def _closed_loop_anchor(problem, K, goal_scales):
     if not n:
         return None
     r0 = np.sqrt(goal_scales[0])
-    Bw = np.hstack([Bcl[:, iw] * wi[None, :] / r0 for iw, _, wi, _ in problem.channels])
+    a = np.ones(len(problem.channels)) if input_scales is None else input_scales
+    Bw = np.hstack([Bcl[:, iw] * (a[j] * wi[None, :] / r0)
+                    for j, (iw, _, wi, _) in enumerate(problem.channels)])
     try:
         with np.errstate(all="ignore"):
             d = balance_states(Acl, Bw, np.eye(Acl.shape[0])[:1])
@@ -288,6 +291,73 @@ def _closed_loop_anchor(problem, K, goal_scales):
     if not (np.all(np.isfinite(X0)) and np.all(np.isfinite(Y0))):
         return None
     return X0, Y0
+
+
+def matched_input_scales(problem, tol=1e-9):
+    r"""Per-goal input factors ``a_j`` that give a constraint the objective's own inputs.
+
+    Goal *j* enters the LMI as the channel :math:`(a_j B_j, C_j / a_j, D_j)`
+    (and ``a_j F_j``, ``E_j / a_j``): the same transfer function for every
+    :math:`a_j > 0`, so each choice is a sufficient condition and the bounds
+    stay certificates, but with the Lyapunov pair shared the conservatism
+    depends on it (the goal-*j* LMI at :math:`a_j` is the one at 1 with the
+    shared closed-loop Lyapunov matrix :math:`P` replaced by :math:`a_j^2 P`).
+    Where every input column of goal *j*, :math:`[B_1; D_{21}]` with its
+    weight, is parallel to an input column of the objective (the disturbance
+    ``d`` of a sensitivity constraint, entering ``y`` where the sensing noise
+    enters, at another size), :math:`a_j` is their norm ratio: both goals'
+    certificates are then driven by the same input.  Parallel columns stay
+    parallel under any change of state coordinates, so the factor is
+    coordinate-free.  ``a_j = 1`` elsewhere (and for the objective).
+
+    On ET-LF (``W_rob S`` from ``d`` [m] into ``y``, beside the sensing noise
+    ``ε/√2 = 7.07e-14`` m): ``a = 7.07e-14``; at ``a = 1`` every route of
+    :func:`synthesize` ends in a solver error.
+    """
+    P = problem.plant
+    cols = np.vstack([P.B1, P.D21])
+    iw0, _, wi0, _ = problem.channels[0]
+    obj = cols[:, iw0] * wi0[None, :]
+    on = np.linalg.norm(obj, axis=0)
+    a = np.ones(len(problem.channels))
+    for j, (iw, _, wi, _) in enumerate(problem.channels[1:], start=1):
+        cj = cols[:, iw] * wi[None, :]
+        ratios = []
+        for c in cj.T:
+            cn = np.linalg.norm(c)
+            if cn == 0:
+                continue
+            r = None
+            for o, n_o in zip(obj.T, on):
+                if n_o > 0 and min(np.linalg.norm(c / cn - o / n_o),
+                                   np.linalg.norm(c / cn + o / n_o)) <= tol:
+                    r = n_o / cn
+                    break
+            if r is None:
+                ratios = []
+                break
+            ratios.append(r)
+        if ratios and max(ratios) <= min(ratios) * (1 + tol):
+            a[j] = float(np.sqrt(max(ratios) * min(ratios)))
+    return a
+
+
+def _input_scales(problem, input_scales):
+    """The per-goal input factors of :func:`synthesize` (``None``: all ones)."""
+    n = len(problem.goals)
+    if input_scales is None or (isinstance(input_scales, str) and input_scales == "none"):
+        return None
+    if isinstance(input_scales, str):
+        if input_scales != "matched":
+            raise ArgumentError(f"input_scales must be 'matched', 'none', None or {n} positive "
+                                f"factors; got {input_scales!r}")
+        a = matched_input_scales(problem)
+    else:
+        a = np.asarray(input_scales, float).ravel()
+        if a.shape != (n,) or not np.all(np.isfinite(a)) or np.any(a <= 0):
+            raise DimensionError(f"input_scales: expected {n} positive finite factors (one per "
+                                 f"goal); got {input_scales!r}")
+    return None if np.all(a == 1.0) else a
 
 
 def _objective_estimate(problem, reg=1e-8):
@@ -594,7 +664,8 @@ def riccati_state_scaling(problem, iw, iz):
 
 def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj_scale=None,
                retry=True, condition=False, slack=1e-3, max_norm=None, solver="CLARABEL",
-               solver_options=None, verbose=False, eliminate=True, max_refine=8):
+               solver_options=None, verbose=False, eliminate=True, max_refine=8,
+               input_scales="matched"):
     r"""Full-order multi-objective controller by the SGC97 LMIs.
 
     Minimises the objective's norm subject to every constraint, all goals
@@ -661,6 +732,15 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         One goal and no region: solve the two K̂-free halves of the goal LMI
         and recover K̂ in closed form (projection lemma; half the time at
         n ≥ 40).  ``False`` keeps K̂ as an SDP variable.
+    input_scales : {"matched", "none"} or array_like
+        Per-goal input factors :math:`a_j`: goal *j* enters the LMI as
+        :math:`(a_j B_j, C_j/a_j)`, the same transfer function, so every
+        choice gives certificates, with another conservatism where goals share
+        ``(X, Y)``.  ``"matched"`` (default, :func:`matched_input_scales`): a
+        constraint whose inputs enter the plant where objective inputs enter
+        gets their size (ET-LF's ``W_rob S``: ``d`` scaled to the sensing noise);
+        ``"none"``: all ones; or one positive factor per goal.  Where the
+        matched factors give no verified controller, the factors 1 are tried too.
 
     Returns
     -------
@@ -777,17 +857,23 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     use_anchor = bool(anchor) and not (isinstance(scale, (bool, np.bool_)) and not scale)
     g0 = float(obj_scale) if obj_scale is not None else _objective_estimate(problem)
     gs = [g0] + bounds_c
+    a_in = _input_scales(problem, input_scales)
+    # given factors are every solve's; "matched" ones are one more first solve beside the 1s
+    a_base = None if isinstance(input_scales, str) else a_in
+    a_extra = a_in if isinstance(input_scales, str) else None
     T1 = _riccati_anchor(problem, gs) if use_anchor else None
     base = dict(regions=regions, margin=margin, slack=slack, condition=condition, scale=scale,
                 max_norm=max_norm, solver=solver, options=options, verbose=verbose,
-                eliminate=eliminate)
+                eliminate=eliminate, input_scales=a_base)
     attempts, verified = [], []
 
     def run(label, T, gsc, lyap=None, **over):
         kw = {**base, **over}
         r = _attempt(problem, kinds, goal_scales=gsc, T=T, lyap=lyap, **kw)
         r.route = label
+        a_used = kw["input_scales"]
         attempts.append({"route": label, "obj_scale": gsc[0], "margin": kw["margin"],
+                         "input_scales": None if a_used is None else [float(x) for x in a_used],
                          "condition": kw["condition"], "status": r.status,
                          "solver_status": r.solver_status, "bound": r.bounds[0],
                          "value": r.values[0], "success": r.success,
@@ -808,16 +894,19 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             T2, gsc = _lmi_anchor(cur.X, cur.Y), [cur.bounds[0]] + bounds_c
             # a verified certificate is trusted: solve for O(1) corrections of it; an
             # unverified one (its controller unstable or above the bound) gives coordinates only
-            nxt = run(f"{tag}-{k + 1}", T2, gsc, lyap=(cur.X, cur.Y) if cur.success else None)
+            a_k = cur.input_scales
+            nxt = run(f"{tag}-{k + 1}", T2, gsc, lyap=(cur.X, cur.Y) if cur.success else None,
+                      input_scales=a_k)
             if nxt.X is None and cur.success:
                 # the solver failed at that anchor: the certificate of the controller it
                 # produced instead (consistent by construction), at that controller's value
-                cl = _closed_loop_anchor(problem, cur.K, [cur.values[0]] + bounds_c)
+                cl = _closed_loop_anchor(problem, cur.K, [cur.values[0]] + bounds_c,
+                                         cur.input_scales)
                 if cl is not None:
                     nxt = run(f"{tag}-closed-loop-{k + 1}", _lmi_anchor(*cl),
-                              [cur.values[0]] + bounds_c, lyap=cl)
+                              [cur.values[0]] + bounds_c, lyap=cl, input_scales=a_k)
                 if nxt.X is None:
-                    nxt = run(f"{tag}-coordinates-{k + 1}", T2, gsc)
+                    nxt = run(f"{tag}-coordinates-{k + 1}", T2, gsc, input_scales=a_k)
             if nxt.X is None or not np.isfinite(nxt.bounds[0]):
                 return
             if not nxt.success and nxt.K is not None:
@@ -826,7 +915,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
                 # maximising β in [[Y, βJ], [βJ, X]] — an interior, reconstructable point
                 pol = run(f"{tag}-conditioned-{k + 1}", T2, gsc,
                           lyap=(cur.X, cur.Y) if cur.success else None, condition=True,
-                          slack=max(slack, 1e-3))
+                          slack=max(slack, 1e-3), input_scales=a_k)
                 if pol.success:
                     nxt = pol
             improved = nxt.bounds[0] < (1 - 1e-3) * cur.bounds[0]
@@ -837,14 +926,24 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
                 return
 
     first = run("riccati-anchor" if T1 is not None else "balanced", T1, gs)
+    # constraints whose inputs enter where the objective's do: the same solve with their inputs
+    # at the objective's size (matched_input_scales), another sufficient condition; the better
+    # verified one leads.  ET-LF's W_rob S: a solver error at 1, verified at the matched
+    # factor; 1/(s+1)³ with S and KS: optimal at 1, infeasible_inaccurate matched
+    matched = run("matched-inputs", T1, gs, input_scales=a_extra) if a_extra is not None else None
+    lead = first
+    if matched is not None and matched.success and (
+            not first.success or matched.bounds[0] < first.bounds[0]):
+        lead = matched
 
-    certain_infeasible = (first.solver_status == cp.INFEASIBLE and (len(kinds) > 1 or regions))
+    certain_infeasible = (first.solver_status == cp.INFEASIBLE and (len(kinds) > 1 or regions)
+                          and (matched is None or matched.solver_status == cp.INFEASIBLE))
     if retry and not certain_infeasible:
         # refinement: re-solve anchored at the last solve's own certificate — states that
         # balance its (X, Y), variables that are O(1) corrections of it (lyap), the objective
         # normalised at its bound — while the bound falls (robust_siso design 2: 421, 6.55,
         # 2.20828 against the optimum 2.20827; one solve suffices on well-scaled plants)
-        refine(first, g0, "lmi-anchor")
+        refine(lead, g0, "lmi-anchor")
         if not verified:
             run("conditioned", T1, gs, condition=True, slack=max(slack, 1e-2))
         if not verified and T1 is not None:
@@ -869,7 +968,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         if verified:
             # a fallback route did best: refine from it too
             top = min(verified, key=lambda x: x.bounds[0])
-            if top is not first and not top.route.startswith("lmi-anchor"):
+            if top is not first and top is not lead and not top.route.startswith("lmi-anchor"):
                 refine(top, top.bounds[0] * 2.0, "refine")
     if verified:
         best = min(verified, key=lambda x: x.bounds[0])
@@ -908,13 +1007,14 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
 
 
 def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, condition, scale,
-             max_norm, solver, options, verbose, eliminate=True, split=True, lyap=None):
+             max_norm, solver, options, verbose, eliminate=True, split=True, lyap=None,
+             input_scales=None):
     """One solve in synthesis coordinates, reconstruction and verification.
 
     ``lyap = (X0, Y0)`` (physical coordinates, e.g. an earlier solve's
     certificate) solves for corrections of it (``dx, dy`` of :class:`_LMI`).
     """
-    S = _Scaled(problem, goal_scales, T, scale, split)
+    S = _Scaled(problem, goal_scales, T, scale, split, input_scales)
     t_setup = time.perf_counter()
     dx = dy = None
     if lyap is not None and S.n:
@@ -930,7 +1030,8 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
     status, raw, solve_time = solve(cvx, solver, options, verbose)
     res = SynthesisResult(K=None, bounds=[np.nan] * len(kinds), values=[np.inf] * len(kinds),
                           success=False, status=status, solver_status=raw, setup_time=setup_time,
-                          solve_time=solve_time, stable=False, beta=1.0, X=None, Y=None)
+                          solve_time=solve_time, stable=False, beta=1.0, X=None, Y=None,
+                          input_scales=input_scales)
     if status not in (OPTIMAL, OPTIMAL_INACCURATE) or lmi.X.value is None:
         res.message = _failure_message(kinds, regions, status, raw)
         return res

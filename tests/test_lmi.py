@@ -9,7 +9,7 @@ import scipy.linalg as sla
 
 import lmi
 from h2hinf import (H2, INFEASIBLE, NotStabilizableError, OPTIMAL, OPTIMAL_INACCURATE, Problem,
-                    Hinf, GoalError)
+                    Hinf, GoalError, ArgumentError, DimensionError)
 from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 
 from conftest import data_file, reference_case
@@ -547,7 +547,7 @@ def test_attempts_name_their_routes():
     r = lmi.synthesize(prob)
     assert r.success and r.attempts[0]["route"] == "riccati-anchor"
     keys = {"route", "obj_scale", "margin", "condition", "status", "solver_status", "bound",
-            "value", "success", "seconds"}
+            "value", "success", "seconds", "input_scales"}
     assert all(set(a) == keys for a in r.attempts)
     assert r.attempts[0]["bound"] >= r.attempts[0]["value"] > 0
     r = lmi.synthesize(prob, scale=False)
@@ -724,3 +724,83 @@ def test_a_diagnosis_with_nothing_to_report_adds_nothing(monkeypatch):
     assert not r.success
     assert re.fullmatch(r"forced failure \(best of \d+ solves, see result\.attempts\)", r.message), \
         r.message
+
+
+# -- per-goal input factors (matched_input_scales) ---------------------------------------
+
+def test_matched_input_scales_give_a_constraint_the_objectives_input_and_are_coordinate_free():
+    """1/(s+1)³ with S and KS from r: r enters the measurement as the noise n does, at 1 against
+    −0.1 (the plant's data), so both H∞ constraints get 0.1; a state transformation leaves
+    them; inputs in no objective direction keep 1."""
+    from compare.lmi_hard import third_order_mixed
+    prob, P = third_order_mixed()
+    assert lmi.matched_input_scales(prob) == pytest.approx([1.0, 0.1, 0.1], rel=1e-12)
+    T = np.random.default_rng(3).standard_normal((3, 3)) + 3 * np.eye(3)
+    Ti = np.linalg.inv(T)
+    Pt = ct.ss(Ti @ P.A @ T, Ti @ P.B, P.C @ T, P.D, inputs=P.input_labels,
+               outputs=P.output_labels)
+    prob_t = Problem(Pt, 1, 1, objective=prob.objective, constraints=prob.constraints)
+    assert lmi.matched_input_scales(prob_t) == pytest.approx([1.0, 0.1, 0.1], rel=1e-9)
+    # Scherer Ex. 7: both goals driven by the same w: nothing to match
+    S, part = scherer_ex7()
+    pe = Problem(S, 1, 1, objective=H2(0, part["h2_outputs"]),
+                 constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)])
+    assert np.all(lmi.matched_input_scales(pe) == 1.0)
+    with pytest.raises(DimensionError, match="one per goal"):
+        lmi.synthesize(pe, input_scales=[1.0])
+    with pytest.raises(ArgumentError, match="input_scales"):
+        lmi.synthesize(pe, input_scales="auto")
+
+
+@pytest.mark.parametrize("a", [0.8, 2.0])
+def test_any_input_factor_gives_certificates_with_its_own_conservatism(a):
+    """(a B_j, C_j / a) is the same transfer function: every factor gives a sufficient condition,
+    so the bounds are certificates (AB13DD and Lyapunov, check_verified) — but not the same
+    bound: at 1, Scherer Ex. 7 (H2 s.t. H∞ ≤ 15) is the published 11.4."""
+    S, part = scherer_ex7()
+    prob = Problem(S, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)])
+    r1 = lmi.synthesize(prob)
+    ra = lmi.synthesize(prob, input_scales=[1.0, a])
+    check_verified(prob, r1)
+    check_verified(prob, ra)
+    assert ra.attempts[0]["input_scales"] == [1.0, a]
+    assert abs(ra.bounds[0] - r1.bounds[0]) > 1e-3 * r1.bounds[0]
+    assert ra.values[0] >= 7.748350599 * (1 - 1e-6)        # the unconstrained H2 optimum
+
+
+def _etlf_start_problem():
+    """The pipeline's LMI problem: the start model (ε = 1e-13), the start's DAC-balanced Ka."""
+    from dataclasses import replace
+    from compare.etlf import _riccati_start, balance_actuators, lmi_problem
+    from h2hinf.models import ETLFParams, etlf_problem
+    path = data_file("gwinc0.6.2_seismic_models.json")
+    E = etlf_problem(replace(ETLFParams(), eps=1e-13), path=path)
+    K0, Ka, _ = balance_actuators(E, _riccati_start(E, E.Ka.initial)[0], E.Ka.initial)
+    return E, Ka, lmi_problem(E, Ka), K0
+
+
+@pytest.mark.slow
+def test_etlf_mixed_lmi_with_clarabel_is_verified_and_within_two_of_the_dual_bound():
+    """ET-LF (x_rms s.t. ‖W_rob S‖∞ ≤ 1 and u_rms ≤ 10 V each), Clarabel: with the constraints'
+    inputs as given, every route ended in a solver error; W_rob S's d, matched to the sensing
+    noise (ε/√2), gives a verified controller.  Its constraints hold on a frequency grid
+    (no closed-loop state-space matrix), and its bound is within 2× of the Lagrangian lower
+    bound of the u constraints (Riccati; no controller meeting them does better)."""
+    from compare.conservatism import h2_dual_lower_bound
+    from compare.etlf import verify
+    E, Ka, prob, K0 = _etlf_start_problem()
+    assert lmi.matched_input_scales(prob)[1] == pytest.approx(1e-13 / np.sqrt(2), rel=1e-12)
+    r = lmi.synthesize(prob)
+    assert r.success, r.message
+    assert any(a["route"] == "matched-inputs" and a["success"] for a in r.attempts)
+    assert all(v <= b for v, b in zip(r.values, r.bounds))
+    v = verify(E, r.K, Ka)
+    # the problem's goals [x_rms, W_rob S, u1..3] are E's goals [0, 2, 3, 4, 5]
+    grid = np.array(v["values_grid"])[[0, 2, 3, 4, 5]]
+    assert np.all(grid[1:] <= np.array(r.bounds[1:]) * (1 + 1e-3))
+    assert grid[0] == pytest.approx(r.values[0], rel=1e-2)
+    assert v["modulus_margin"] >= 0.25 * (1 - 1e-3)
+    lb, lam = h2_dual_lower_bound(prob)
+    assert lb <= prob.evaluate(K0)["values"][0] * (1 + 1e-9)   # K0 meets the u constraints
+    assert lb <= r.values[0] <= r.bounds[0] <= 2 * lb
