@@ -41,7 +41,8 @@ def build_parser():
     c2.add_argument("--ftol", type=float, default=0.0,
                     help="nonsmooth.tune's relative-progress stopping test (0: off)")
     cv = sub.add_parser("conservatism", help="LMI bound vs achieved vs fixed order vs lower bounds")
-    cv.add_argument("--problem", default="scherer-ex7", help="scherer-ex7, etlf or compleib:NAME")
+    cv.add_argument("--problem", default="scherer-ex7", help="scherer-ex7, etlf (the pipeline's LMI problem: the eps = 1e-13 "
+                    "synthesis model at the start's balanced Ka), etlf-true-eps or compleib:NAME")
     cv.add_argument("--out", default="results/conservatism")
     cv.add_argument("--orders", type=int, nargs="*", default=[1, 2])
     cv.add_argument("--starts", type=int, default=2)

@@ -13,7 +13,7 @@
   where the channel is regular, and the Lagrangian bound of the H2 constraints
   that share its inputs, :func:`h2_dual_lower_bound`).
 
-``python -m compare conservatism --problem scherer-ex7|etlf|compleib:NAME --out DIR``
+``python -m compare conservatism --problem scherer-ex7|etlf|etlf-true-eps|compleib:NAME --out DIR``
 writes ``conservatism.json``, ``conservatism.csv`` and a plot.
 """
 
@@ -233,13 +233,20 @@ def problem_by_name(name):
     if name.startswith("compleib:"):
         P, info = load_compleib(name.split(":", 1)[1])
         return Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
-    if name == "etlf":
-        # Ka fixed at the nominal sizing; the open-loop DAC channel (K-independent) and
-        # its states are left out of the LMI: they are uncontrollable from u
-        from .etlf import lmi_problem
+    if name in ("etlf", "etlf-true-eps"):
+        # the open-loop DAC channel (K-independent) and its states are left out of the LMI:
+        # they are uncontrollable from u
+        from dataclasses import replace
+        from h2hinf.models import ETLFParams
+        from .etlf import lmi_problem, sized_gains, start_lmi_problem
         E = etlf_problem()
-        return lmi_problem(E, E.Ka.initial)
-    raise ValueError(f"unknown problem {name!r}: scherer-ex7, etlf or compleib:NAME")
+        if name == "etlf-true-eps":     # the true sensing noise, Ka at the neutral sizing
+            return lmi_problem(E, E.Ka.initial)
+        # the pipeline's LMI problem: its synthesis model (ε = 1e-13), the start's balanced Ka
+        E_start = etlf_problem(replace(ETLFParams(), eps=1e-13))
+        return start_lmi_problem(E_start, sized_gains(E)[0])[0]
+    raise ValueError(f"unknown problem {name!r}: scherer-ex7, etlf, etlf-true-eps or "
+                     "compleib:NAME")
 
 
 def plot(rows, path):

@@ -208,19 +208,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     progress(f"[model] ET-LF plant: {E.plant.nstates} states ({times['model']:.1f} s)")
 
     t0 = time.perf_counter()
-    if sizing not in ("neutral", "paper"):
-        raise H2HinfError(f"sizing must be 'neutral' or 'paper'; got {sizing!r}")
-    if params.Ka_start is not None:
-        Ka, why = np.array(params.Ka_start, float), "given (ETLFParams.Ka_start)"
-    elif sizing == "neutral":
-        Ka, why = np.array(E.Ka.initial, float), ("neutral: each actuator in proportion to "
-                                                  "what its DAC noise allows")
-    else:
-        Ka, why = np.array(params.Ka_nominal, float), "the paper's sizing"
-    g_dac = hinfnorm(E.Wdac * E.G * ct.ss([], [], [], np.diag(Ka * params.Vu)))[0]
-    if g_dac > 0.99:
-        Ka, why = Ka * 0.99 / g_dac, why + f", scaled by {0.99 / g_dac:.3f} into the DAC bound"
-    Ka = np.clip(Ka, E.Ka.lower, E.Ka.upper)
+    Ka, why, g_dac = sized_gains(E, sizing)
     times["sizing"] = time.perf_counter() - t0
     progress(f"[sizing] Ka start {np.array2string(Ka, precision=3)} N/V: {why} "
              f"(open-loop DAC peak {min(g_dac, 0.99):.3f} of W_dac^-1)")
@@ -236,12 +224,26 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
                     "problem in double precision (python -m compare etlf-lmi)"}
     if lmi_options is not None:
         import lmi
-        r = lmi.synthesize(lmi_problem(E_start, Ka), **lmi_options)
+        # the LMI at the gains the Riccati start's DAC balancing on the start model gives (Ka
+        # is not an LMI variable; at the sizing's own gains, or those balanced on the true
+        # model, Clarabel ended every route in a solver error)
+        P_lmi, Ka_lmi = start_lmi_problem(E_start, Ka, K_full)
+        r = lmi.synthesize(P_lmi, **lmi_options)
         start["lmi"] = {"status": r.status, "message": r.message, "bounds": list(r.bounds),
-                        "values": list(r.values), "seconds": time.perf_counter() - t0}
+                        "values": list(r.values), "Ka": [float(x) for x in Ka_lmi],
+                        "synthesis_model": start["model"],
+                        "routes": [a["route"] for a in r.get("attempts", [])],
+                        "seconds": time.perf_counter() - t0}
         if r.success:
-            K_full = r.K
-            start.update(source="lmi", why="verified full-order LMI controller")
+            K_full, Ka = r.K, Ka_lmi
+            # the loss against the full plant's Riccati optimum (same Ka, true model, every
+            # controller of any order, no constraint: a lower bound of the combined cost)
+            J, J_opt = riccati_bound(E, r.K, Ka_lmi)
+            start["lmi"].update(J_full_plant=J, J_riccati_optimum_full_plant=J_opt,
+                                loss_vs_riccati_optimum=J / J_opt)
+            start.update(source="lmi", why="verified full-order mixed LMI controller (SGC97, "
+                         f"{lmi_options.get('solver', 'CLARABEL')}) of the start's synthesis "
+                         "model; every constraint certified there")
         else:
             start["why"] = f"LMI failed ({r.status}): {r.message}; Riccati start instead"
         progress(f"[lmi] {r.status}: bounds {np.round(r.bounds, 4)}, values "
@@ -427,6 +429,44 @@ def _order_record(k, res, seconds):
 def lmi_problem(E, Ka):
     """The ET-LF problem for the LMI: :meth:`h2hinf.models.ETLF.loop_problem`."""
     return E.loop_problem(Ka)
+
+
+def sized_gains(E, sizing="neutral"):
+    """The start of Ka (stage 2 of :func:`design`): ``(Ka, why, open-loop DAC peak)``.
+
+    ``E.params.Ka_start`` if given, else the neutral DAC-limited shares (``sizing="neutral"``)
+    or the paper's Table A3 (``"paper"``); scaled into the DAC bound (peak ≤ 0.99 of
+    W_dac⁻¹) and clipped to the gains' bounds.
+    """
+    params = E.params
+    if sizing not in ("neutral", "paper"):
+        raise H2HinfError(f"sizing must be 'neutral' or 'paper'; got {sizing!r}")
+    if params.Ka_start is not None:
+        Ka, why = np.array(params.Ka_start, float), "given (ETLFParams.Ka_start)"
+    elif sizing == "neutral":
+        Ka, why = np.array(E.Ka.initial, float), ("neutral: each actuator in proportion to "
+                                                  "what its DAC noise allows")
+    else:
+        Ka, why = np.array(params.Ka_nominal, float), "the paper's sizing"
+    g_dac = hinfnorm(E.Wdac * E.G * ct.ss([], [], [], np.diag(Ka * params.Vu)))[0]
+    if g_dac > 0.99:
+        Ka, why = Ka * 0.99 / g_dac, why + f", scaled by {0.99 / g_dac:.3f} into the DAC bound"
+    return np.clip(Ka, E.Ka.lower, E.Ka.upper), why, g_dac
+
+
+def start_lmi_problem(E_start, Ka, K_riccati=None):
+    """The pipeline's mixed LMI problem: ``(problem, Ka_lmi)``.
+
+    The loop problem (:func:`lmi_problem`) of the start's synthesis model ``E_start`` at
+    the gains ``Ka_lmi`` that the DAC balancing of the Riccati start on that model gives
+    (:func:`balance_actuators` on ``E_start``: each u_rms at 99 % of its bound there; Ka is
+    not an LMI variable).  ``K_riccati``
+    defaults to the Riccati start of ``E_start`` at ``Ka``.
+    """
+    if K_riccati is None:
+        K_riccati = _riccati_start(E_start, Ka)[0]
+    _, Ka_lmi, _ = balance_actuators(E_start, K_riccati, Ka)
+    return lmi_problem(E_start, Ka_lmi), Ka_lmi
 
 
 def riccati_bound(E, K, Ka):

@@ -1,12 +1,14 @@
 """The LMI baseline on the ET-LF problem: every route, its status, bound and conditioning.
 
 ``python -m compare etlf-lmi --out DIR [--solver NAME]`` runs the SGC97 LMIs
-(:func:`lmi.synthesize`) on the loop-only ET-LF plant (Ka nominal; the
-open-loop DAC channel and its states are uncontrollable from u and left out)
+(:func:`lmi.synthesize`) on the pipeline's LMI problem (the loop-only plant of the
+start's synthesis model, ε = 1e-13, at the Riccati start's DAC-balanced Ka,
+:func:`compare.etlf.start_lmi_problem`; the open-loop DAC channel and its states
+are uncontrollable from u and left out)
 along each route below and writes one row per route (status, bound, achieved
 value, the full-order Riccati reference, cond(I − XY), time; for a verified
 controller also x_rms with ``x_m``, γ_dac, γ_rob, the modulus margin, u_rms and
-which requirements it meets, on the whole plant at nominal Ka) to
+which requirements it meets, on the whole true-ε plant at that Ka) to
 ``etlf_lmi.json``/``.csv``, with a markdown table on stdout:
 
 * ``pure-h2``: H2 of ``[w_x, w_u, n] → [z_p, z_u]`` alone (the Riccati
@@ -38,16 +40,19 @@ from h2hinf.models import ETLF
 
 
 from ._io import write_rows
-from .conservatism import problem_by_name
 
 
 def _pure_h2_problem():
-    P = problem_by_name("etlf")
+    from dataclasses import replace
+    from h2hinf.models import ETLFParams, etlf_problem
+    from .etlf import sized_gains, start_lmi_problem
+    E = etlf_problem()
+    P, Ka = start_lmi_problem(etlf_problem(replace(ETLFParams(), eps=1e-13)), sized_gains(E)[0])
     pl = P.plant
     wi, zi = ETLF.riccati_channel(pl)
     sysr = ct.ss(pl.A, np.hstack([pl.B1[:, wi], pl.B2]), np.vstack([pl.C1[zi], pl.C2]),
                  np.block([[pl.D11[np.ix_(zi, wi)], pl.D12[zi]], [pl.D21[:, wi], pl.D22]]))
-    return P, Problem(sysr, 1, 3, objective=H2(list(range(len(wi))), list(range(len(zi)))))
+    return P, Problem(sysr, 1, 3, objective=H2(list(range(len(wi))), list(range(len(zi))))), Ka
 
 
 def riccati_invariants(prob):
@@ -60,7 +65,7 @@ def riccati_invariants(prob):
             "cond_X_riccati": info["cond_X"], "cond_Y_riccati": info["cond_Y"]}
 
 
-def _route(name, prob, reference, progress, **kw):
+def _route(name, prob, reference, progress, Ka, **kw):
     t0 = time.perf_counter()
     r = lmi.synthesize(prob, **kw)
     row = {"route": name, "status": r.status, "success": bool(r.success),
@@ -72,14 +77,14 @@ def _route(name, prob, reference, progress, **kw):
     if row["bound"] is not None and reference:
         row["bound_over_reference"] = row["bound"] / reference
     if r.success and r.K is not None:
-        row.update(_physical(r.K))
+        row.update(_physical(r.K, Ka))
     progress(f"{name}: {r.status}, bound {row['bound']}, value {row['value']} "
              f"({row['seconds']:.1f} s)")
     return row
 
 
-def _physical(K):
-    """The LMI controller on the whole ET-LF plant at nominal Ka, verified as the pipeline's design.
+def _physical(K, Ka):
+    """The LMI controller on the whole ET-LF plant at the gains ``Ka``, verified as the pipeline's design.
 
     The loop-only plant has the same ``y`` and ``u`` as the full one (the open-loop DAC
     channel is uncontrollable from ``u``), so ``K`` closes the full loop as it is;
@@ -89,7 +94,7 @@ def _physical(K):
     from h2hinf.models import etlf_problem
     from .etlf import verify
     E = etlf_problem()
-    v = verify(E, K, E.Ka.initial)
+    v = verify(E, K, Ka)
     return {"x_rms_m": v["x_rms_m"], "gamma_dac": v["gamma_dac"], "gamma_rob": v["gamma_rob"],
             "modulus_margin": v["modulus_margin"], "u_rms": v["u_rms"],
             "requirements_met": all(v["requirements"].values()),
@@ -97,25 +102,25 @@ def _physical(K):
 
 
 def run(solver=None, solver_options=None, margin=1e-6, mixed=False, progress=print):
-    P_mixed, pure = _pure_h2_problem()
+    P_mixed, pure, Ka = _pure_h2_problem()
     K = riccati_h2(pure.plant, pure.channels[0][0], pure.channels[0][1]).K
     ref = float(pure.evaluate(K)["values"][0])
     inv = riccati_invariants(pure)
     progress(f"Riccati H2 optimum {ref:.6g}; λ(XY) spread {inv['lambda_XY_spread']:.2e}, "
              f"cond X {inv['cond_X_riccati']:.1e}, cond Y {inv['cond_Y_riccati']:.1e}")
     s_ric = lmi.riccati_state_scaling(pure, pure.channels[0][0], pure.channels[0][1])
-    rows = [_route("pure-h2", pure, ref, progress),
-            _route("pure-h2-riccati-scaling", pure, ref, progress, scale=s_ric),
-            _route("mixed", P_mixed, None, progress),
-            _route("mixed-riccati-scaling", P_mixed, None, progress, scale=s_ric)]
+    rows = [_route("pure-h2", pure, ref, progress, Ka),
+            _route("pure-h2-riccati-scaling", pure, ref, progress, Ka, scale=s_ric),
+            _route("mixed", P_mixed, None, progress, Ka),
+            _route("mixed-riccati-scaling", P_mixed, None, progress, Ka, scale=s_ric)]
     if solver:
         kw = dict(solver=solver, solver_options=solver_options or {}, retry=False, margin=margin)
-        rows.append(_route(f"pure-h2-{solver}", pure, ref, progress, **kw))
+        rows.append(_route(f"pure-h2-{solver}", pure, ref, progress, Ka, **kw))
         # the solver's own K̂ (full SGC form): with cond(I - XY) ~ 1e23 the closed-form K̂
         # of the eliminated form, computed in double from the rounded X, Y, is not consistent
-        rows.append(_route(f"pure-h2-{solver}-full-form", pure, ref, progress, eliminate=False, **kw))
+        rows.append(_route(f"pure-h2-{solver}-full-form", pure, ref, progress, Ka, eliminate=False, **kw))
         if mixed:
-            rows.append(_route(f"mixed-{solver}", P_mixed, None, progress, **kw))
+            rows.append(_route(f"mixed-{solver}", P_mixed, None, progress, Ka, **kw))
     for r in rows:
         r.update(inv)
     return rows

@@ -7,6 +7,8 @@ import pytest
 
 from compare.conservatism import conservatism, problem_by_name
 from conftest import data_file
+from h2hinf import H2, Hinf, Problem
+from h2hinf.models import scherer_ex7
 
 
 @pytest.mark.slow
@@ -315,3 +317,31 @@ def test_mutation_study_interval_sorting_and_parsing(monkeypatch):
         files = [t for t in tests if t.startswith("tests/")]     # the rest: pytest options
         assert (root / path).exists() and files and all((root / t).exists() for t in files)
         assert prefix == path[:-3].replace("/", ".") + "."
+
+
+@pytest.mark.parametrize("frac", [0.9, 0.95])
+def test_h2_dual_lower_bound_meets_the_lmi_optimum_of_h2_constraints_on_the_same_inputs(frac):
+    """Scherer Ex. 7, H2 of w → z_2 s.t. H2 of w → z_∞ ≤ b (b between that goal's own optimum and
+    its value at the objective's optimum, so the constraint is active): the goals share their
+    input, so the SGC97 LMI is exact (one controllability Gramian certifies both) and the
+    Lagrangian bound (Riccati, compare.conservatism.h2_dual_lower_bound) meets it — weak
+    duality below the LMI's verified value, strong duality within 1e-4."""
+    from compare.conservatism import h2_dual_lower_bound
+    import lmi
+    S, part = scherer_ex7()
+    alone = lmi.synthesize(Problem(S, 1, 1, objective=H2(0, part["hinf_outputs"])))
+    free = lmi.synthesize(Problem(S, 1, 1, objective=H2(0, part["h2_outputs"])))
+    at_free = Problem(S, 1, 1, objective=H2(0, part["hinf_outputs"])).evaluate(free.K)["values"][0]
+    b = alone.values[0] + frac * (at_free - alone.values[0])
+    prob = Problem(S, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[H2(0, part["hinf_outputs"], bound=b)])
+    r = lmi.synthesize(prob)
+    assert r.success, r.message
+    lb, lam = h2_dual_lower_bound(prob)
+    assert lam[0] > 0                                   # the constraint is active
+    assert lb <= r.values[0] * (1 + 1e-7)
+    assert lb >= r.values[0] * (1 - 1e-4)
+    assert lb > free.values[0] * (1 + 1e-6)             # above the unconstrained optimum
+    # an H∞ constraint, or H2 constraints on other inputs: no such bound
+    assert h2_dual_lower_bound(Problem(S, 1, 1, objective=H2(0, part["h2_outputs"]),
+                                       constraints=[Hinf(0, part["hinf_outputs"], bound=20)])) is None

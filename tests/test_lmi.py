@@ -770,14 +770,18 @@ def test_any_input_factor_gives_certificates_with_its_own_conservatism(a):
 
 
 def _etlf_start_problem():
-    """The pipeline's LMI problem: the start model (ε = 1e-13), the start's DAC-balanced Ka."""
+    """The pipeline's LMI problem (compare.etlf.start_lmi_problem): the start model (ε = 1e-13)
+    at the Riccati start's DAC-balanced Ka; and that Riccati start, balanced."""
     from dataclasses import replace
-    from compare.etlf import _riccati_start, balance_actuators, lmi_problem
+    from compare.etlf import _riccati_start, balance_actuators, sized_gains, start_lmi_problem
     from h2hinf.models import ETLFParams, etlf_problem
     path = data_file("gwinc0.6.2_seismic_models.json")
     E = etlf_problem(replace(ETLFParams(), eps=1e-13), path=path)
-    K0, Ka, _ = balance_actuators(E, _riccati_start(E, E.Ka.initial)[0], E.Ka.initial)
-    return E, Ka, lmi_problem(E, Ka), K0
+    Ka0 = sized_gains(E)[0]
+    K0, Ka, _ = balance_actuators(E, _riccati_start(E, Ka0)[0], Ka0)
+    prob, Ka_lmi = start_lmi_problem(E, Ka0)
+    assert np.array_equal(Ka, Ka_lmi)
+    return E, Ka, prob, K0
 
 
 @pytest.mark.slow
