@@ -16,8 +16,8 @@ Stages (each timed):
 3. ``start``: a full-order H2 Riccati controller (:func:`h2hinf.riccati_h2`, on the
    channel [w_x, w_u, n] → [z_p, z_u]) of the model with the start's sensing noise
    ``start_eps`` (a homotopy: more noise, fewer states needed), or with ``lmi_options``
-   the full-order LMI controller where it verifies (with Clarabel it does not solve this
-   problem in double precision: ``python -m compare etlf-lmi``), reduced by
+   the full-order mixed LMI controller of that model where it verifies
+   (:func:`start_lmi_problem`; ``python -m paper_figures`` asks for it by default), reduced by
    :func:`h2hinf.reduce_controller` to the lowest order whose loop meets every goal.
 4. ``tune``: :func:`nonsmooth.tune` of K (that order) together with Ka on the true model,
    every closed-loop pole at Re ≤ −``min_decay`` (0.01 rad/s by default).
@@ -174,10 +174,12 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         reduced start meets every goal was 13 from ε = 1e-18 and 10 from 1e-13; 13 from
         1e-13 on the current fit); the design is then tuned and verified on the true model.
     lmi_options : dict, optional
-        Keyword arguments of :func:`lmi.synthesize` (e.g. ``solver="SDPA"``) for a
-        full-order LMI start on the start model's :func:`lmi_problem`; where it fails or
-        is not asked for, the start is the H2 Riccati controller; ``d["start"]`` says which
-        and why.
+        Keyword arguments of :func:`lmi.synthesize` (``{}``: Clarabel and the defaults) for
+        a full-order mixed LMI start on :func:`start_lmi_problem` (the start model at the
+        Riccati start's DAC balance there); where it fails or is not asked for (``None``,
+        the default here, for the studies' speed: the LMI takes ~2 min), the start is the
+        H2 Riccati controller; ``d["start"]`` says which and why, with the LMI's bounds,
+        routes and loss against the full plant's Riccati optimum.
 
     Returns
     -------
@@ -220,8 +222,8 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
              + (" (the start's synthesis model; the design is tuned and verified on the true "
                 f"ε = {params.eps:g})" if start_eps is not None else ""),
              "reduction": "h2hinf.reduce_controller (stability-weighted balanced truncation)",
-             "why": "LMI not asked for (lmi_options=None): with Clarabel it does not solve this "
-                    "problem in double precision (python -m compare etlf-lmi)"}
+             "why": "LMI not asked for (lmi_options=None; python -m paper_figures asks for it "
+                    "by default, --start riccati does not)"}
     if lmi_options is not None:
         import lmi
         # the LMI at the gains the Riccati start's DAC balancing on the start model gives (Ka

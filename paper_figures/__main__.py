@@ -71,10 +71,13 @@ def main(argv=None):
                          "highest crossover), verified in the sampled loop")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", default=None, help="folder with the shared data files")
-    ap.add_argument("--lmi-solver", default=None,
-                    help="start from the full-order LMI solved by this CVXPY solver (e.g. SDPA from "
-                         "the separately installed, GPL, sdpa-multiprecision; ~10 min) instead of "
-                         "the Riccati controller; falls back to Riccati if it fails")
+    ap.add_argument("--start", choices=["lmi", "riccati"], default="lmi",
+                    help="full-order start: the mixed H2/Hinf LMI (SGC97) of the start model "
+                         "(x_rms s.t. W_rob S and each u_rms; falls back to the Riccati controller "
+                         "where it is not verified), or the H2 Riccati controller")
+    ap.add_argument("--lmi-solver", default="CLARABEL",
+                    help="CVXPY solver of the LMI start (default Clarabel; e.g. SDPA from the "
+                         "separately installed, GPL, sdpa-multiprecision)")
     ap.add_argument("--lmi-solver-options", default="{}", help="JSON dict of solver options")
     ap.add_argument("--lmi-margin", type=float, default=1e-6, help="LMI strictness margin")
     args = ap.parse_args(argv)
@@ -97,7 +100,7 @@ def _run(args):
     params = ETLFParams(suspension=args.suspension, safety=args.safety, Wrob=args.modulus_margin,
                         Vu=args.dac_noise, platform_model=args.platform_model)
     lmi_options = None
-    if args.lmi_solver:
+    if args.start == "lmi":
         lmi_options = {"solver": args.lmi_solver, "margin": args.lmi_margin, "retry": False,
                        "solver_options": json.loads(args.lmi_solver_options)}
     d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter,

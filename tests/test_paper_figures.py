@@ -12,7 +12,7 @@ from conftest import data_file
 def test_pipeline_smoke(tmp_path, monkeypatch):
     monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
     from paper_figures.__main__ import main
-    rc = main(["--out", str(tmp_path)])              # the README's command (about 20 s)
+    rc = main(["--out", str(tmp_path)])              # the README's command (about 8 min)
     res = json.loads((tmp_path / "results.json").read_text())
     assert rc == 0, res["requirements"]
     for key in ("x_rms_m", "x_rms_model", "gamma_dac", "gamma_rob", "modulus_margin", "gain_margin",
@@ -35,17 +35,18 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert res["gamma_dac_curve"] <= 1.0
     # the README's table, pinned (a real regression moves these).  Measured on AMD EPYC,
     # OpenBLAS Haswell kernels, the design search on one BLAS thread (compare.etlf.design):
-    # from the neutral sizing, on the second-order-sections platform fit, the order-9 design
-    # (8 fails from every start tried); the same bits with and without slycot (the README's
-    # two commands)
-    assert res["controller_order"] == 9
-    assert res["x_rms_m"] == pytest.approx(7.69e-14, rel=0.05)
-    assert res["x_rms_model"] == pytest.approx(7.70e-14, rel=0.05)
-    assert res["gamma_dac"] == pytest.approx(0.847, abs=0.02)
+    # from the neutral sizing, on the second-order-sections platform fit, started from the
+    # mixed LMI (issue 13), the order-6 design (5 fails from every start tried; from the
+    # Riccati start the search had ended at order 9, 7.69e-14 m); the same bits with and
+    # without slycot (the README's two commands)
+    assert res["controller_order"] == 6
+    assert res["x_rms_m"] == pytest.approx(3.54e-16, rel=0.05)
+    assert res["x_rms_model"] == pytest.approx(3.81e-16, rel=0.05)
+    assert res["gamma_dac"] == pytest.approx(0.864, abs=0.02)
     # the DAC requirement against the curve and its fit move together (both set by Ka alone)
     assert res["gamma_dac_curve"] / res["gamma_dac"] == pytest.approx(0.890, abs=3e-3)
     assert 0.97 <= res["gamma_rob"] <= 1.0 and 0.25 <= res["modulus_margin"] <= 0.26
-    assert res["sizing"] == pytest.approx([7.79e-8, 1.18e-9, 7.75e-13], rel=0.05)
+    assert res["sizing"] == pytest.approx([7.97e-8, 8.59e-10, 2.75e-13], rel=0.05)
     # the platform filter is the well-conditioned one (issue 14), its error reported
     pf = res["platform_filter"]
     assert pf["form"] == "sections" and pf["states"] == 12
@@ -57,7 +58,18 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     # machine (compare.etlf.balance_actuators): the design sits on those bounds
     assert res["u_rms"] == pytest.approx([9.9, 9.9, 9.9], rel=1e-3)
     assert sum("u" in a and "rms" in a for a in res["active_constraints"]) == 3
-    assert res["start"]["source"] == "riccati" and res["start"]["balanced"]["alpha"][0] < 1
+    assert res["start"]["balanced"]["alpha"][0] < 1
+    # issue 13: the default start is the mixed LMI (Clarabel) of the start's synthesis model,
+    # verified there (every value at or below its certified bound, each constraint ≤ 1), its
+    # loss against the full plant's Riccati optimum reported (a lower bound of that cost)
+    lm = res["start"]["lmi"]
+    assert res["start"]["source"] == "lmi", lm["message"]
+    assert lm["status"] in ("optimal", "optimal_inaccurate") and "matched-inputs" in lm["routes"]
+    assert all(v <= b for v, b in zip(lm["values"], lm["bounds"])) and max(lm["bounds"][1:]) == 1
+    assert "1e-13" in lm["synthesis_model"]
+    assert lm["J_full_plant"] >= lm["J_riccati_optimum_full_plant"] * (1 - 1e-9)
+    assert lm["loss_vs_riccati_optimum"] == pytest.approx(
+        lm["J_full_plant"] / lm["J_riccati_optimum_full_plant"], rel=1e-12)
     # issue 14: order <= 10 by default, every closed-loop pole at Re <= -0.01 rad/s, the design
     # shaped by its constraints (the u_rms bounds above), and the order below fails a requirement
     assert res["closed_loop_max_real_pole"] <= -0.01
@@ -67,8 +79,8 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     assert below and not any(o["requirements_met"] for o in below)
     # the continuation's retries (design(retry=3)): a failed step is tuned again from at most
     # three other starts, each with three times the iterations, until one meets every
-    # requirement; on this run one did at orders 15, 14 and 9 (without them the search
-    # stops at 16)
+    # requirement; on this run one did at orders 17, 16, 14, 13, 11, 10, 8 and 6 (without them
+    # the search stops at 18)
     by_order = {}
     for o in res["orders"]:
         by_order.setdefault(o["order"], []).append(o)
