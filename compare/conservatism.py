@@ -71,7 +71,7 @@ def h2_dual_lower_bound(problem, maxiter=200):
         iw, iz, wi, wo = problem.channels[j]
         if g.kind != "H2":
             continue
-        if not (np.array_equal(iw, iw0) and np.allclose(wi, wi0, rtol=0, atol=0)):
+        if not (np.array_equal(iw, iw0) and np.array_equal(wi, wi0)):
             return None
         cons.append((iz, wo, g.bound))
     if not cons:
@@ -236,15 +236,11 @@ def problem_by_name(name):
     if name in ("etlf", "etlf-true-eps"):
         # the open-loop DAC channel (K-independent) and its states are left out of the LMI:
         # they are uncontrollable from u
-        from dataclasses import replace
-        from h2hinf.models import ETLFParams
-        from .etlf import lmi_problem, sized_gains, start_lmi_problem
-        E = etlf_problem()
+        from .etlf import lmi_problem, pipeline_lmi_problem
         if name == "etlf-true-eps":     # the true sensing noise, Ka at the neutral sizing
+            E = etlf_problem()
             return lmi_problem(E, E.Ka.initial)
-        # the pipeline's LMI problem: its synthesis model (ε = 1e-13), the start's balanced Ka
-        E_start = etlf_problem(replace(ETLFParams(), eps=1e-13))
-        return start_lmi_problem(E_start, sized_gains(E)[0])[0]
+        return pipeline_lmi_problem()[0]
     raise ValueError(f"unknown problem {name!r}: scherer-ex7, etlf, etlf-true-eps or "
                      "compleib:NAME")
 

@@ -462,13 +462,21 @@ def start_lmi_problem(E_start, Ka, K_riccati=None):
     The loop problem (:func:`lmi_problem`) of the start's synthesis model ``E_start`` at
     the gains ``Ka_lmi`` that the DAC balancing of the Riccati start on that model gives
     (:func:`balance_actuators` on ``E_start``: each u_rms at 99 % of its bound there; Ka is
-    not an LMI variable).  ``K_riccati``
-    defaults to the Riccati start of ``E_start`` at ``Ka``.
+    not an LMI variable).  ``K_riccati`` defaults to the Riccati start of ``E_start`` at
+    ``Ka``.
     """
     if K_riccati is None:
         K_riccati = _riccati_start(E_start, Ka)[0]
     _, Ka_lmi, _ = balance_actuators(E_start, K_riccati, Ka)
     return lmi_problem(E_start, Ka_lmi), Ka_lmi
+
+
+def pipeline_lmi_problem(params=ETLFParams(), start_eps=1e-13, sizing="neutral", data_path=None):
+    """The LMI problem of :func:`design` with ``lmi_options`` (the default pipeline's):
+    ``(problem, Ka_lmi)`` from :func:`start_lmi_problem` of the model with sensing noise
+    ``start_eps`` at the sizing's gains (:func:`sized_gains`; they do not depend on ε)."""
+    E_start = etlf_problem(replace(params, eps=start_eps), path=data_path)
+    return start_lmi_problem(E_start, sized_gains(E_start, sizing)[0])
 
 
 def riccati_bound(E, K, Ka):

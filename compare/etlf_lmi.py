@@ -43,11 +43,8 @@ from ._io import write_rows
 
 
 def _pure_h2_problem():
-    from dataclasses import replace
-    from h2hinf.models import ETLFParams, etlf_problem
-    from .etlf import sized_gains, start_lmi_problem
-    E = etlf_problem()
-    P, Ka = start_lmi_problem(etlf_problem(replace(ETLFParams(), eps=1e-13)), sized_gains(E)[0])
+    from .etlf import pipeline_lmi_problem
+    P, Ka = pipeline_lmi_problem()
     pl = P.plant
     wi, zi = ETLF.riccati_channel(pl)
     sysr = ct.ss(pl.A, np.hstack([pl.B1[:, wi], pl.B2]), np.vstack([pl.C1[zi], pl.C2]),

@@ -133,9 +133,10 @@ class _Scaled:
         ch = []
         # split: the input side of every goal by one common factor √g_0, the output side of
         # goal j by g_j/√g_0.  One factor for all inputs keeps the goals' LMIs sharing the
-        # same (X, Y): a per-goal input factor a_j is a congruence that rescales the shared
-        # Lyapunov matrix by a_j² in goal j's LMI only, which is not the same problem
-        # (Scherer Ex. 7, H2 s.t. H∞ ≤ 15: 12.77 instead of 11.4)
+        # same (X, Y): a per-goal input factor a_j (input_scales, times a_j in and 1/a_j out)
+        # rescales the shared Lyapunov matrix by a_j² in goal j's LMI only — another
+        # sufficient condition, not the same problem (Scherer Ex. 7, H2 s.t. H∞ ≤ 15: 12.77
+        # instead of 11.4), so it is asked for (matched_input_scales), never implied
         r0 = np.sqrt(gs[0]) if split else 1.0
         a = np.ones(len(gs)) if input_scales is None else np.asarray(input_scales, float)
         for j, (iw, iz, wi, wo) in enumerate(problem.channels):
@@ -204,7 +205,7 @@ def _balancing_map(Q, P, floor=1e-14):
     return R @ U / np.sqrt(sig)[None, :], sig
 
 
-def _riccati_anchor(problem, goal_scales, reg=1e-8, input_scales=None):
+def _riccati_anchor(problem, goal_scales, reg=1e-8):
     r"""State map from the H2 Riccati solutions of all goals' normalised channels.
 
     LQG balancing (Jonckheere & Silverman, IEEE TAC 28(10), 1983): with the
@@ -224,7 +225,7 @@ def _riccati_anchor(problem, goal_scales, reg=1e-8, input_scales=None):
     P = problem.plant
     if P.nx == 0:
         return None
-    S = _Scaled(problem, goal_scales, None, True, input_scales=input_scales)
+    S = _Scaled(problem, goal_scales, None, True)
     A, B2, C2 = S.A, S.B2, S.C2
     B1 = np.hstack([c["Bj"] for c in S.channels])
     C1 = np.vstack([c["Cj"] for c in S.channels])
@@ -739,8 +740,10 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         ``(X, Y)``.  ``"matched"`` (default, :func:`matched_input_scales`): a
         constraint whose inputs enter the plant where objective inputs enter
         gets their size (ET-LF's ``W_rob S``: ``d`` scaled to the sensing noise);
-        ``"none"``: all ones; or one positive factor per goal.  Where the
-        matched factors give no verified controller, the factors 1 are tried too.
+        ``"none"``: all ones; or one positive factor per goal (every solve's).
+        ``"matched"`` adds one first solve with those factors beside the plain
+        one; the better verified of the two leads the refinement, and the
+        fallback routes use the factors 1.
 
     Returns
     -------
@@ -900,8 +903,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             if nxt.X is None and cur.success:
                 # the solver failed at that anchor: the certificate of the controller it
                 # produced instead (consistent by construction), at that controller's value
-                cl = _closed_loop_anchor(problem, cur.K, [cur.values[0]] + bounds_c,
-                                         cur.input_scales)
+                cl = _closed_loop_anchor(problem, cur.K, [cur.values[0]] + bounds_c, a_k)
                 if cl is not None:
                     nxt = run(f"{tag}-closed-loop-{k + 1}", _lmi_anchor(*cl),
                               [cur.values[0]] + bounds_c, lyap=cl, input_scales=a_k)
