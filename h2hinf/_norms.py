@@ -31,6 +31,7 @@ controllability-Gramian route is measurably less accurate on disturbance-
 rejection loops with large internal cancellation (SEED_MODEL.md).
 """
 
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -38,7 +39,7 @@ import scipy.linalg as sla
 from scipy.linalg import lapack
 from scipy.optimize import minimize_scalar
 
-from ._exceptions import DimensionError
+from ._exceptions import DimensionError, NumericalWarning
 from ._lyapunov import lyap
 from ._stability import is_hurwitz
 from ._statespace import as_abcd, balance_states, scale_states
@@ -655,14 +656,92 @@ def h2_gramians(sys, gramians="Q", known_stable=False):
         return H2Info(np.inf, None, None, False)
     Qs, T = lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
     val2 = float(np.sum((Qs @ Bs) * Bs))
-    value = np.inf if np.any(D) else np.sqrt(max(val2, 0.0))
+    Ps = None
+    if not _gramian_consistent(Qs, val2):
+        # an indefinite Gramian (or a negative trace) is no H2 norm: a second opinion from
+        # the controllability Gramian, then the frequency integral
+        Ps, _ = lyap(As, Bs)
+        val2P = float(np.sum((Cs @ Ps) * Cs))
+        val2 = val2P if _gramian_consistent(Ps, val2P) else _h2_quadrature(As, Bs, Cs) ** 2
+    value = np.inf if np.any(D) else np.sqrt(val2)
     P = Q = None
     if "Q" in gramians:
         Q = Qs / d[:, None] / d[None, :]          # Q = D^-1 Q_s D^-1
     if "P" in gramians:
-        Ps, _ = lyap(As, Bs)
+        if Ps is None:
+            Ps, _ = lyap(As, Bs)
         P = d[:, None] * Ps * d[None, :]          # P = D P_s D
     return H2Info(value, P, Q, True)
+
+
+def _gramian_consistent(X, val2, rtol=1e-8):
+    r"""True when the Gramian ``X`` (a positive semidefinite matrix in exact arithmetic)
+    and the trace ``val2`` it gives are what a Gramian can be: ``val2 ≥ 0`` and
+    :math:`\lambda_{min}(X) \ge -\text{rtol}\,\lambda_{max}(X)` (rounding only)."""
+    if not np.isfinite(val2) or val2 < 0:
+        return False
+    if X.size == 0:
+        return True
+    if not np.all(np.isfinite(X)):
+        return False
+    dg = np.diag(X)
+    if dg.min() < -rtol * max(dg.max(), 0.0) or (dg.max() <= 0 and np.any(X)):
+        return False
+    ev = np.linalg.eigvalsh(X)
+    return bool(ev[0] >= -rtol * max(ev[-1], 0.0))
+
+
+def _h2_quadrature(A, B, C, rtol=1e-9):
+    r""":math:`\|G\|_2 = (\tfrac{1}{\pi}\int_0^\infty \|G(j\omega)\|_F^2 d\omega)^{1/2}`
+    by adaptive quadrature in :math:`u = \ln\omega`, split at the poles' frequencies and
+    half-power points (a stable, strictly proper system), with the analytic tails
+    :math:`\|G(0)\|_F^2\,\omega_{lo}` and :math:`\|CB\|_F^2/\omega_{hi}`.
+
+    The route when the Gramians are inconsistent (stiff, badly scaled systems): it forms
+    no Gramian.  Warns (:class:`NumericalWarning`) when the quadrature's error estimate
+    exceeds ``1e-6`` of the value.
+    """
+    from scipy.integrate import quad
+    n = A.shape[0]
+    lam = np.linalg.eigvals(A)
+    mag = np.abs(lam)
+    mag = mag[mag > 0]
+    if mag.size == 0:
+        mag = np.ones(1)
+    pts = set(np.log(mag))
+    for z in lam:
+        if abs(z.imag) > 0:
+            for k in (-10, -1, 0, 1, 10):
+                w = abs(z.imag) + k * abs(z.real)
+                if w > 0:
+                    pts.add(np.log(w))
+    lo, hi = np.log(mag.min()) - 14.0, np.log(mag.max()) + 14.0
+    edges = sorted(p for p in pts if lo < p < hi)
+    edges = [lo] + edges + [hi]
+    I = np.eye(n)
+
+    def g2(w):
+        try:
+            G = C @ np.linalg.solve(1j * w * I - A, B)
+        except np.linalg.LinAlgError:
+            return np.inf
+        return float(np.sum(G.real ** 2 + G.imag ** 2))
+
+    total, err = 0.0, 0.0
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")                 # the error estimate is checked below
+        for a, b in zip(edges[:-1], edges[1:]):
+            if b > a:
+                v, e = quad(lambda u: g2(np.exp(u)) * np.exp(u), a, b, epsrel=rtol, limit=200)
+                total, err = total + v, err + e
+    w_lo, w_hi = np.exp(lo), np.exp(hi)
+    total += g2(0.0) * w_lo if np.all(np.isfinite(A)) else 0.0
+    total += float(np.sum((C @ B) ** 2)) / w_hi
+    if not (np.isfinite(total) and err <= 1e-6 * max(total, 1e-300)):
+        warnings.warn(f"h2norm: the Gramians of this stiff system are inconsistent and the "
+                      f"frequency integral's error estimate is {err / max(total, 1e-300):.1e} "
+                      "relative: the value may be inaccurate", NumericalWarning, stacklevel=4)
+    return float(np.sqrt(max(total, 0.0) / np.pi))
 
 
 def h2norm(sys):

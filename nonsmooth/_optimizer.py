@@ -194,9 +194,18 @@ def _F(Ey, Ex, f_ref, mu):
     return max(a, b)
 
 
+def _better(Ea, Eb):
+    """True when ``Ea`` is a better point than ``Eb``: feasible with a lower objective, or
+    feasible where ``Eb`` is not, or (both infeasible) a smaller worst violation."""
+    fa, fb = Ea.cmax <= 0, Eb.cmax <= 0
+    if fa != fb:
+        return fa
+    return Ea.f < Eb.f if fa else Ea.cmax < Eb.cmax
+
+
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
                      f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10):
-    """Run the progress-function descent from an admissible ``x0``.
+    r"""Run the progress-function descent from an admissible ``x0``.
 
     Parameters
     ----------
@@ -207,8 +216,9 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         ``rejected=True`` once it has proved ``f(x) > f_max`` or a
         ``c_j(x) > c_max`` (the Armijo test then fails, as it would have), or
         return ``accepted=True`` once it has proved ``f ≤ f_max`` and every
-        ``c_j ≤ c_max`` (the test passes; the values are computed afterwards,
-        with the pieces).
+        ``c_j ≤ c_max``.  An early acceptance is a shortcut only: the accepted point is
+        evaluated in full and the Armijo test repeated on its values before the step is
+        taken, so a wrong early decision costs a backtrack, never a rise of ``F``.
     x0, lower, upper : ndarray
         Start and box bounds (``x0`` is projected into the box).
     stop : callable, optional
@@ -221,33 +231,50 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
 
     Returns
     -------
-    dict with ``x``, ``E`` (final evaluation), ``status``, ``message``, ``nit``,
-    ``nfev``, ``history`` (list of ``(f, cmax)``).
+    dict
+        ``x``, ``E`` — the *best* point met (a feasible one with the lowest ``f``; where
+        none is feasible, the one with the smallest violation ``c(x)``), never worse than
+        an admissible start —, ``status``, ``message``, ``nit``, ``nfev``, ``history``
+        (list of ``(f, cmax)`` of the accepted iterates), ``stationarity`` (the last
+        predicted decrease :math:`-\theta` of the tangent program, ``nan`` before the
+        first), ``convergence`` (``"stationary"``, ``"relative_progress"``, ``"stop"`` or
+        ``None``) and ``best_iteration`` (the index of the returned point in ``history``).
+
+    Notes
+    -----
+    Along the accepted iterates a feasible ``x`` is followed by a feasible ``y`` with
+    :math:`f(y) \le f(x) + 10^{-4} t \theta f_{ref} < f(x)` (the Armijo test on the first
+    branch of :math:`F` with :math:`c(x)_+ = 0`): the objective never rises on feasible
+    iterates.
     """
     x = np.clip(np.asarray(x0, float), lower, upper)
     E = evaluate(x, True)
     nfev = 1
     if not E.ok:
         return dict(x=x, E=E, status="unstable_start", nit=0, nfev=nfev, history=[],
-                    message="start point is not admissible (closed loop unstable)")
+                    message="start point is not admissible (closed loop unstable)",
+                    stationarity=np.nan, convergence=None, best_iteration=0)
     f_ref = f_ref or max(abs(E.f), 1e-300)
     n = x.size
     Hinv = np.eye(n)
     eps_k = eps
     history = [(E.f, E.cmax)]
+    best_x, best_E, best_i = x, E, 0
     prev = None
     status, message = "maxiter", f"iteration limit ({maxiter}) reached"
+    convergence, stationarity = None, np.nan
     it = 0
     for it in range(1, maxiter + 1):
         if stop is not None and stop(E):
-            status, message = "converged", "stopping criterion met"
+            status, message, convergence = "converged", "stopping criterion met", "stop"
             break
         v, G = _pieces_of_F(E, f_ref, mu, eps_k)
         if v.size == 0:
             if E.f_pieces or any(E.c_pieces):
                 status, message = "stalled", "no active piece has a finite gradient"
             else:
-                status, message = "converged", "no active pieces"
+                status, message, convergence = "converged", "no active pieces", "stationary"
+                stationarity = 0.0
             break
         if prev is None:
             # (re)start: scale the identity so that the first step moves x by ~0.1
@@ -274,14 +301,16 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         d[(x <= lower) & (d < 0)] = 0.0
         d[(x >= upper) & (d > 0)] = 0.0
         theta = float(np.max(v + G.T @ d)) if G.size else 0.0
+        if np.isfinite(theta):
+            stationarity = max(-theta, 0.0)
         if not np.isfinite(theta) or theta > -tol or np.linalg.norm(d) <= tol * (1 + np.linalg.norm(x)):
             if prev is not None:
                 # model exhausted with curvature: restart from the identity once
                 Hinv = np.eye(n)
                 prev = None
                 continue
-            status, message = "converged", (f"stationary: predicted decrease {-theta:.2e} "
-                                            f"≤ tol {tol:.1e}")
+            status, message, convergence = "converged", (
+                f"stationary: predicted decrease {-theta:.2e} ≤ tol {tol:.1e}"), "stationary"
             break
         t = 1.0
         accepted = False
@@ -292,8 +321,13 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             Ey = evaluate(y, False, reject=(E.f + f_ref * (thr + mu * cp_x), cp_x + thr))
             nfev += 1
             if Ey.accepted or _F(Ey, E, f_ref, mu) <= thr:
-                accepted = True
-                break
+                # the test again on the full values (with the pieces the next step needs):
+                # an early acceptance that the values do not confirm is a backtrack
+                Ey = evaluate(y, True)
+                nfev += 1
+                if Ey.ok and _F(Ey, E, f_ref, mu) <= thr:
+                    accepted = True
+                    break
             t *= 0.5
         if not accepted:
             if prev is not None:
@@ -308,14 +342,17 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             status, message = "stalled", "line search found no decrease of the progress function"
             break
         eps_k = eps
-        Ey = evaluate(y, True)
-        nfev += 1
         prev = (y - x, g_agg)
         x, E = y, Ey
         history.append((E.f, E.cmax))
+        if _better(E, best_E):
+            best_x, best_E, best_i = x, E, len(history) - 1
         if (ftol > 0 and len(history) > window and E.cmax <= 0 and history[-1 - window][1] <= 0
                 and history[-1 - window][0] - E.f <= ftol * abs(E.f)):
-            status, message = "converged", (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} "
-                                            f"≤ ftol {ftol:.0e} over the last {window} steps")
+            status, convergence = "converged", "relative_progress"
+            message = (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} "
+                       f"≤ ftol {ftol:.0e} over the last {window} steps")
             break
-    return dict(x=x, E=E, status=status, message=message, nit=it, nfev=nfev, history=history)
+    return dict(x=best_x, E=best_E, status=status, message=message, nit=it, nfev=nfev,
+                history=history, stationarity=stationarity, convergence=convergence,
+                best_iteration=best_i)

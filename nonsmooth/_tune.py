@@ -348,10 +348,63 @@ def _reduced_start(K, order, nu, ny):
     return A2, B2, C2, Dk
 
 
-def _random_start(rng, plant, order):
+def _block_gains(plant, omegas):
+    """``(g11, g12, g21, g22)``: the largest σ̄ of the plant's blocks ``P_zw, P_zu, P_yw,
+    P_yu`` over the frequencies ``omegas`` (points where ``jωI − A`` is singular are
+    skipped; a static plant is its ``D``)."""
+    pl = plant
+    blocks = ((pl.C1, pl.B1, pl.D11), (pl.C1, pl.B2, pl.D12), (pl.C2, pl.B1, pl.D21),
+              (pl.C2, pl.B2, pl.D22))
+    g = np.zeros(4)
+    n = pl.A.shape[0]
+    for w in (omegas if n else [0.0]):
+        try:
+            X = np.linalg.solve(1j * w * np.eye(n) - pl.A, np.hstack([pl.B1, pl.B2])) if n \
+                else np.zeros((0, pl.B1.shape[1] + pl.B2.shape[1]))
+        except np.linalg.LinAlgError:
+            continue
+        Xw, Xu = X[:, :pl.B1.shape[1]], X[:, pl.B1.shape[1]:]
+        for i, (C, B, D) in enumerate(blocks):
+            M = C @ (Xw if B is pl.B1 else Xu) + D
+            if M.size and np.all(np.isfinite(M)):
+                g[i] = max(g[i], np.linalg.norm(M, 2))
+    return g
+
+
+def _start_scale(plant):
+    """The gain scale ``s`` of a random start (``D_K ~ s``, ``B_K C_K ~ s ρ``), from
+    quantities every plant has.
+
+    Where the controls reach the measurements (``B2``, ``C2`` non-zero) it is
+    ``max(‖A‖, 1e-3) / (‖B2‖ ‖C2‖)``, a loop gain of order one at the plant's
+    frequency scale ``‖A‖``.  Otherwise (a static plant, ``B2 = 0`` or ``C2 = 0``: a
+    measured-disturbance feedforward, a loop closed only through ``D22``) the loop
+    gain is ``1/σ̄(P_yu)`` sampled at ``ω ∈ {0.1ρ, ρ, 10ρ}``, or, where ``P_yu ≡ 0``
+    (nothing loops back), the feedforward's scale ``σ̄(P_zw)/(σ̄(P_zu) σ̄(P_yw))`` — the
+    size of ``K = −P_zu⁺ P_zw P_yw⁺`` that cancels the disturbance —, and 1 where
+    neither exists.
+    """
     A, B2, C2 = plant.A, plant.B2, plant.C2
     na = np.linalg.norm(A, 2) if A.size else 1.0
-    s = max(na, 1e-3) / max(np.linalg.norm(B2, 2) * np.linalg.norm(C2, 2), 1e-300)
+    rho = max(na, 1e-3)
+    bc = (np.linalg.norm(B2, 2) * np.linalg.norm(C2, 2)) if B2.size and C2.size else 0.0
+    if bc > 0 and np.isfinite(rho / bc) and rho / bc < 1e150:
+        return rho / bc
+    g11, g12, g21, g22 = _block_gains(plant, [0.1 * rho, rho, 10 * rho])
+    if g22 > 0 and 1.0 / g22 < 1e150:
+        return 1.0 / g22
+    if g12 > 0 and g21 > 0:
+        s = (g11 if g11 > 0 else 1.0) / (g12 * g21)
+        if np.isfinite(s) and 0 < s < 1e150:
+            return s
+    return 1.0
+
+
+def _random_start(rng, plant, order):
+    """A random stable-looking controller of the given order at the plant's gain scale
+    (:func:`_start_scale`)."""
+    na = np.linalg.norm(plant.A, 2) if plant.A.size else 1.0
+    s = _start_scale(plant)
     rho = max(na, 1e-3)
     Ak = -rho * (np.eye(order) + 0.3 * rng.standard_normal((order, order)))
     Bk = np.sqrt(s * rho) * rng.standard_normal((order, plant.ny))
@@ -387,7 +440,8 @@ def _run_start(problems, structure, K0, blocks0, label, opts):
     return {"start": label, "status": _STATUS[out["status"]], "message": out["message"],
             "x": out["x"], "f": E.f, "cmax": E.cmax, "nit": out["nit"], "nfev": out["nfev"],
             "history": out["history"], "seconds": time.perf_counter() - t0, "cmap": cmap,
-            "stabilised": stab_info is not None}
+            "stabilised": stab_info is not None, "stationarity": out["stationarity"],
+            "convergence": out["convergence"], "best_iteration": out["best_iteration"]}
 
 
 def _h2_feedthrough_mask(problem):
@@ -667,7 +721,9 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
                           blocks={b.name: v for b, v in zip(problem.blocks, blocks)},
                           nit=sum(r["nit"] for r in runs), time=time.perf_counter() - t0,
                           starts=[{k: v for k, v in r.items() if k not in ("x", "cmap")} for r in runs],
-                          best_start=best["start"], order=order)
+                          best_start=best["start"], order=order,
+                          convergence=best.get("convergence"),
+                          stationarity=best.get("stationarity", np.nan))
     res.abscissa = max(e["abscissa"] for e in evs)
     res.fixed_poles = ev["fixed_poles"]
     if pid is not None:
