@@ -41,7 +41,7 @@ from scipy.signal import sosfreqz
 from threadpoolctl import threadpool_limits
 
 import nonsmooth
-from h2hinf import (H2, H2HinfError, Problem, balred, check_float,
+from h2hinf import (H2, H2HinfError, Problem, SynthesisResult, check_float,
                     export_controller, freqresp, hinfnorm, reduce_controller, riccati_h2)
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
@@ -138,8 +138,9 @@ def _one_blas_thread(f):
 
 
 @_one_blas_thread
-def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, progress=print,
-           lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral", retry=3):
+def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None, progress=print,
+           lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral", retry=3,
+           ftol=1e-3):
     """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.
 
     Parameters
@@ -151,14 +152,13 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
         tune ends infeasible) and returns that design whatever it meets; above it, the
         ``k_min`` design, padded, starts the tune at ``order``.
     maxiter : int
-        Iterations of :func:`nonsmooth.tune` per order.
+        Iteration safeguard of each :func:`nonsmooth.tune` (each tune normally stops on its
+        stationarity or relative-progress test first).
+    ftol : float
+        Relative-progress test of each tune (:func:`nonsmooth.design_search`).
     retry : int
-        Other starts tried when a tune of the continuation fails a requirement (at most
-        this many, each with ``retry × maxiter`` iterations, the first that meets every
-        requirement taken): the same start (unless it was unstable), the designs of the
-        higher orders (nearest first, the parent excluded) and the full-order start, each
-        reduced to the order (at ``k_min`` itself: the same start only).  0: stop at the
-        first failure.
+        Other starts tried when a step of the order search fails a requirement
+        (:func:`nonsmooth.design_search`); 0: stop at the first failure.
     min_decay : float
         Damping floor [rad/s]: every closed-loop pole at Re ≤ −min_decay, a hard
         constraint of the tune and a requirement of :func:`verify` (0: only the tuner's
@@ -190,14 +190,10 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
 
     Notes
     -----
-    The start is reduced by :func:`h2hinf.reduce_controller` (balanced truncation with the
-    loop's stability weight) to the lowest order ``k_min`` whose loop meets every goal; the
-    tune at ``k_min`` keeps K and Ka feasible; then the order-k design, reduced by one state,
-    starts the order-(k − 1) tune while the designs meet every requirement (:func:`verify`,
-    against the data curves).  A truncation by one state can drop what the loop needs
-    (on the default model the order-15 tune from the order-16 design's truncation ends
-    infeasible after 40 and 120 iterations; from the full-order start reduced to 15 it meets
-    every requirement): a failed step is retried from the other starts of ``retry``.
+    Stages 3-5 are :func:`nonsmooth.design_search` (weighted reduction to the lowest order
+    whose loop meets every goal, converged tunes, the order search with retries), with the
+    requirements of :func:`verify` as its ``accept`` and :func:`balance_actuators` as its
+    ``polish``.
     """
     retry = int(check_float(retry, "retry", low=0))
     min_decay = check_float(min_decay, "min_decay", low=0.0)
@@ -215,7 +211,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
     progress(f"[sizing] Ka start {np.array2string(Ka, precision=3)} N/V: {why} "
              f"(open-loop DAC peak {min(g_dac, 0.99):.3f} of W_dac^-1)")
 
-    t0 = time.perf_counter()
+    t0 = t_start = time.perf_counter()
     E_start = E if start_eps is None else etlf_problem(replace(params, eps=start_eps), path=data_path)
     K_full, ric_info = _riccati_start(E_start, Ka)[:2]
     start = {"source": "riccati", "model": f"sensing noise ε = {E_start.params.eps:g} m/√Hz"
@@ -256,117 +252,40 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=40, data_path=None, 
                          "Ka": [float(x) for x in Ka]}
     progress(f"[balance] start's u_rms brought to 99 % of the bound: Ka "
              f"{np.array2string(Ka, precision=3)} N/V (alpha {np.array2string(alpha, precision=3)})")
-    P0 = prob.with_blocks([Ka])
-
-    def reduced(K, Ka_k, k):
-        try:
-            return reduce_controller(prob, K, k, block_values=[Ka_k])
-        except H2HinfError:                       # an order the reduction cannot reach
-            return None
-
-    k_min = None
-    for k in range(1, K_full.nstates + 1):
-        Kr = reduced(K_full, Ka, k)
-        if Kr is not None and P0.evaluate(Kr)["feasible"]:
-            k_min = k
-            break
-    if k_min is None:
-        k_min = K_full.nstates                  # no reduction meets every goal
-    target = order
-    first = k_min
-    K_start = reduced(K_full, Ka, first)
-    if K_start is None:
-        K_start = balred(K_full, first)
-    times["start"] = time.perf_counter() - t0
-    ev0 = P0.evaluate(K_start)
-    progress(f"[start] {start['source']} controller ({K_full.nstates} states, {start['model']}) "
-             f"reduced to {first} (lowest order whose weighted truncation meets every goal: "
-             f"{k_min}); feasible={ev0['feasible']} ({times['start']:.1f} s)")
-
     t0 = time.perf_counter()
     floor = -min_decay if min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
-    orders = []
 
-    def run(k, K0, Ka0, budget=maxiter):
-        tk = time.perf_counter()
-        r = nonsmooth.tune(prob, order=k, start=K0, seed=seed, maxiter=budget,
-                           block_start=[Ka0], max_abscissa=floor)
-        if r.goals_met:
-            # the tuner stops before the flat direction of each actuator's scaling: taken exactly
-            Kb, Kab, _ = balance_actuators(E, r.K, r.blocks["Ka"])
-            evb = prob.evaluate(Kb, block_values=[Kab])
-            # the objective falls along it by the DAC noise's share (~1e-8 relative here), below
-            # the H2 norm's own accuracy on this plant: accepted unless it rises beyond that
-            if evb["feasible"] and evb["values"][0] <= r.values[0] * (1 + 1e-6):
-                r.K, r.blocks["Ka"], r.values = Kb, Kab, evb["values"]
-                r.balanced = True
-        v = verify(E, r.K, r.blocks["Ka"], data_path=data_path, min_decay=min_decay) \
-            if r.goals_met else None
-        met = v is not None and all(v["requirements"].values())
-        orders.append(_order_record(k, r, time.perf_counter() - tk) | {"requirements_met": met,
-                                                                        "maxiter": budget})
-        progress(f"[tune] order {k} ({budget} iterations): {r.status}, every requirement met: "
-                 f"{met} ({orders[-1]['seconds']:.1f} s)")
-        return r, met
+    def polish(r):
+        # the tuner stops before the flat direction of each actuator's scaling: taken exactly
+        Kb, Kab, _ = balance_actuators(E, r.K, r.blocks["Ka"])
+        evb = prob.evaluate(Kb, block_values=[Kab])
+        # the objective falls along it by the DAC noise's share, below the H2 norm's own
+        # accuracy on this plant: accepted unless it rises beyond that
+        if evb["feasible"] and evb["values"][0] <= r.values[0] * (1 + 1e-6):
+            r.K, r.blocks["Ka"], r["values"] = Kb, Kab, evb["values"]
+            r.balanced = True
+        return r
 
-    def _alternatives(k, failed):
-        """Other starts of a failed step down to order k, at most ``retry`` of them: the same
-        start with ``retry`` × the budget (unless it was unstable: the budget does not
-        change that), then the met designs of higher orders (nearest first, the parent
-        excluded) and the full-order start, each reduced to k."""
-        out = []
-        if failed.status != "unstable":
-            out.append((K_k, Ka_k, retry * maxiter))
-        parents = [(r.K, r.blocks["Ka"]) for kk, r, m in reversed(chain) if m][1:]
-        # (at the lowest reduced start itself the full-order start's reduction is that start)
-        for Kp, Kap in parents + ([(K_full, Ka)] if k < first else []):
-            Kr = reduced(Kp, Kap, k)
-            if Kr is not None:
-                out.append((Kr, Kap, retry * maxiter))
-        return out[:retry]
+    def accept(K, blocks):
+        v = verify(E, K, blocks[0], data_path=data_path, min_decay=min_decay)
+        return all(v["requirements"].values())
 
-    # continuation: the order-k design, reduced by one state with the loop's weight, starts the
-    # order-(k - 1) tune, while the designs meet every requirement (or down to a given order)
-    k, K_k, Ka_k = first, K_start, Ka
-    chain = []
-    while k >= 1:
-        rk, met = run(k, K_k, Ka_k)
-        if not met:
-            for K_alt, Ka_alt, budget in _alternatives(k, rk):
-                r2, met2 = run(k, K_alt, Ka_alt, budget=budget)
-                if met2:
-                    rk, met = r2, met2
-                    break
-        chain.append((k, rk, met))
-        if (target is None and not met) or (target is not None and k <= target) or \
-                (target is not None and target > first):
-            break
-        if not rk.goals_met:
-            break
-        K_next = reduced(rk.K, rk.blocks["Ka"], k - 1)
-        if K_next is None:
-            break
-        k, K_k, Ka_k = k - 1, K_next, rk.blocks["Ka"]
-    if target is not None and target > first and chain[0][1].goals_met:
-        # above the lowest reduced start: the k_min design, padded, starts the tune (its objective
-        # is never worse; the band x_rms against the data may be)
-        rk, met = run(target, chain[0][1].K, chain[0][1].blocks["Ka"])
-        chain.append((target, rk, met))
-    good = [(k, r) for k, r, met in chain if met]
-    if target is not None:
-        order, res = chain[-1][:2]
-        source = "nonsmooth.tune" + ("" if chain[-1][2] else " (a requirement fails at this order)")
-    elif good:
-        order, res = good[-1]                   # the lowest order meeting every requirement
-        source = "nonsmooth.tune"
-    else:
-        order, res = chain[0][:2]
-        source = "nonsmooth.tune (no order met every requirement)"
-    times["tune"] = time.perf_counter() - t0
-    return Design(E=E, K=res.K, Ka=np.asarray(res.blocks["Ka"]), tune=res, K_full=K_full,
-                  order=order, k_min=k_min, orders=orders, riccati=ric_info, times=times,
+    s = nonsmooth.design_search(
+        prob, SynthesisResult(K=K_full, blocks={"Ka": Ka}), order=order, maxiter=maxiter,
+        ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
+        max_abscissa=floor)
+    times["start"] = time.perf_counter() - t_start + s.times["start"]
+    times["tune"] = s.times["tune"]
+    res = s.tune
+    ev0 = prob.evaluate(reduce_controller(prob, K_full, s.k_min, block_values=[Ka]),
+                        block_values=[Ka]) if s.k_min < K_full.nstates else \
+        prob.evaluate(K_full, block_values=[Ka])
+    source = "nonsmooth.design_search" + ("" if s.success else
+                                          " (no order met every requirement)")
+    return Design(E=E, K=s.K, Ka=np.asarray(s.blocks["Ka"]), tune=res, K_full=K_full,
+                  order=s.order, k_min=s.k_min, orders=s.orders, riccati=ric_info, times=times,
                   start=start, controller_source=source, start_values=ev0["values"],
-                  min_decay=min_decay)
+                  min_decay=min_decay, search=s)
 
 
 class Design(OptimizeResult):

@@ -1,10 +1,12 @@
 """Non-smooth fixed-order refinement (Apkarian–Noll style).
 
-``nonsmooth.tune(problem, order=k, start=lmi_result, starts=N, seed=s)``
+``nonsmooth.tune(problem, order=k, start=lmi_result, starts=N, seed=s)``; the whole chain
+(LMI start, weighted reduction, tune, order search): ``nonsmooth.design_search(problem)``
 """
 
 from ._closedloop import Structure
 from ._pid import PIDF
+from ._search import design_search
 from ._tune import DEFAULT_MIN_DECAY, tune
 
-__all__ = ["tune", "Structure", "PIDF", "DEFAULT_MIN_DECAY"]
+__all__ = ["tune", "design_search", "Structure", "PIDF", "DEFAULT_MIN_DECAY"]

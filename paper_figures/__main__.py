@@ -50,7 +50,12 @@ def main(argv=None):
     ap.add_argument("--order", type=int, default=None,
                     help="controller order (default: the lowest order meeting every requirement, "
                          "by continuation from the lowest reduced start that meets every goal)")
-    ap.add_argument("--maxiter", type=int, default=40, help="non-smooth iterations per order")
+    ap.add_argument("--maxiter", type=int, default=200,
+                    help="iteration safeguard of each tune (each tune stops on its stationarity "
+                         "or relative-progress test first)")
+    ap.add_argument("--ftol", type=float, default=1e-3,
+                    help="relative-progress test of each tune: stop when the objective fell by "
+                         "at most this fraction over the last 10 feasible steps")
     ap.add_argument("--min-decay", type=float, default=0.01,
                     help="damping floor: every closed-loop pole at Re <= -min_decay [rad/s] "
                          "(0: only the tuner's 1e-7)")
@@ -103,7 +108,7 @@ def _run(args):
     if args.start == "lmi":
         lmi_options = {"solver": args.lmi_solver, "margin": args.lmi_margin, "retry": False,
                        "solver_options": json.loads(args.lmi_solver_options)}
-    d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter,
+    d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter, ftol=args.ftol,
                lmi_options=lmi_options, min_decay=args.min_decay, start_eps=args.start_eps,
                sizing=args.sizing)
     t0 = time.perf_counter()
@@ -148,7 +153,9 @@ def _run(args):
         "headline": "x_rms of the whole closed-loop mirror motion (seismic from x_m, DAC, sensing) "
                     "over the band; requirements checked against x_m and the ET-D-LF curve",
         "tune": {"status": d["tune"].status, "message": d["tune"].message,
-                 "values": d["tune"].values, "nit": d["tune"].nit},
+                 "values": d["tune"].values, "nit": d["tune"].nit,
+                 "convergence": d["tune"].get("convergence"),
+                 "stationarity": d["tune"].get("stationarity")},
         "start_values": d["start_values"],
         "stage_seconds": d["times"], "paper": PAPER,
         "parameters": {k: getattr(params, k) for k in params.__dataclass_fields__},

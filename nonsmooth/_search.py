@@ -1,0 +1,230 @@
+r"""``nonsmooth.design_search``: the chain from a full-order start to the lowest order.
+
+LMI full order → weighted reduction → fixed-order tune → order search, for any
+:class:`h2hinf.Problem`:
+
+1. *start*: a full-order controller (``start``; default :func:`lmi.synthesize` of the
+   problem, verified);
+2. *reduction*: :func:`h2hinf.reduce_controller` (balanced truncation with the loop's
+   stability weight) to the lowest order :math:`k_{min}` whose loop meets every goal;
+3. *tune*: :func:`nonsmooth.tune` at :math:`k_{min}`, stopped by its stationarity test or
+   by relative progress (``ftol``), the budget a safeguard only;
+4. *order search*: the order-:math:`k` design reduced by one state starts the
+   order-:math:`(k-1)` tune while the designs meet every requirement; a step that fails is
+   tried again from other starts (the same start with a larger budget, the designs of the
+   higher orders and the full-order start, each reduced to :math:`k-1`); the lowest order
+   at which any start meets every requirement is the result;
+5. *convergence*: where the chosen design's tune ended on its budget, it is tuned again from
+   itself until a convergence test stops it (kept where it still meets every requirement).
+
+A requirement beyond the problem's goals (a check against measured data, a sampled-loop
+test) is ``accept``; a closed-form step after each tune (a flat direction the tuner does not
+see, such as the actuator scaling of :func:`compare.etlf.balance_actuators`) is ``polish``.
+"""
+
+import time
+
+import numpy as np
+
+from h2hinf import (H2HinfError, Problem, SynthesisResult, balred, check_float,
+                    check_int, reduce_controller)
+
+from ._tune import tune
+
+__all__ = ["design_search"]
+
+
+def _blocks_list(problem, blocks):
+    return None if not problem.blocks else [np.asarray(blocks[b.name], float)
+                                            for b in problem.blocks]
+
+
+def design_search(problem, start=None, *, order=None, maxiter=200, ftol=1e-3, retry=3,
+                  seed=0, accept=None, polish=None, lmi_options=None, progress=None,
+                  **tune_options):
+    r"""The lowest-order controller meeting every requirement, from a full-order start.
+
+    Parameters
+    ----------
+    problem : h2hinf.Problem
+        Plant, goals and tunable blocks.
+    start : control.StateSpace or h2hinf.SynthesisResult, optional
+        The full-order start (a result's ``blocks`` start the blocks).  Default:
+        :func:`lmi.synthesize(problem, **lmi_options) <lmi.synthesize>`, which must verify.
+    order : int, optional
+        Search no lower than this order (and tune at it when it is above
+        :math:`k_{min}`).  Default: as low as the requirements allow.
+    maxiter : int
+        Iteration safeguard of each tune (a tune normally ends on its stationarity or
+        relative-progress test first).
+    ftol : float
+        Relative-progress test of each tune: stop when the objective fell by at most
+        ``ftol`` (relative) over the last 10 feasible steps.
+    retry : int
+        Other starts tried when a step down fails (at most this many).
+    seed : int
+        Seed passed to :func:`nonsmooth.tune` (the search itself is deterministic).
+    accept : callable, optional
+        ``accept(K, blocks) -> bool``: a requirement beyond the goals, checked on each
+        design that meets the goals (default: the goals only).
+    polish : callable, optional
+        ``polish(result) -> result``: applied to each tune's result that meets the goals.
+    lmi_options : dict, optional
+        Keyword arguments of :func:`lmi.synthesize` when ``start`` is not given.
+    progress : callable, optional
+        ``progress(str)`` receives one line per stage (e.g. ``print``).
+    **tune_options
+        Passed to :func:`nonsmooth.tune` (``max_abscissa``, ``tol``, ``structure`` ...).
+
+    Returns
+    -------
+    h2hinf.SynthesisResult
+        ``K``, ``blocks``, ``values``, ``order``, ``success`` (every requirement met by the
+        returned design), ``status`` and ``message`` of the final tune, ``convergence`` and
+        ``stationarity`` (its stop test and measure), ``k_min`` (the lowest order whose
+        reduced start meets every goal), ``orders`` (one record per tune: order, start,
+        status, convergence, values, iterations, seconds, requirements met), ``tune``
+        (the final tune's result), ``K_full`` and ``start_source``, ``times``.
+
+    Raises
+    ------
+    H2HinfError
+        ``start`` not given and the LMI start does not verify.
+    """
+    if not isinstance(problem, Problem):
+        raise H2HinfError(f"design_search takes an h2hinf.Problem; got {type(problem).__name__}")
+    order = check_int(order, "order", low=1, allow_none=True)
+    maxiter = check_int(maxiter, "maxiter", low=1)
+    retry = check_int(retry, "retry", low=0)
+    ftol = check_float(ftol, "ftol", low=0.0)
+    say = progress or (lambda s: None)
+    times = {}
+    t0 = time.perf_counter()
+    source = "given"
+    if start is None:
+        import lmi
+        r0 = lmi.synthesize(problem, **(lmi_options or {}))
+        if not r0.success:
+            raise H2HinfError(f"the LMI start did not verify ({r0.status}): {r0.message}; give "
+                              "a start controller (start=...)")
+        start, source = r0, "lmi"
+        say(f"[start] LMI: bounds {np.round(r0.bounds, 4).tolist()}, values "
+            f"{np.round(r0.values, 4).tolist()}")
+    if isinstance(start, SynthesisResult):
+        blocks0 = start.get("blocks") or {}
+        K_full = start.K
+    else:
+        blocks0, K_full = {}, start
+    blocks_full = [np.asarray(blocks0.get(b.name, b.initial), float) for b in problem.blocks]
+    bv = blocks_full or None
+    P0 = problem.with_blocks(blocks_full) if problem.blocks else problem
+
+    def reduced(K, blocks, k):
+        try:
+            return reduce_controller(problem, K, k, block_values=blocks or None)
+        except H2HinfError:
+            return None
+
+    k_min = None
+    for k in range(1, K_full.nstates + 1):
+        Kr = reduced(K_full, bv, k)
+        if Kr is not None and P0.evaluate(Kr)["feasible"]:
+            k_min = k
+            break
+    if k_min is None:
+        k_min = K_full.nstates
+    K_start = reduced(K_full, bv, k_min)
+    if K_start is None:
+        K_start = balred(K_full, k_min)
+    times["start"] = time.perf_counter() - t0
+    say(f"[reduce] full-order start ({K_full.nstates} states) reduced to {k_min}: the lowest "
+        f"order whose weighted truncation meets every goal ({times['start']:.1f} s)")
+
+    t0 = time.perf_counter()
+    records = []
+
+    def run(k, K0, blocks, budget, label):
+        tk = time.perf_counter()
+        r = tune(problem, order=k, start=K0, seed=seed, maxiter=budget, ftol=ftol,
+                 block_start=blocks or None, **tune_options)
+        if r.goals_met and polish is not None:
+            r = polish(r)
+        met = bool(r.success) and (accept is None or bool(accept(r.K, _blocks_list(problem, r.blocks))))
+        records.append({"order": k, "start": label, "status": r.status,
+                        "convergence": r.get("convergence"),
+                        "stationarity": float(r.get("stationarity", np.nan)),
+                        "values": [float(v) for v in r.values], "nit": int(r.nit),
+                        "maxiter": budget, "seconds": time.perf_counter() - tk,
+                        "requirements_met": met})
+        say(f"[tune] order {k} from {label}: {r.status}"
+            + (f" ({r.convergence})" if r.get("convergence") else "")
+            + f", {r.nit} iterations, objective {r.values[0]:.4g}, every requirement met: {met} "
+              f"({records[-1]['seconds']:.1f} s)")
+        return r, met
+
+    chain = []                     # (order, result, met)
+
+    def alternatives(k, failed, K_k, bl_k):
+        out = []
+        if failed.status != "unstable":
+            out.append((K_k, bl_k, (retry + 1) * maxiter, "the same start, a larger budget"))
+        parents = [(r.K, _blocks_list(problem, r.blocks), kk) for kk, r, m in reversed(chain)
+                   if m][1:]
+        for Kp, blp, kk in parents:
+            Kr = reduced(Kp, blp, k)
+            if Kr is not None:
+                out.append((Kr, blp, maxiter, f"the order-{kk} design reduced"))
+        if k < k_min:
+            Kr = reduced(K_full, bv, k)
+            if Kr is not None:
+                out.append((Kr, bv, maxiter, "the full-order start reduced"))
+        return out[:retry]
+
+    k, K_k, bl_k, label = k_min, K_start, bv, "the reduced full-order start"
+    while k >= 1:
+        rk, met = run(k, K_k, bl_k, maxiter, label)
+        if not met:
+            for K_alt, bl_alt, budget, lab in alternatives(k, rk, K_k, bl_k):
+                r2, m2 = run(k, K_alt, bl_alt, budget, lab)
+                if m2:
+                    rk, met = r2, m2
+                    break
+        chain.append((k, rk, met))
+        if not met or (order is not None and k <= order) or k == 1:
+            break
+        K_next = reduced(rk.K, _blocks_list(problem, rk.blocks), k - 1)
+        if K_next is None:
+            break
+        k, K_k, bl_k = k - 1, K_next, _blocks_list(problem, rk.blocks)
+        label = f"the order-{k + 1} design reduced"
+    if order is not None and order > k_min and chain[0][2]:
+        r0_ = chain[0][1]
+        rk, met = run(order, r0_.K, _blocks_list(problem, r0_.blocks), maxiter,
+                      f"the order-{k_min} design padded")
+        chain.append((order, rk, met))
+    good = [(kk, r) for kk, r, m in chain if m]
+    if good:
+        korder, res = good[-1]
+    else:
+        korder, res = chain[0][:2]
+    # the chosen design converged: tuned again from itself while its tune ended on the budget
+    for _ in range(3):
+        if res.get("convergence") is not None or not good:
+            break
+        r2, m2 = run(korder, res.K, _blocks_list(problem, res.blocks), maxiter,
+                     f"the order-{korder} design (convergence)")
+        if not m2 or r2.values[0] > res.values[0]:
+            break
+        res = r2
+    times["tune"] = time.perf_counter() - t0
+    success = bool(good)
+    out = SynthesisResult(K=res.K, blocks=res.blocks, values=res.values, order=korder,
+                          success=success, status=res.status,
+                          message=(f"order {korder}: " + res.message) if success else
+                          (f"no order met every requirement (the order-{korder} design: "
+                           f"{res.message})"),
+                          convergence=res.get("convergence"),
+                          stationarity=res.get("stationarity", np.nan),
+                          k_min=k_min, orders=records, tune=res, K_full=K_full,
+                          start_source=source, times=times, stable=res.stable)
+    return out
