@@ -140,7 +140,7 @@ def _one_blas_thread(f):
 @_one_blas_thread
 def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None, progress=print,
            lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral", retry=3,
-           ftol=1e-3):
+           ftol=1e-3, search_maxiter=40):
     """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.
 
     Parameters
@@ -156,6 +156,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
         stationarity or relative-progress test first).
     ftol : float
         Relative-progress test of each tune (:func:`nonsmooth.design_search`).
+    search_maxiter : int
+        Iterations of each tune of the order search (:func:`nonsmooth.design_search`; at most
+        ``maxiter``).
     retry : int
         Other starts tried when a step of the order search fails a requirement
         (:func:`nonsmooth.design_search`); 0: stop at the first failure.
@@ -272,6 +275,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
 
     s = nonsmooth.design_search(
         prob, SynthesisResult(K=K_full, blocks={"Ka": Ka}), order=order, maxiter=maxiter,
+        search_maxiter=min(search_maxiter, maxiter),
         ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
         max_abscissa=floor)
     times["start"] = time.perf_counter() - t_start + s.times["start"]

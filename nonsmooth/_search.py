@@ -39,7 +39,8 @@ def _blocks_list(problem, blocks):
                                             for b in problem.blocks]
 
 
-def design_search(problem, start=None, *, order=None, maxiter=200, ftol=1e-3, retry=3,
+def design_search(problem, start=None, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
+                  retry=3,
                   seed=0, accept=None, polish=None, lmi_options=None, progress=None,
                   **tune_options):
     r"""The lowest-order controller meeting every requirement, from a full-order start.
@@ -55,8 +56,12 @@ def design_search(problem, start=None, *, order=None, maxiter=200, ftol=1e-3, re
         Search no lower than this order (and tune at it when it is above
         :math:`k_{min}`).  Default: as low as the requirements allow.
     maxiter : int
-        Iteration safeguard of each tune (a tune normally ends on its stationarity or
-        relative-progress test first).
+        Iteration safeguard of the final tune at the chosen order (which normally ends on
+        its stationarity or relative-progress test first).
+    search_maxiter : int
+        Iterations of each tune of the order search (it needs a design that meets every
+        requirement at each order, not an optimum; a failed step is retried with
+        ``retry + 1`` times as many).
     ftol : float
         Relative-progress test of each tune: stop when the objective fell by at most
         ``ftol`` (relative) over the last 10 feasible steps.
@@ -95,6 +100,7 @@ def design_search(problem, start=None, *, order=None, maxiter=200, ftol=1e-3, re
         raise H2HinfError(f"design_search takes an h2hinf.Problem; got {type(problem).__name__}")
     order = check_int(order, "order", low=1, allow_none=True)
     maxiter = check_int(maxiter, "maxiter", low=1)
+    search_maxiter = check_int(search_maxiter, "search_maxiter", low=1)
     retry = check_int(retry, "retry", low=0)
     ftol = check_float(ftol, "ftol", low=0.0)
     say = progress or (lambda s: None)
@@ -167,22 +173,22 @@ def design_search(problem, start=None, *, order=None, maxiter=200, ftol=1e-3, re
     def alternatives(k, failed, K_k, bl_k):
         out = []
         if failed.status != "unstable":
-            out.append((K_k, bl_k, (retry + 1) * maxiter, "the same start, a larger budget"))
+            out.append((K_k, bl_k, (retry + 1) * search_maxiter, "the same start, a larger budget"))
         parents = [(r.K, _blocks_list(problem, r.blocks), kk) for kk, r, m in reversed(chain)
                    if m][1:]
         for Kp, blp, kk in parents:
             Kr = reduced(Kp, blp, k)
             if Kr is not None:
-                out.append((Kr, blp, maxiter, f"the order-{kk} design reduced"))
+                out.append((Kr, blp, search_maxiter, f"the order-{kk} design reduced"))
         if k < k_min:
             Kr = reduced(K_full, bv, k)
             if Kr is not None:
-                out.append((Kr, bv, maxiter, "the full-order start reduced"))
+                out.append((Kr, bv, search_maxiter, "the full-order start reduced"))
         return out[:retry]
 
     k, K_k, bl_k, label = k_min, K_start, bv, "the reduced full-order start"
     while k >= 1:
-        rk, met = run(k, K_k, bl_k, maxiter, label)
+        rk, met = run(k, K_k, bl_k, search_maxiter, label)
         if not met:
             for K_alt, bl_alt, budget, lab in alternatives(k, rk, K_k, bl_k):
                 r2, m2 = run(k, K_alt, bl_alt, budget, lab)
@@ -199,7 +205,7 @@ def design_search(problem, start=None, *, order=None, maxiter=200, ftol=1e-3, re
         label = f"the order-{k + 1} design reduced"
     if order is not None and order > k_min and chain[0][2]:
         r0_ = chain[0][1]
-        rk, met = run(order, r0_.K, _blocks_list(problem, r0_.blocks), maxiter,
+        rk, met = run(order, r0_.K, _blocks_list(problem, r0_.blocks), search_maxiter,
                       f"the order-{k_min} design padded")
         chain.append((order, rk, met))
     good = [(kk, r) for kk, r, m in chain if m]
@@ -207,15 +213,13 @@ def design_search(problem, start=None, *, order=None, maxiter=200, ftol=1e-3, re
         korder, res = good[-1]
     else:
         korder, res = chain[0][:2]
-    # the chosen design converged: tuned again from itself while its tune ended on the budget
-    for _ in range(3):
-        if res.get("convergence") is not None or not good:
-            break
+    # the chosen design converged: tuned again from itself, with the full safeguard, until a
+    # convergence test stops it (kept where it still meets every requirement and is no worse)
+    if good and res.get("convergence") is None:
         r2, m2 = run(korder, res.K, _blocks_list(problem, res.blocks), maxiter,
                      f"the order-{korder} design (convergence)")
-        if not m2 or r2.values[0] > res.values[0]:
-            break
-        res = r2
+        if m2 and r2.values[0] <= res.values[0]:
+            res = r2
     times["tune"] = time.perf_counter() - t0
     success = bool(good)
     out = SynthesisResult(K=res.K, blocks=res.blocks, values=res.values, order=korder,

@@ -76,10 +76,11 @@ def main(argv=None):
                          "highest crossover), verified in the sampled loop")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", default=None, help="folder with the shared data files")
-    ap.add_argument("--start", choices=["lmi", "riccati"], default="lmi",
-                    help="full-order start: the mixed H2/Hinf LMI (SGC97) of the start model "
-                         "(x_rms s.t. W_rob S and each u_rms; falls back to the Riccati controller "
-                         "where it is not verified), or the H2 Riccati controller")
+    ap.add_argument("--start", choices=["lmi", "riccati"], default="riccati",
+                    help="full-order start: the H2 Riccati controller of the start model "
+                         "(default: seconds), or the mixed H2/Hinf LMI (SGC97; x_rms s.t. W_rob S "
+                         "and each u_rms, falling back to the Riccati controller where it is not "
+                         "verified; 1.5-3 min, and its loop does not carry the decay floor)")
     ap.add_argument("--lmi-solver", default="CLARABEL",
                     help="CVXPY solver of the LMI start (default Clarabel; e.g. SDPA from the "
                          "separately installed, GPL, sdpa-multiprecision)")

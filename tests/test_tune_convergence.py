@@ -181,3 +181,28 @@ def test_hinfnorm_of_badly_scaled_systems_against_the_modal_form(seed):
     g_ref = ab13dd(ct.ss(A0, B0, C0, D))
     g, _ = hinfnorm((A, B, C, D))
     assert g == pytest.approx(g_ref, rel=1e-6)
+
+
+def test_design_search_gives_the_same_design_under_perturbations():
+    """Another seed, one BLAS thread, a specification moved by 1e-3 relative: the same order,
+    every requirement met, the objective within 1 %, the final tune stationary or at relative
+    progress (not its budget)."""
+    from threadpoolctl import threadpool_limits
+    P, part = scherer_ex7()
+
+    def problem(bound):
+        return Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                       constraints=[Hinf(0, part["hinf_outputs"], bound=bound)],
+                       poles=Poles(min_decay=0.05))
+
+    runs = [nonsmooth.design_search(problem(15.0), maxiter=300, ftol=1e-4, seed=0),
+            nonsmooth.design_search(problem(15.0), maxiter=300, ftol=1e-4, seed=1),
+            nonsmooth.design_search(problem(15.0 * (1 + 1e-3)), maxiter=300, ftol=1e-4, seed=0)]
+    with threadpool_limits(limits=1, user_api="blas"):
+        runs.append(nonsmooth.design_search(problem(15.0), maxiter=300, ftol=1e-4, seed=0))
+    for s in runs:
+        assert s.success, s.message
+        assert s.convergence in ("stationary", "relative_progress"), s.message
+    assert len({s.order for s in runs}) == 1
+    f = np.array([s.values[0] for s in runs])
+    assert f.max() <= f.min() * 1.01
