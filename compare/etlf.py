@@ -273,12 +273,13 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
         v = verify(E, K, blocks[0], data_path=data_path, min_decay=min_decay)
         return all(v["requirements"].values())
 
+    t_pre = time.perf_counter() - t_start
     s = nonsmooth.design_search(
         prob, SynthesisResult(K=K_full, blocks={"Ka": Ka}), order=order, maxiter=maxiter,
         search_maxiter=min(search_maxiter, maxiter),
         ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
         max_abscissa=floor)
-    times["start"] = time.perf_counter() - t_start + s.times["start"]
+    times["start"] = t_pre + s.times["start"]
     times["tune"] = s.times["tune"]
     res = s.tune
     ev0 = prob.evaluate(reduce_controller(prob, K_full, s.k_min, block_values=[Ka]),

@@ -3,8 +3,8 @@ r"""``nonsmooth.design_search``: the chain from a full-order start to the lowest
 LMI full order → weighted reduction → fixed-order tune → order search, for any
 :class:`h2hinf.Problem`:
 
-1. *start*: a full-order controller (``start``; default :func:`lmi.synthesize` of the
-   problem, verified);
+1. *start*: a full-order controller (``start``, e.g. the verified :func:`lmi.synthesize`
+   result);
 2. *reduction*: :func:`h2hinf.reduce_controller` (balanced truncation with the loop's
    stability weight) to the lowest order :math:`k_{min}` whose loop meets every goal;
 3. *tune*: :func:`nonsmooth.tune` at :math:`k_{min}`, stopped by its stationarity test or
@@ -39,9 +39,9 @@ def _blocks_list(problem, blocks):
                                             for b in problem.blocks]
 
 
-def design_search(problem, start=None, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
+def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
                   retry=3,
-                  seed=0, accept=None, polish=None, lmi_options=None, progress=None,
+                  seed=0, accept=None, polish=None, progress=None,
                   **tune_options):
     r"""The lowest-order controller meeting every requirement, from a full-order start.
 
@@ -49,9 +49,10 @@ def design_search(problem, start=None, *, order=None, maxiter=200, search_maxite
     ----------
     problem : h2hinf.Problem
         Plant, goals and tunable blocks.
-    start : control.StateSpace or h2hinf.SynthesisResult, optional
-        The full-order start (a result's ``blocks`` start the blocks).  Default:
-        :func:`lmi.synthesize(problem, **lmi_options) <lmi.synthesize>`, which must verify.
+    start : control.StateSpace or h2hinf.SynthesisResult
+        The full-order start (a result's ``blocks`` start the blocks), typically
+        ``lmi.synthesize(problem)`` (the library's LMI baseline; ``nonsmooth`` does not
+        import ``lmi``, so the caller passes its result).
     order : int, optional
         Search no lower than this order (and tune at it when it is above
         :math:`k_{min}`).  Default: as low as the requirements allow.
@@ -74,8 +75,6 @@ def design_search(problem, start=None, *, order=None, maxiter=200, search_maxite
         design that meets the goals (default: the goals only).
     polish : callable, optional
         ``polish(result) -> result``: applied to each tune's result that meets the goals.
-    lmi_options : dict, optional
-        Keyword arguments of :func:`lmi.synthesize` when ``start`` is not given.
     progress : callable, optional
         ``progress(str)`` receives one line per stage (e.g. ``print``).
     **tune_options
@@ -94,7 +93,7 @@ def design_search(problem, start=None, *, order=None, maxiter=200, search_maxite
     Raises
     ------
     H2HinfError
-        ``start`` not given and the LMI start does not verify.
+        ``start`` is missing, or not a controller of the problem.
     """
     if not isinstance(problem, Problem):
         raise H2HinfError(f"design_search takes an h2hinf.Problem; got {type(problem).__name__}")
@@ -108,14 +107,11 @@ def design_search(problem, start=None, *, order=None, maxiter=200, search_maxite
     t0 = time.perf_counter()
     source = "given"
     if start is None:
-        import lmi
-        r0 = lmi.synthesize(problem, **(lmi_options or {}))
-        if not r0.success:
-            raise H2HinfError(f"the LMI start did not verify ({r0.status}): {r0.message}; give "
-                              "a start controller (start=...)")
-        start, source = r0, "lmi"
-        say(f"[start] LMI: bounds {np.round(r0.bounds, 4).tolist()}, values "
-            f"{np.round(r0.values, 4).tolist()}")
+        raise H2HinfError("design_search needs a full-order start: pass start=lmi.synthesize("
+                          "problem) (verified), a Riccati controller, or any stabilising "
+                          "controller")
+    if isinstance(start, SynthesisResult) and "attempts" in start and start.get("success"):
+        source = "lmi"
     if isinstance(start, SynthesisResult):
         blocks0 = start.get("blocks") or {}
         K_full = start.K

@@ -106,7 +106,7 @@ def test_design_search_on_scherer_ex7_with_a_pole_region():
     prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
                    constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)],
                    poles=Poles(min_decay=0.05))
-    s = nonsmooth.design_search(prob, maxiter=200, ftol=1e-4)
+    s = nonsmooth.design_search(prob, lmi.synthesize(prob), maxiter=200, ftol=1e-4)
     assert s.success, s.message
     assert s.start_source == "lmi"
     assert 1 <= s.order <= s.k_min
@@ -195,11 +195,13 @@ def test_design_search_gives_the_same_design_under_perturbations():
                        constraints=[Hinf(0, part["hinf_outputs"], bound=bound)],
                        poles=Poles(min_decay=0.05))
 
-    runs = [nonsmooth.design_search(problem(15.0), maxiter=300, ftol=1e-4, seed=0),
-            nonsmooth.design_search(problem(15.0), maxiter=300, ftol=1e-4, seed=1),
-            nonsmooth.design_search(problem(15.0 * (1 + 1e-3)), maxiter=300, ftol=1e-4, seed=0)]
+    def chain(bound, seed=0):
+        p = problem(bound)
+        return nonsmooth.design_search(p, lmi.synthesize(p), maxiter=300, ftol=1e-4, seed=seed)
+
+    runs = [chain(15.0), chain(15.0, seed=1), chain(15.0 * (1 + 1e-3))]
     with threadpool_limits(limits=1, user_api="blas"):
-        runs.append(nonsmooth.design_search(problem(15.0), maxiter=300, ftol=1e-4, seed=0))
+        runs.append(chain(15.0))
     for s in runs:
         assert s.success, s.message
         assert s.convergence in ("stationary", "relative_progress"), s.message
