@@ -7,6 +7,19 @@ import sys
 from h2hinf import H2HinfError
 
 
+def _int_at_least(low):
+    def parse(text):
+        try:
+            v = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"an integer is needed; got {text!r}") from None
+        if v < low:
+            raise argparse.ArgumentTypeError(f"must be at least {low}; got {v}")
+        return v
+    parse.__name__ = f"integer >= {low}"
+    return parse
+
+
 def build_parser():
     p = argparse.ArgumentParser(prog="python -m compare", description=__doc__)
     sub = p.add_subparsers(dest="study", required=True)
@@ -53,10 +66,10 @@ def build_parser():
                                                        "suspension", "order"])
     sw.add_argument("--values", nargs="+", required=True)
     sw.add_argument("--out", default="results/sweep")
-    sw.add_argument("--jobs", type=int, default=1, help="processes (joblib loky backend)")
+    sw.add_argument("--jobs", type=_int_at_least(1), default=1, help="processes (joblib loky backend)")
     sw.add_argument("--scheduler", default=None, help="Dask scheduler address (joblib's dask backend)")
-    sw.add_argument("--seed", type=int, default=0)
-    sw.add_argument("--maxiter", type=int, default=40,
+    sw.add_argument("--seed", type=_int_at_least(0), default=0)
+    sw.add_argument("--maxiter", type=_int_at_least(1), default=40,
                     help="nonsmooth.tune iterations per point (default: the pipeline's, 40)")
     cg = sub.add_parser("cost-growth", help="run time against plant order: lmi.synthesize, nonsmooth.tune")
     cg.add_argument("--out", default="results/cost-growth")
@@ -127,10 +140,18 @@ def main(argv=None):
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        importlib.import_module(f".{MODULES[args.study]}", __package__).main(args)
+        # every argument checked before any computation: the output folder, the sweep's values
+        if getattr(args, "out", None) is not None:
+            from ._io import output_dir
+            output_dir(args.out)
+        if args.study == "sweep":
+            from .sweep import canonical_value
+            for v in args.values:
+                canonical_value(args.param, v)
+        rc = importlib.import_module(f".{MODULES[args.study]}", __package__).main(args)
     except H2HinfError as exc:          # bad values reach the library's checks: say it as argparse does
         parser.exit(2, f"{parser.prog}: error: {exc}\n")
-    return 0
+    return rc if isinstance(rc, int) else 0
 
 
 if __name__ == "__main__":

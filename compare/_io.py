@@ -9,6 +9,28 @@ import time
 from pathlib import Path
 
 
+def output_dir(path, what="--out"):
+    """The output folder ``path``, created and checked writable before any computation.
+
+    Raises :class:`h2hinf.ArgumentError` naming the folder when it is a file, cannot be
+    created or is not writable (a CLI says it as argparse does, exit code 2).
+    """
+    from h2hinf import ArgumentError
+    path = Path(path)
+    if path.exists() and not path.is_dir():
+        raise ArgumentError(f"{what} {str(path)!r} is a file, not a folder: give a folder "
+                            "(it is created if missing)")
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path, prefix=".write-test-")
+        os.close(fd)
+        os.unlink(tmp)
+    except OSError as exc:
+        raise ArgumentError(f"{what} {str(path)!r} cannot be created or written "
+                            f"({exc.strerror or exc}): choose a writable folder") from None
+    return path
+
+
 def write_atomic(path, text):
     """Write ``text`` to ``path`` so that a reader never sees a partial file."""
     path = Path(path)

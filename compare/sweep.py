@@ -16,6 +16,7 @@ Dask backend (needs ``dask[distributed]``).
 
 import hashlib
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -37,15 +38,42 @@ _RECORD_KEYS = ("param", "value", "options", "feasible", "x_rms_m", "J", "J_lowe
 
 
 def canonical_value(param, value):
-    """The point's value in its parameter's type (``"0.250"`` and ``"0.25"`` are one point)."""
-    typ = PARAMS[param][1]
+    """The point's value in its parameter's type (``"0.250"`` and ``"0.25"`` are one point),
+    checked as the model checks it (:class:`h2hinf.models.ETLFParams`) before any point runs.
+
+    Raises
+    ------
+    h2hinf.ArgumentError
+        A value of the wrong type, not finite, or out of the parameter's range.
+    """
+    from h2hinf import ArgumentError, H2HinfError
+    from h2hinf.models import ETLFParams
+    field, typ = PARAMS[param]
     try:
         v = typ(value)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"--values for {param} must be {typ.__name__}s; got {value!r}") from exc
+    except (TypeError, ValueError):
+        raise ArgumentError(f"--values for {param} must be {typ.__name__}s; got "
+                            f"{value!r}") from None
     if typ is float and not np.isfinite(v):
-        raise ValueError(f"--values for {param} must be finite; got {value!r}")
+        raise ArgumentError(f"--values for {param} must be finite; got {value!r}")
+    if field is None:
+        if v < 1:
+            raise ArgumentError(f"--values for {param} must be at least 1; got {value!r}")
+    else:
+        try:
+            ETLFParams(**{field: v})
+        except H2HinfError as exc:
+            raise ArgumentError(f"--values {value!r} for {param}: {exc}") from None
     return v
+
+
+#: exceptions that are a design's outcome at a point (recorded and cached as "no design");
+#: anything else (missing data, memory, a bug) is reported, never cached, and fails the run
+def _design_outcome(exc):
+    from h2hinf import (AssumptionError, GoalError, IllPosedError, SolverError,
+                        UnsupportedSystemError)
+    return isinstance(exc, (AssumptionError, GoalError, IllPosedError, SolverError,
+                            UnsupportedSystemError))
 
 
 def point_options(seed, maxiter):
@@ -55,8 +83,11 @@ def point_options(seed, maxiter):
 
 
 def _point_file(out, param, value, options):
-    key = hashlib.sha256(json.dumps(options, sort_keys=True).encode()).hexdigest()[:12]
-    return Path(out) / "points" / f"{param}={value!r}__{key}.json"
+    """``out/points/<param>=<value>__<key>.json``: the value spelled with safe characters only
+    (a ``/`` or ``..`` cannot leave ``out``), the key hashing the options and the exact value."""
+    key = hashlib.sha256(json.dumps([options, repr(value)], sort_keys=True).encode()).hexdigest()[:12]
+    safe = re.sub(r"[^A-Za-z0-9_.+-]", "_", repr(value)).strip(".")[:40] or "_"
+    return Path(out) / "points" / f"{param}={safe}__{key}.json"
 
 
 def _read_point(path, options):
@@ -107,6 +138,11 @@ def run_point(param, value, seed, maxiter, out):
         rec.update({"x_rms_m": None, "x_rms_model": None, "feasible": False, "stable": False,
                     "J": None, "J_lower_riccati": None,
                     "error": f"{type(exc).__name__}: {exc}"})
+        if not _design_outcome(exc):
+            # not this point's design failing (missing data, memory, a bug): never cached, and
+            # the run's exit code says so
+            rec["seconds"] = time.perf_counter() - t0
+            return rec | {"cached": False, "failed": True}
     rec["seconds"] = time.perf_counter() - t0
     rec = {k: (None if isinstance(v, float) and not np.isfinite(v) else v) for k, v in rec.items()}
     write_atomic(path, json.dumps(rec, indent=1))
@@ -129,9 +165,76 @@ def sweep(param, values, out, jobs=1, scheduler=None, seed=0, maxiter=40, progre
                             len(tasks))
         client.close()
     else:
-        recs = _collect(Parallel(n_jobs=jobs, backend="loky", verbose=0,
-                                 return_as="generator")(tasks), param, progress, len(tasks))
+        with _workers_end_with_parent():
+            recs = _collect(Parallel(n_jobs=jobs, backend="loky", verbose=0,
+                                     return_as="generator")(tasks), param, progress, len(tasks))
     return recs
+
+
+def _child_pids():
+    """PIDs of this process's children (Linux ``/proc``; empty elsewhere)."""
+    import os
+    me, out = os.getpid(), []
+    try:
+        entries = os.listdir("/proc")
+    except OSError:
+        return out
+    for e in entries:
+        if not e.isdigit():
+            continue
+        try:
+            with open(f"/proc/{e}/stat") as f:
+                ppid = int(f.read().rsplit(")", 1)[1].split()[1])
+        except (OSError, ValueError, IndexError):
+            continue
+        if ppid == me:
+            out.append(int(e))
+    return out
+
+
+class _workers_end_with_parent:
+    """On SIGTERM or SIGINT, kill the loky worker processes before the parent exits (by
+    default they outlive it and go on writing points); the previous handlers come back after."""
+
+    def __enter__(self):
+        import signal
+        import threading
+        self.old = {}
+        if threading.current_thread() is not threading.main_thread():
+            return self
+        for sig in (signal.SIGTERM, signal.SIGINT):
+            self.old[sig] = signal.signal(sig, self._handler)
+        return self
+
+    @staticmethod
+    def _handler(signum, frame):
+        # the workers are killed and the parent leaves at once: an orderly shutdown waits for
+        # the running points (minutes); each point file is written atomically, so nothing
+        # half-written is ever read back
+        import os
+        import signal
+        pids = set(_child_pids())
+        try:
+            from joblib.externals.loky import reusable_executor
+            ex = getattr(reusable_executor, "_executor", None)
+            pids |= set(getattr(ex, "_processes", {}) or {})
+        except Exception:  # noqa: BLE001 - best effort: the /proc scan found the children
+            pass
+        for pid in pids:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except OSError:
+                pass
+        sys.stderr.write(f"sweep: signal {signum}: workers stopped, points written so far are "
+                         "kept (run the same command again to resume)\n")
+        sys.stderr.flush()
+        os._exit(128 + signum)
+
+    def __exit__(self, *exc):
+        import signal
+        for sig, h in self.old.items():
+            signal.signal(sig, h)
+        return False
 
 
 def _collect(gen, param, progress, total=None):
@@ -139,6 +242,10 @@ def _collect(gen, param, progress, total=None):
     bar = Progress(total or 1, f"sweep {param}", stream=sys.stderr if progress else None)
     for r in gen:
         recs.append(r)
+        if r.get("failed"):
+            bar.update(f"{param}={r['value']}: FAILED, not a design outcome, not cached "
+                       f"({r['error']})")
+            continue
         if r.get("error"):
             bar.update(f"{param}={r['value']}: no design ({r['error']})"
                        f"{' (cached)' if r['cached'] else ''}")
@@ -182,3 +289,11 @@ def main(args):
         a.legend(fontsize=7)
     save(fig, out / "sweep")
     print("wrote", out / "sweep.json")
+    failed = [r for r in recs if r.get("failed")]
+    if failed:
+        print(f"{len(failed)} point(s) failed for a reason that is not their design's outcome "
+              "(not cached; run again once fixed): "
+              + "; ".join(f"{r['param']}={r['value']}: {r['error']}" for r in failed),
+              file=sys.stderr)
+        return 1
+    return 0

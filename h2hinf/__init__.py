@@ -8,7 +8,8 @@ The convex baseline lives in :mod:`lmi`, the non-smooth refinement in
 
 from ._blocks import TunableGain
 from ._export import ExportResult, export_controller, zpk
-from ._exceptions import (ArgumentError, AssumptionError, BackendMissingError, DataMissingError,
+from ._exceptions import (ArgumentError, AssumptionError, BackendMissingError, DataFormatError,
+                          DataMissingError,
                           DimensionError, GoalError, H2HinfError, IllPosedError,
                           NonFiniteError, NotDetectableError, NotStabilizableError,
                           NumericalWarning, SolverError, UnknownNameError,
@@ -52,7 +53,7 @@ __all__ = [
     # exceptions
     "H2HinfError", "ArgumentError", "DimensionError", "NonFiniteError",
     "UnsupportedSystemError", "AssumptionError", "NotStabilizableError", "NotDetectableError",
-    "IllPosedError", "GoalError", "SolverError", "BackendMissingError", "DataMissingError",
+    "IllPosedError", "GoalError", "SolverError", "BackendMissingError", "DataMissingError", "DataFormatError",
     "UnknownNameError", "NumericalWarning",
     # argument checks shared by the packages
     "check_float", "check_int",

@@ -78,6 +78,11 @@ class DataMissingError(H2HinfError, FileNotFoundError):
     """A data file (COMPleib, ET curves) is not where it was looked for."""
 
 
+class DataFormatError(H2HinfError, ValueError):
+    """A data file is there but is not what it should be (truncated, not JSON or numbers,
+    a table or field missing); the message names the file and what is wrong."""
+
+
 class UnknownNameError(H2HinfError, KeyError):
     """A named item (a COMPleib plant, a suspension set) that does not exist."""
 

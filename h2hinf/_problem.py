@@ -198,6 +198,16 @@ class Problem:
         self.constraints = constraints
         self.goals = [objective] + constraints
         self.channels = [g.resolve(self.plant) for g in self.goals]
+        for j, (g, ch) in enumerate(zip(self.goals, self.channels)):
+            iw, iz = ch[0], ch[1]
+            if np.size(iw) == 0 or np.size(iz) == 0:
+                which = "inputs" if np.size(iw) == 0 else "outputs"
+                raise GoalError(
+                    f"{'objective' if j == 0 else f'constraint {j}'} ({g.label()}) has no "
+                    f"{which}: the plant has {self.plant.nw} exogenous inputs w and "
+                    f"{self.plant.nz} performance outputs z, so its norm is 0 for every "
+                    "controller; give the plant w and z channels (P: [w; u] -> [z; y]) and "
+                    "name them in the goal")
 
     # -- tunable blocks ----------------------------------------------------------
     def block_matrix(self, values):

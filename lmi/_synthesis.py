@@ -1118,6 +1118,18 @@ def _failure_message(kinds, regions, status, raw):
     return f"the solver ended with {raw}"
 
 
+def _channel_plant(pl, channel):
+    """The generalized plant of one goal's weighted channel: ``[w_j; u] -> [z_j; y]`` with the
+    goal's input and output weights (an :class:`h2hinf.Plant`)."""
+    from h2hinf import Plant
+    iw, iz, wi, wo = channel
+    B = np.hstack([pl.B1[:, iw] * wi[None, :], pl.B2])
+    C = np.vstack([wo[:, None] * pl.C1[iz], pl.C2])
+    D = np.block([[wo[:, None] * pl.D11[np.ix_(iz, iw)] * wi[None, :], wo[:, None] * pl.D12[iz]],
+                  [pl.D21[:, iw] * wi[None, :], pl.D22]])
+    return Plant(ct.ss(pl.A, B, C, D), pl.ny, pl.nu)
+
+
 def _explain_infeasibility(problem, res, base):
     """Say which constraint is at fault where the LMI found no controller.
 
@@ -1133,7 +1145,9 @@ def _explain_infeasibility(problem, res, base):
     for j, g in enumerate(problem.goals[1:], start=1):
         solo = problem.goal_alone(j)
         if g.kind == "Hinf":
-            lb = hinf_lower_bound(solo.plant)
+            # the bound of this goal's own weighted channel w_j -> z_j (with every control and
+            # measurement), not of the whole plant's w -> z
+            lb = hinf_lower_bound(_channel_plant(solo.plant, solo.channels[0]))
             if lb["reliable"] and lb["bound"] > g.bound * (1 + 1e-6):
                 impossible.append(j)
                 notes.append(f"{problem.goal_label(j)} is impossible: no controller gets it "
@@ -1150,6 +1164,7 @@ def _explain_infeasibility(problem, res, base):
             notes.append(f"{problem.goal_label(j)} alone{where}: the LMI reached {r.values[0]:.6g} "
                          f"> bound {g.bound:.6g} (an achieved value, not a proven optimum)")
     if impossible:
-        res.status = INFEASIBLE
+        # a proven-impossible goal explains the failure; the solver's own status stays what it
+        # was (a numerical failure is not turned into a certificate)
         res.infeasible_goals = impossible
     res.message += ". " + "; ".join(notes) if notes else ""

@@ -94,8 +94,26 @@ def main(argv=None):
 
 
 def _run(args):
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    from compare._io import output_dir
+    from h2hinf import ArgumentError, check_float, check_int
+    # every argument checked before any computation (the output folder last: it is created)
+    check_float(args.fs, "--fs", low=0.0, low_open=True)
+    check_int(args.maxiter, "--maxiter", low=1)
+    check_int(args.seed, "--seed", low=0)
+    check_int(args.order, "--order", low=1, allow_none=True)
+    check_float(args.ftol, "--ftol", low=0.0)
+    check_float(args.min_decay, "--min-decay", low=0.0)
+    check_float(args.start_eps, "--start-eps", low=0.0, low_open=True)
+    check_float(args.lmi_margin, "--lmi-margin", low=0.0)
+    try:
+        solver_options = json.loads(args.lmi_solver_options)
+    except ValueError as exc:
+        raise ArgumentError(f"--lmi-solver-options is not JSON ({exc})") from None
+    if not isinstance(solver_options, dict):
+        raise ArgumentError("--lmi-solver-options must be a JSON object (a dict of options)")
+    if args.data is not None and not Path(args.data).is_dir():
+        raise ArgumentError(f"--data {args.data!r} is not a folder")
+    out = output_dir(args.out)
     if args.data:
         import os
         os.environ["H2HINF_DATA"] = args.data
@@ -108,7 +126,7 @@ def _run(args):
     lmi_options = None
     if args.start == "lmi":
         lmi_options = {"solver": args.lmi_solver, "margin": args.lmi_margin, "retry": False,
-                       "solver_options": json.loads(args.lmi_solver_options)}
+                       "solver_options": solver_options}
     d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter, ftol=args.ftol,
                lmi_options=lmi_options, min_decay=args.min_decay, start_eps=args.start_eps,
                sizing=args.sizing)

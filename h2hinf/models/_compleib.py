@@ -13,7 +13,7 @@ from pathlib import Path
 import control as ct
 import numpy as np
 
-from .._exceptions import DataMissingError, UnknownNameError
+from .._exceptions import DataFormatError, DataMissingError, UnknownNameError
 
 __all__ = ["load_compleib", "compleib_names", "default_data_dir"]
 
@@ -25,7 +25,15 @@ def default_data_dir():
 
 @lru_cache(maxsize=4)
 def _read(path):
-    return json.loads(Path(path).read_text())
+    try:
+        d = json.loads(Path(path).read_text())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise DataFormatError(f"COMPleib data {path} is not valid JSON ({exc}): the file is "
+                              "truncated or not the COMPleib export; replace it") from None
+    if not isinstance(d, dict):
+        raise DataFormatError(f"COMPleib data {path} holds a {type(d).__name__}, not an object "
+                              "of plants by name")
+    return d
 
 
 def _path(path):
@@ -59,17 +67,25 @@ def load_compleib(name, path=None):
     if name not in d or name.startswith("_"):
         raise UnknownNameError(f"no COMPleib plant {name!r}; see compleib_names()")
     c = d[name]
-    nx, nw, nu, nz, ny = (c[k] for k in ("nx", "nw", "nu", "nz", "ny"))
+    try:
+        nx, nw, nu, nz, ny = (int(c[k]) for k in ("nx", "nw", "nu", "nz", "ny"))
 
-    def mat(key, r, k):
-        M = np.array(c[key], dtype=float)
-        return M.reshape(r, k) if M.size else np.zeros((r, k))
+        def mat(key, r, k):
+            M = np.array(c[key], dtype=float)
+            return M.reshape(r, k) if M.size else np.zeros((r, k))
 
-    A = mat("A", nx, nx)
-    B = np.hstack([mat("B1", nx, nw), mat("B", nx, nu)])
-    C = np.vstack([mat("C1", nz, nx), mat("C", ny, nx)])
-    D = np.block([[mat("D11", nz, nw), mat("D12", nz, nu)],
-                  [mat("D21", ny, nw), mat("D22", ny, nu) if c.get("D22") else np.zeros((ny, nu))]])
+        A = mat("A", nx, nx)
+        B = np.hstack([mat("B1", nx, nw), mat("B", nx, nu)])
+        C = np.vstack([mat("C1", nz, nx), mat("C", ny, nx)])
+        D = np.block([[mat("D11", nz, nw), mat("D12", nz, nu)],
+                      [mat("D21", ny, nw),
+                       mat("D22", ny, nu) if c.get("D22") else np.zeros((ny, nu))]])
+    except (KeyError, TypeError, ValueError) as exc:
+        what = f"field {exc} missing" if isinstance(exc, KeyError) else str(exc)
+        raise DataFormatError(f"COMPleib plant {name!r} in {_path(path)} is incomplete or "
+                              f"malformed ({what}); replace the data file") from None
+    if not all(np.all(np.isfinite(M)) for M in (A, B, C, D)):
+        raise DataFormatError(f"COMPleib plant {name!r} in {_path(path)} has non-finite entries")
     P = ct.ss(A, B, C, D, name=name)
     info = {k: v for k, v in c.items() if k not in ("A", "B1", "B", "C1", "C", "D11", "D12", "D21", "D22")}
     info.update(nmeas=ny, ncon=nu)

@@ -60,7 +60,7 @@ import numpy as np
 import scipy.signal as sig
 
 from .._blocks import TunableGain
-from .._exceptions import ArgumentError, DataMissingError, UnknownNameError
+from .._exceptions import ArgumentError, DataFormatError, DataMissingError, UnknownNameError
 from .._statespace import tf_to_ss
 from .._validate import check_float
 from .._goals import H2, Hinf
@@ -213,7 +213,23 @@ def _seismic_tables(path=None):
     if not p.exists():
         raise DataMissingError(f"pygwinc seismic tables not found at {p}; pass path=... or set "
                                "H2HINF_DATA (the data is not distributed with h2hinf)")
-    return json.loads(p.read_text())
+    try:
+        d = json.loads(p.read_text())
+    except (ValueError, UnicodeDecodeError) as exc:
+        raise DataFormatError(f"pygwinc seismic tables {p} are not valid JSON ({exc}): the file "
+                              "is truncated or not pygwinc's export; replace it") from None
+    need = {"NLNM": ("P_s", "A_dB", "B_dB"), "ISI_6D": ("F_Hz", "T_self_m")}
+    for table, cols in need.items():
+        t = d.get(table) if isinstance(d, dict) else None
+        missing = [c for c in cols if not isinstance(t, dict) or c not in t]
+        if missing:
+            raise DataFormatError(f"pygwinc seismic tables {p}: table {table!r} lacks "
+                                  f"{', '.join(missing)}; replace the file")
+        lens = {len(t[c]) if isinstance(t[c], list) else -1 for c in cols}
+        if len(lens) != 1 or min(lens) < 2:
+            raise DataFormatError(f"pygwinc seismic tables {p}: the columns of {table!r} are "
+                                  "not lists of one length (at least 2 rows)")
+    return d
 
 
 def platform_asd(f, path=None):
@@ -566,7 +582,16 @@ def dac_requirement_asd(f, params=ETLFParams(), path=None):
     if not p.exists():
         raise DataMissingError(f"ET-D sensitivity curve not found at {p}; pass path=... or set "
                                "H2HINF_DATA (the data is not distributed with h2hinf)")
-    d = np.loadtxt(p)
+    try:
+        d = np.loadtxt(p, ndmin=2)
+    except ValueError as exc:
+        raise DataFormatError(f"ET-D sensitivity curve {p} is not a table of numbers ({exc}); "
+                              "replace it") from None
+    if d.shape[0] < 2 or d.shape[1] < 2 or not np.all(np.isfinite(d[:, :2])) or \
+            np.any(d[:, :2] <= 0) or np.any(np.diff(d[:, 0]) <= 0):
+        raise DataFormatError(f"ET-D sensitivity curve {p} must have rows (f [Hz] > 0, "
+                              "increasing; ASD > 0), at least two; it has "
+                              f"{d.shape[0]} rows of {d.shape[1]} columns or bad values")
     f = np.asarray(f, float)
     out = 10 ** np.interp(np.log10(f), np.log10(d[:, 0]), np.log10(d[:, 1] * params.L / params.safety))
     return np.where((f < d[0, 0]) | (f > d[-1, 0]), np.inf, out)
