@@ -78,7 +78,9 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     progress : callable, optional
         ``progress(str)`` receives one line per stage (e.g. ``print``).
     **tune_options
-        Passed to :func:`nonsmooth.tune` (``max_abscissa``, ``tol``, ``structure`` ...).
+        Passed to :func:`nonsmooth.tune` (``max_abscissa``, ``tol``, ``structure`` ...;
+        ``realization`` defaults to ``"modal"`` here: each start is tuned in its modal
+        coordinates).
 
     Returns
     -------
@@ -148,7 +150,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     def run(k, K0, blocks, budget, label):
         tk = time.perf_counter()
         r = tune(problem, order=k, start=K0, seed=seed, maxiter=budget, ftol=ftol,
-                 block_start=blocks or None, **tune_options)
+                 block_start=blocks or None, **{"realization": "modal", **tune_options})
         if r.goals_met and polish is not None:
             r = polish(r)
         met = bool(r.success) and (accept is None or bool(accept(r.K, _blocks_list(problem, r.blocks))))

@@ -5,6 +5,7 @@ from concurrent.futures import ProcessPoolExecutor
 
 import control as ct
 import numpy as np
+import scipy.linalg as sla
 
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE, ArgumentError,
                     DimensionError, GoalError, H2HinfError, IllPosedError, NotStabilizableError,
@@ -348,6 +349,71 @@ def _reduced_start(K, order, nu, ny):
     return A2, B2, C2, Dk
 
 
+def _modal_realization(Ak, Bk, Ck, Dk, max_cond=1e8):
+    r"""The same controller in its real modal coordinates, each mode scaled so that its
+    rows of ``B_K`` and columns of ``C_K`` have one norm.
+
+    ``A_K = V \Lambda V^{-1}`` in real form: a 1×1 block per real pole, a 2×2 block
+    ``[[σ, ω], [−ω, σ]]``-like per complex pair, so that a relative change of an entry moves
+    a pole by as much (the eigenvalues of a normal matrix are perfectly conditioned) — in a
+    balanced-truncation basis the entries span nine decades and a 1e-6 relative step of them
+    doubled ‖W S‖∞.  The transfer function is unchanged.  Returned as given where ``V`` is
+    singular or ill-conditioned (``cond > max_cond``: nearly defective poles).
+    """
+    A = np.asarray(Ak, float)
+    n = A.shape[0]
+    if n == 0:
+        return Ak, Bk, Ck, Dk
+    try:
+        # the eigenvectors of the diagonally balanced A (a badly scaled basis is not a badly
+        # conditioned eigenproblem), mapped back: A = Db Ab Db⁻¹, Ab = V Λ V⁻¹
+        Ab, (db, _) = sla.matrix_balance(A, permute=False, separate=True)
+        w, Vb = np.linalg.eig(Ab)
+    except (np.linalg.LinAlgError, ValueError):
+        return Ak, Bk, Ck, Dk
+    if not np.all(np.isfinite(w)) or np.linalg.cond(Vb) > max_cond:
+        return Ak, Bk, Ck, Dk
+    V = db[:, None] * Vb
+    cols, groups, i = [], [], 0
+    while i < n:
+        if abs(w[i].imag) > 0:
+            if i + 1 >= n or abs(w[i + 1] - np.conj(w[i])) > 1e-9 * max(abs(w[i]), 1.0):
+                return Ak, Bk, Ck, Dk            # (LAPACK returns conjugate pairs adjacent)
+            cols += [V[:, i].real, V[:, i].imag]
+            groups.append([len(cols) - 2, len(cols) - 1])
+            i += 2
+        else:
+            cols.append(V[:, i].real)
+            groups.append([len(cols) - 1])
+            i += 1
+    T = np.array(cols).T
+    Ti = np.linalg.inv(T)
+    # A T = T M exactly in the basis [Re v, Im v] of each pair: M = [[σ, ω], [−ω, σ]]
+    Am = np.zeros((n, n))
+    j = 0
+    for g in groups:
+        lam = w[j]
+        if len(g) == 2:
+            a, b = g
+            Am[a, a] = Am[b, b] = lam.real
+            Am[a, b], Am[b, a] = lam.imag, -lam.imag
+            j += 2
+        else:
+            Am[g[0], g[0]] = lam.real
+            j += 1
+    Bm, Cm = Ti @ np.asarray(Bk, float), np.asarray(Ck, float) @ T
+    sc = np.ones(n)
+    for g in groups:
+        nb, nc = np.linalg.norm(Bm[g]), np.linalg.norm(Cm[:, g])
+        if nb > 0 and nc > 0:
+            sc[g] = np.sqrt(nc / nb)
+    # z = S⁻¹ x̂ with S = diag(sc): A' = S⁻¹ A S, B' = S⁻¹ B, C' = C S
+    # (one factor per mode: the blocks of Am are unchanged)
+    Bm = Bm / sc[:, None]
+    Cm = Cm * sc[None, :]
+    return Am, Bm, Cm, np.asarray(Dk, float)
+
+
 def _block_gains(plant, omegas):
     """``(g11, g12, g21, g22)``: the largest σ̄ of the plant's blocks ``P_zw, P_zu, P_yw,
     P_yu`` over the frequencies ``omegas`` (points where ``jωI − A`` is singular are
@@ -512,7 +578,7 @@ DEFAULT_MIN_DECAY = 1e-7
 
 def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=None,
          max_abscissa=-DEFAULT_MIN_DECAY, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
-         ftol=0.0, strictly_proper=False):
+         ftol=0.0, strictly_proper=False, realization="given"):
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
     Minimises the objective's norm subject to every constraint as a hard
@@ -552,6 +618,12 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         ``True``/``False`` for the whole matrix (see :class:`nonsmooth.Structure`);
         fixed entries keep the start's values in every start (random starts take them from
         the warm start, or zero without one; a PIDF by hand: ``{"A": False, "B": False}``).
+    realization : {"given", "modal"}
+        Coordinates of the warm start's states, in which its entries are tuned:
+        ``"given"`` (default) as reduced or passed; ``"modal"`` its real modal form with
+        each mode's input and output rows balanced (where the poles are not nearly
+        defective), far better conditioned than a balanced truncation's basis on stiff
+        loops.  Only for a fully tunable ``A_K``, ``B_K``, ``C_K``.
     strictly_proper : bool, optional
         Hold the controller's feedthrough at ``D_K = 0`` in every start (the start's ``D``
         is zeroed; systune's strictly proper ``tunableSS``).  Not with a PIDF start.
@@ -680,8 +752,12 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     rng = np.random.default_rng(seed)
     jobs = []
     K_warm = None
+    if realization not in ("given", "modal"):
+        raise ArgumentError(f"realization must be 'given' or 'modal'; got {realization!r}")
     if start is not None:
         K0 = _reduced_start(start, order, nu, ny)
+        if realization == "modal" and all(st.masks[k].all() for k in "ABC"):
+            K0 = _modal_realization(*K0)
         if held is not None:
             Dk = np.array(K0[3], float)
             Dk[~held["D"]] = 0.0          # strictly proper, or an H2 goal would be infinite

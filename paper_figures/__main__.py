@@ -94,7 +94,7 @@ def main(argv=None):
 
 
 def _run(args):
-    from compare._io import output_dir
+    from compare import output_dir
     from h2hinf import ArgumentError, check_float, check_int
     # every argument checked before any computation (the output folder last: it is created)
     check_float(args.fs, "--fs", low=0.0, low_open=True)

@@ -208,3 +208,30 @@ def test_design_search_gives_the_same_design_under_perturbations():
     assert len({s.order for s in runs}) == 1
     f = np.array([s.values[0] for s in runs])
     assert f.max() <= f.min() * 1.01
+
+
+def test_the_modal_realization_keeps_the_controller_and_is_block_diagonal():
+    from nonsmooth._tune import _modal_realization
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        K = ct.rss(7, 2, 3, strictly_proper=False)
+        # a balanced-truncation-like badly scaled basis of the same controller
+        T = np.diag(10.0 ** rng.uniform(-1, 1, 7)) @ rng.standard_normal((7, 7))
+        A, B, C, D = (np.linalg.solve(T, K.A @ T), np.linalg.solve(T, K.B), K.C @ T, K.D)
+        Am, Bm, Cm, Dm = _modal_realization(A, B, C, D)
+        w = np.logspace(-2, 2, 9)
+
+        def G(a, b, c, d):
+            return np.array([c @ np.linalg.solve(1j * x * np.eye(a.shape[0]) - a, b) + d
+                             for x in w])
+        # against the controller in its own (well-conditioned) basis; the badly scaled one
+        # costs digits of order cond(V)·eps in the eigenvectors
+        np.testing.assert_allclose(G(Am, Bm, Cm, Dm), G(K.A, K.B, K.C, K.D), rtol=1e-7,
+                                   atol=1e-10 * np.abs(G(K.A, K.B, K.C, K.D)).max())
+        # block diagonal: nothing outside the 1x1 / 2x2 blocks of the real modal form
+        off = np.abs(Am) * (np.abs(np.subtract.outer(range(7), range(7))) > 1)
+        assert off.max() <= 1e-12 * np.abs(Am).max()
+    # a Jordan block (defective): returned as given
+    J = np.array([[-1.0, 1.0], [0.0, -1.0]])
+    out = _modal_realization(J, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))
+    assert out[0] is J
