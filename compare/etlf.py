@@ -36,6 +36,7 @@ from dataclasses import replace
 
 import control as ct
 import numpy as np
+from scipy.linalg import expm
 from scipy.optimize import OptimizeResult
 from scipy.signal import sosfreqz
 from threadpoolctl import threadpool_limits
@@ -140,7 +141,7 @@ def _one_blas_thread(f):
 @_one_blas_thread
 def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None, progress=print,
            lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral", retry=3,
-           ftol=1e-3, search_maxiter=40):
+           ftol=1e-3, search_maxiter=40, fs=None):
     """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.
 
     Parameters
@@ -159,6 +160,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     search_maxiter : int
         Iterations of each tune of the order search (:func:`nonsmooth.design_search`; at most
         ``maxiter``).
+    fs : float, optional
+        Sample rate [Hz]: a design meets every requirement only where its exported loop does
+        too (:func:`verify_sampled`).
     retry : int
         Other starts tried when a step of the order search fails a requirement
         (:func:`nonsmooth.design_search`); 0: stop at the first failure.
@@ -271,7 +275,12 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
 
     def accept(K, blocks):
         v = verify(E, K, blocks[0], data_path=data_path, min_decay=min_decay)
-        return all(v["requirements"].values())
+        if not all(v["requirements"].values()):
+            return False
+        if fs is None:
+            return True
+        sv = verify_sampled(E, K, blocks[0], fs=fs, data_path=data_path, min_decay=min_decay)
+        return all(sv["requirements"].values())
 
     t_pre = time.perf_counter() - t_start
     s = nonsmooth.design_search(
@@ -463,6 +472,33 @@ def _dac_against_curve(E, Ka, data_path=None):
     return float(r[i]), float(f[i]), {"f": f, "dac": dac, "requirement": req}
 
 
+def _delta_zoh(G, T):
+    r"""The zero-order-hold discretisation of ``G`` in the delta operator, as a state-space
+    object whose ``A, B`` are :math:`(A_d - I)/T = A\,\varphi_1(AT)` and
+    :math:`B_d/T = \varphi_1(AT) B` (:math:`\varphi_1(X) = X^{-1}(e^X - I)`, the upper right
+    block of :math:`\exp([[X, I], [0, 0]])`): no ``e^{AT} − I`` cancellation."""
+    A, B = np.asarray(G.A, float), np.asarray(G.B, float)
+    n = A.shape[0]
+    M = np.zeros((2 * n, 2 * n))
+    M[:n, :n], M[:n, n:] = A * T, np.eye(n)
+    phi1 = expm(M)[:n, n:]
+    return ct.ss(A @ phi1, phi1 @ B, G.C, G.D)
+
+
+def _delta_tustin(K, T, prewarp):
+    r"""The Tustin discretisation prewarped at ``prewarp`` [rad/s] (python-control's
+    ``c2d(..., "tustin", prewarp_frequency=...)``: step :math:`T_w = 2\tan(\omega T/2)/\omega`)
+    in the delta operator: with :math:`M = I - A T_w/2`, :math:`(A_d - I)/T = M^{-1} A T_w/T`,
+    :math:`B_d/T = M^{-1} B T_w/T`, :math:`C_d = C M^{-1}`, :math:`D_d = D + C M^{-1} B T_w/2`."""
+    A, B, C, D = (np.asarray(X, float) for X in (K.A, K.B, K.C, K.D))
+    Tw = 2 * np.tan(prewarp * T / 2) / prewarp
+    n = A.shape[0]
+    Mi_A = np.linalg.solve(np.eye(n) - A * Tw / 2, A)
+    Mi_B = np.linalg.solve(np.eye(n) - A * Tw / 2, B)
+    Cd = np.linalg.solve((np.eye(n) - A * Tw / 2).T, C.T).T
+    return ct.ss(Mi_A * Tw / T, Mi_B * Tw / T, Cd, D + C @ Mi_B * Tw / 2)
+
+
 def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
     """The ET-LF loop with ``K`` exported at ``fs`` [Hz]: Tustin prewarped at the highest
     gain crossover (:func:`h2hinf.export_controller`), the suspension sampled by a zero-order
@@ -493,9 +529,16 @@ def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
     lo, hi = p.band
     u_band = [_band_rms(u, f, lo, hi) for u in smp["u"]]
     u_band_c = [_band_rms(u, f, lo, hi) for u in cont["u"]]
-    # the discrete closed loop: suspension (ZOH) with Ka and the exported controller
-    Ld = ct.feedback(Gd * ct.ss([], [], [], np.diag(Ka), dt=T) * ex.Kd, 1)
-    rho = float(np.max(np.abs(Ld.poles())))
+    # the discrete closed loop (suspension by ZOH, Ka, the controller by prewarped Tustin) in
+    # the delta operator: z = 1 + T·δ with δ the eigenvalues of the loop built from
+    # (Φ − I)/T, formed without cancellation; the slow modes (|Tδ| ~ 1e-7 at 16384 Hz) keep
+    # their digits, where eig of the z-domain matrix moved them by ~1e-6 (a pole at Re −0.01
+    # read as |z| = 1 + 6e-7)
+    Gdl = _delta_zoh(ct.ss(E.G), T)
+    Kdl = _delta_tustin(-K, T, wc)
+    dl = np.linalg.eigvals(ct.feedback(Gdl * ct.ss([], [], [], np.diag(Ka)) * Kdl, 1).A)
+    log_z = 0.5 * np.log1p(2 * T * dl.real + T * T * np.abs(dl) ** 2)    # ln|1 + T δ|
+    rho = float(np.exp(np.max(log_z)))
     out = {"export": ex, "fs": fs, "prewarp_hz": wc / (2 * np.pi), "spectral_radius": rho,
            "x_rms_m": _band_rms(smp["total"], f, lo, hi),
            "x_rms_m_continuous": _band_rms(cont["total"], f, lo, hi),
@@ -506,8 +549,9 @@ def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
         "x_rms (all sources, x_m) <= 1e-13 m": out["x_rms_m"] <= 1e-13,
         "modulus margin >= 0.25": out["modulus_margin"] >= p.Wrob - 1e-12,
         "u_rms (band, x_m) <= 10 V": all(u <= p.u_max_rms for u in u_band),
-        "sampled loop stable": rho < 1.0,
-        f"decay >= {min_decay:g} rad/s (|z| <= exp(-decay T))": bool(rho <= np.exp(-min_decay * T)),
+        "sampled loop stable": bool(np.max(log_z) < 0),
+        f"decay >= {min_decay:g} rad/s (|z| <= exp(-decay T))":
+            bool(np.max(log_z) <= -min_decay * T),
     }
     return out
 

@@ -40,7 +40,7 @@ def _blocks_list(problem, blocks):
 
 
 def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
-                  retry=3,
+                  retry=3, climb=3,
                   seed=0, accept=None, polish=None, progress=None,
                   **tune_options):
     r"""The lowest-order controller meeting every requirement, from a full-order start.
@@ -67,7 +67,13 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         Relative-progress test of each tune: stop when the objective fell by at most
         ``ftol`` (relative) over the last 10 feasible steps.
     retry : int
-        Other starts tried when a step down fails (at most this many).
+        Other starts tried when an order fails (at most this many): the same start with
+        ``retry + 1`` times the budget, the same start in its given coordinates, the higher
+        orders' designs and the full-order start reduced.
+    climb : int
+        Where no start meets every requirement at :math:`k_{min}`, the full-order start
+        reduced to each of up to ``climb`` higher orders is tried, and the search goes down
+        from the first that does.
     seed : int
         Seed passed to :func:`nonsmooth.tune` (the search itself is deterministic).
     accept : callable, optional
@@ -103,6 +109,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     maxiter = check_int(maxiter, "maxiter", low=1)
     search_maxiter = check_int(search_maxiter, "search_maxiter", low=1)
     retry = check_int(retry, "retry", low=0)
+    climb = check_int(climb, "climb", low=0)
     ftol = check_float(ftol, "ftol", low=0.0)
     say = progress or (lambda s: None)
     times = {}
@@ -147,10 +154,10 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     t0 = time.perf_counter()
     records = []
 
-    def run(k, K0, blocks, budget, label):
+    def run(k, K0, blocks, budget, label, realization="modal"):
         tk = time.perf_counter()
         r = tune(problem, order=k, start=K0, seed=seed, maxiter=budget, ftol=ftol,
-                 block_start=blocks or None, **{"realization": "modal", **tune_options})
+                 block_start=blocks or None, **{"realization": realization, **tune_options})
         if r.goals_met and polish is not None:
             r = polish(r)
         met = bool(r.success) and (accept is None or bool(accept(r.K, _blocks_list(problem, r.blocks))))
@@ -167,44 +174,65 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         return r, met
 
     chain = []                     # (order, result, met)
+    top = [k_min]                  # the order the downward search starts from
 
     def alternatives(k, failed, K_k, bl_k):
+        """Other starts of a failed order: the same start with a larger budget, the same start
+        in its given coordinates, the higher orders' designs and the full-order start, each
+        reduced to ``k`` (at most ``retry``)."""
         out = []
         if failed.status != "unstable":
-            out.append((K_k, bl_k, (retry + 1) * search_maxiter, "the same start, a larger budget"))
+            out.append((K_k, bl_k, (retry + 1) * search_maxiter, "the same start, a larger budget",
+                        "modal"))
+        out.append((K_k, bl_k, (retry + 1) * search_maxiter,
+                    "the same start in its given coordinates", "given"))
         parents = [(r.K, _blocks_list(problem, r.blocks), kk) for kk, r, m in reversed(chain)
                    if m][1:]
         for Kp, blp, kk in parents:
             Kr = reduced(Kp, blp, k)
             if Kr is not None:
-                out.append((Kr, blp, search_maxiter, f"the order-{kk} design reduced"))
-        if k < k_min:
+                out.append((Kr, blp, search_maxiter, f"the order-{kk} design reduced", "modal"))
+        if k < top[0]:
             Kr = reduced(K_full, bv, k)
             if Kr is not None:
-                out.append((Kr, bv, search_maxiter, "the full-order start reduced"))
+                out.append((Kr, bv, search_maxiter, "the full-order start reduced", "modal"))
         return out[:retry]
 
-    k, K_k, bl_k, label = k_min, K_start, bv, "the reduced full-order start"
-    while k >= 1:
+    def attempt(k, K_k, bl_k, label):
         rk, met = run(k, K_k, bl_k, search_maxiter, label)
         if not met:
-            for K_alt, bl_alt, budget, lab in alternatives(k, rk, K_k, bl_k):
-                r2, m2 = run(k, K_alt, bl_alt, budget, lab)
+            for K_alt, bl_alt, budget, lab, real in alternatives(k, rk, K_k, bl_k):
+                r2, m2 = run(k, K_alt, bl_alt, budget, lab, real)
                 if m2:
-                    rk, met = r2, m2
-                    break
-        chain.append((k, rk, met))
-        if not met or (order is not None and k <= order) or k == 1:
+                    return r2, m2
+        return rk, met
+
+    # the first order: k_min, or up to `climb` orders above it (the full-order start reduced to
+    # each) where no start at k_min meets every requirement
+    k, K_k, label = k_min, K_start, "the reduced full-order start"
+    while True:
+        rk, met = attempt(k, K_k, bv, label)
+        if met or k >= min(K_full.nstates, k_min + climb):
             break
+        k += 1
+        K_k = reduced(K_full, bv, k)
+        if K_k is None:
+            break
+        label, top[0] = "the full-order start reduced", k
+    chain.append((k, rk, met))
+    # the order search: the order-k design reduced by one state starts the order-(k − 1) tune
+    while met and k > 1 and not (order is not None and k <= order):
         K_next = reduced(rk.K, _blocks_list(problem, rk.blocks), k - 1)
         if K_next is None:
             break
-        k, K_k, bl_k = k - 1, K_next, _blocks_list(problem, rk.blocks)
-        label = f"the order-{k + 1} design reduced"
-    if order is not None and order > k_min and chain[0][2]:
+        k -= 1
+        rk, met = attempt(k, K_next, _blocks_list(problem, chain[-1][1].blocks),
+                          f"the order-{k + 1} design reduced")
+        chain.append((k, rk, met))
+    if order is not None and order > top[0] and chain[0][2]:
         r0_ = chain[0][1]
         rk, met = run(order, r0_.K, _blocks_list(problem, r0_.blocks), search_maxiter,
-                      f"the order-{k_min} design padded")
+                      f"the order-{top[0]} design padded")
         chain.append((order, rk, met))
     good = [(kk, r) for kk, r, m in chain if m]
     if good:

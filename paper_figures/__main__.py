@@ -129,7 +129,7 @@ def _run(args):
                        "solver_options": solver_options}
     d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter, ftol=args.ftol,
                lmi_options=lmi_options, min_decay=args.min_decay, start_eps=args.start_eps,
-               sizing=args.sizing)
+               sizing=args.sizing, fs=args.fs)
     t0 = time.perf_counter()
     v = verify(d.E, d.K, d.Ka, min_decay=d.min_decay)
     d["times"]["verify"] = time.perf_counter() - t0
