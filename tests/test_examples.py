@@ -10,6 +10,8 @@ import numpy as np
 import pytest
 
 from conftest import ab13bd, ab13dd, data_file
+from h2hinf import H2, Hinf, Problem
+from h2hinf.models import scherer_ex7
 
 slycot = pytest.importorskip("slycot")
 
@@ -22,7 +24,7 @@ def _load(name):
 
 def test_every_example_is_tested():
     assert sorted(p.name for p in EXAMPLES.glob("*.py")) == [
-        "etlf_design.py", "export_controller.py", "mixed_h2_hinf_tradeoff.py", "pid_tuning.py",
+        "design_search.py", "etlf_design.py", "export_controller.py", "mixed_h2_hinf_tradeoff.py", "pid_tuning.py",
         "robust_mimo.py", "robust_siso.py"]
 
 
@@ -39,6 +41,19 @@ def test_robust_mimo_example_matches_the_book_and_hinfsyn():
         assert r.success and achieved <= r.bounds[0] * (1 + 1e-9)
         assert achieved <= gam * (1 + 1e-3)                # SB10AD's γ
         assert abs(achieved / book - 1) <= 2e-3            # Skogestad & Postlethwaite, Ex. 3.8
+
+
+def test_design_search_example_runs_the_chain_on_scherer_ex7():
+    r, s = _load("design_search.py")["main"]()
+    assert r.success and s.success, s.message
+    assert s.order <= s.k_min <= r.K.nstates
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)])
+    hinf = ab13dd(prob.goal_channels(s.K)[1])             # SLICOT on the returned loop
+    assert hinf <= 15.0 * (1 + 1e-9)
+    assert s.values[0] >= 7.748350599360575 * (1 - 1e-6)  # the unconstrained H2 optimum
+    assert s.convergence in ("stationary", "relative_progress")
 
 
 def test_mixed_tradeoff_example():
