@@ -40,7 +40,7 @@ def _blocks_list(problem, blocks):
 
 
 def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
-                  retry=3, climb=3,
+                  retry=3, climb=3, skip=1,
                   seed=0, accept=None, polish=None, progress=None,
                   **tune_options):
     r"""The lowest-order controller meeting every requirement, from a full-order start.
@@ -74,6 +74,10 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         Where no start meets every requirement at :math:`k_{min}`, the full-order start
         reduced to each of up to ``climb`` higher orders is tried, and the search goes down
         from the first that does.
+    skip : int
+        Orders below a failed one still tried (from the lowest met design, reduced) before
+        the search ends: an order at which no start meets every requirement does not prove
+        that none below does.
     seed : int
         Seed passed to :func:`nonsmooth.tune` (the search itself is deterministic).
     accept : callable, optional
@@ -110,6 +114,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     search_maxiter = check_int(search_maxiter, "search_maxiter", low=1)
     retry = check_int(retry, "retry", low=0)
     climb = check_int(climb, "climb", low=0)
+    skip = check_int(skip, "skip", low=0)
     ftol = check_float(ftol, "ftol", low=0.0)
     say = progress or (lambda s: None)
     times = {}
@@ -181,7 +186,8 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         in its given coordinates, the higher orders' designs and the full-order start, each
         reduced to ``k`` (at most ``retry``)."""
         out = []
-        if failed.status != "unstable":
+        if failed.status != "unstable" and failed.get("convergence") is None:
+            # (a tune that stopped on its stationarity test ends there again)
             out.append((K_k, bl_k, (retry + 1) * search_maxiter, "the same start, a larger budget",
                         "modal"))
         out.append((K_k, bl_k, (retry + 1) * search_maxiter,
@@ -220,15 +226,25 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
             break
         label, top[0] = "the full-order start reduced", k
     chain.append((k, rk, met))
-    # the order search: the order-k design reduced by one state starts the order-(k − 1) tune
+    # the order search: the lowest met design, reduced, starts each lower order's tune; an order
+    # at which no start meets every requirement does not end the search while fewer than
+    # `skip` orders in a row have failed (an order below may still be met)
+    last, fails = (k, rk), 0
     while met and k > 1 and not (order is not None and k <= order):
-        K_next = reduced(rk.K, _blocks_list(problem, rk.blocks), k - 1)
+        k -= 1
+        kb, rb = last
+        K_next = reduced(rb.K, _blocks_list(problem, rb.blocks), k)
         if K_next is None:
             break
-        k -= 1
-        rk, met = attempt(k, K_next, _blocks_list(problem, chain[-1][1].blocks),
-                          f"the order-{k + 1} design reduced")
-        chain.append((k, rk, met))
+        rk_, met_ = attempt(k, K_next, _blocks_list(problem, rb.blocks),
+                            f"the order-{kb} design reduced")
+        chain.append((k, rk_, met_))
+        if met_:
+            last, fails = (k, rk_), 0
+        else:
+            fails += 1
+            if fails > skip:
+                break
     if order is not None and order > top[0] and chain[0][2]:
         r0_ = chain[0][1]
         rk, met = run(order, r0_.K, _blocks_list(problem, r0_.blocks), search_maxiter,
@@ -236,7 +252,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         chain.append((order, rk, met))
     good = [(kk, r) for kk, r, m in chain if m]
     if good:
-        korder, res = good[-1]
+        korder, res = min(good, key=lambda t: t[0]) if order is None else good[-1]
     else:
         korder, res = chain[0][:2]
     # the chosen design converged: tuned again from itself, with the full safeguard, until a
