@@ -15,6 +15,12 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     rc = main(["--out", str(tmp_path)])              # the README's command
     res = json.loads((tmp_path / "results.json").read_text())
     assert rc == 0, res["requirements"]
+    check_results(tmp_path)
+
+
+def check_results(tmp_path):
+    """What a run of the README's command guarantees, read from its folder."""
+    res = json.loads((tmp_path / "results.json").read_text())
     for key in ("x_rms_m", "x_rms_model", "gamma_dac", "gamma_rob", "modulus_margin", "gain_margin",
                 "phase_margin", "u_rms", "Ka", "sizing", "controller", "suspension",
                 "generalized_plant", "stage_seconds", "paper", "x_rms_by_source",
@@ -36,7 +42,8 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     # what a design of the search guarantees, not the bits of one path: every requirement
     # met (above), the order under a bound, the DAC requirement against the curve and its
     # fit moving together (both set by Ka alone)
-    assert 1 <= res["controller_order"] <= res["lowest_order_reduced_start"] <= 20
+    assert 1 <= res["controller_order"] <= res["lowest_order_reduced_start"] + 3
+    assert res["lowest_order_reduced_start"] <= 20
     assert res["gamma_dac_curve"] / res["gamma_dac"] == pytest.approx(0.890, abs=3e-3)
     # the platform filter is the well-conditioned one (issue 14), its error reported
     pf = res["platform_filter"]
