@@ -216,8 +216,10 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     # the first order: k_min, or up to `climb` orders above it (the full-order start reduced to
     # each) where no start at k_min meets every requirement
     k, K_k, label = k_min, K_start, "the reduced full-order start"
+    first = None                   # the k_min attempt: the result where nothing is met
     while True:
         rk, met = attempt(k, K_k, bv, label)
+        first = first or (k, rk)
         if met or k >= min(K_full.nstates, k_min + climb):
             break
         k += 1
@@ -254,7 +256,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     if good:
         korder, res = min(good, key=lambda t: t[0]) if order is None else good[-1]
     else:
-        korder, res = chain[0][:2]
+        korder, res = first
     # the chosen design converged: tuned again from itself, with the full safeguard, until a
     # convergence test stops it (kept where it still meets every requirement and is no worse)
     if good and res.get("convergence") is None:

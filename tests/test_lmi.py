@@ -292,7 +292,9 @@ def test_infeasible_bound_names_the_goal():
     prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
                    constraints=[Hinf(0, part["hinf_outputs"], bound=5.0, name="Hinf w->zinf")])
     r = lmi.synthesize(prob)                  # γ_opt = 9.508 > 5
-    assert not r.success and r.status == INFEASIBLE
+    # the diagnosis explains the failure; the status stays the solver's (issue 33: a
+    # solver_error is not turned into a certificate)
+    assert not r.success and r.status != "optimal" and r.infeasible_goals == [1]
     assert "Hinf w->zinf" in r.message and "constraint 1" in r.message
     # the whole tail: the proof, then the attempts (nothing appended between them)
     assert re.search(r"constraint 1 Hinf w->zinf is impossible: no controller gets it below "
@@ -386,7 +388,7 @@ def test_infeasibility_diagnosis_with_signal_names():
     prob = Problem(P, 1, 1, objective=H2("w", ["z20", "z21", "z22"]),
                    constraints=[Hinf("w", ["zinf0", "zinf1"], bound=5.0)])
     r = lmi.synthesize(prob)
-    assert r.status == INFEASIBLE and "constraint 1" in r.message
+    assert not r.success and "constraint 1" in r.message
     assert r.infeasible_goals == [1]
 
 
@@ -474,7 +476,7 @@ def test_infeasibility_message_claims_only_what_is_proven():
     assert "best achievable" not in r.message
     assert "scal" not in r.message                      # no rescaling advice for an infeasible spec
     assert "proven lower bound" in r.message            # γ_opt 9.508 > 5: proven impossible
-    assert r.status == INFEASIBLE and r.infeasible_goals == [1]
+    assert r.infeasible_goals == [1]                    # (the status stays the solver's)
 
 
 def test_objective_estimate_of_an_h2_goal_with_a_cancellable_feedthrough():
