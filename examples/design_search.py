@@ -1,6 +1,6 @@
 """
 The whole chain on a benchmark: LMI full order, weighted reduction, tuned lower orders
-=====================================================================================
+======================================================================================
 
 Scherer, Gahinet & Chilali's Example 7 (1997): minimise the H2 norm of ``w → z2``
 subject to ``‖T_{w→z∞}‖∞ ≤ 15`` and every closed-loop pole at ``Re λ ≤ −0.05``
