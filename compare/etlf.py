@@ -43,7 +43,7 @@ from threadpoolctl import threadpool_limits
 
 import nonsmooth
 from h2hinf import (H2, H2HinfError, Problem, SynthesisResult, check_float,
-                    export_controller, freqresp, hinfnorm, reduce_controller, riccati_h2)
+                    export_controller, freqresp, hinfnorm, riccati_h2)
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
 
@@ -291,9 +291,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     times["start"] = t_pre + s.times["start"]
     times["tune"] = s.times["tune"]
     res = s.tune
-    ev0 = prob.evaluate(reduce_controller(prob, K_full, s.k_min, block_values=[Ka]),
-                        block_values=[Ka]) if s.k_min < K_full.nstates else \
-        prob.evaluate(K_full, block_values=[Ka])
+    ev0 = prob.evaluate(s.K_start, block_values=[Ka])
     source = "nonsmooth.design_search" + ("" if s.success else
                                           " (no order met every requirement)")
     return Design(E=E, K=s.K, Ka=np.asarray(s.blocks["Ka"]), tune=res, K_full=K_full,
@@ -353,12 +351,6 @@ def platform_filter_report(E, data_path=None):
         out.update(zero_sections=np.asarray(fit[1]).tolist(),
                    pole_sections=np.asarray(fit[2]).tolist())
     return out
-
-
-def _order_record(k, res, seconds):
-    return {"order": k, "feasible": bool(res.success), "status": res.status,
-            "values": [float(v) for v in res.values], "Ka": [float(v) for v in res.blocks["Ka"]],
-            "nit": res.nit, "seconds": seconds}
 
 
 def lmi_problem(E, Ka):

@@ -735,7 +735,7 @@ def _h2_quadrature(A, B, C, rtol=1e-9):
                 v, e = quad(lambda u: g2(np.exp(u)) * np.exp(u), a, b, epsrel=rtol, limit=200)
                 total, err = total + v, err + e
     w_lo, w_hi = np.exp(lo), np.exp(hi)
-    total += g2(0.0) * w_lo if np.all(np.isfinite(A)) else 0.0
+    total += g2(0.0) * w_lo
     total += float(np.sum((C @ B) ** 2)) / w_hi
     if not (np.isfinite(total) and err <= 1e-6 * max(total, 1e-300)):
         warnings.warn(f"h2norm: the Gramians of this stiff system are inconsistent and the "

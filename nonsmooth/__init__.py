@@ -1,7 +1,8 @@
 """Non-smooth fixed-order refinement (Apkarian–Noll style).
 
 ``nonsmooth.tune(problem, order=k, start=lmi_result, starts=N, seed=s)``; the whole chain
-(LMI start, weighted reduction, tune, order search): ``nonsmooth.design_search(problem)``
+(weighted reduction, tunes, order search) from a full-order start:
+``nonsmooth.design_search(problem, lmi.synthesize(problem))``
 """
 
 from ._closedloop import Structure

@@ -98,7 +98,8 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         ``K``, ``blocks``, ``values``, ``order``, ``success`` (every requirement met by the
         returned design), ``status`` and ``message`` of the final tune, ``convergence`` and
         ``stationarity`` (its stop test and measure), ``k_min`` (the lowest order whose
-        reduced start meets every goal), ``orders`` (one record per tune: order, start,
+        reduced start meets every goal) and ``K_start`` (that reduced start), ``orders`` (one
+        record per tune: order, start,
         status, convergence, values, iterations, seconds, requirements met), ``tune``
         (the final tune's result), ``K_full`` and ``start_source``, ``times``.
 
@@ -141,17 +142,17 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         except H2HinfError:
             return None
 
-    k_min = None
+    k_min = K_start = None
     for k in range(1, K_full.nstates + 1):
         Kr = reduced(K_full, bv, k)
         if Kr is not None and P0.evaluate(Kr)["feasible"]:
-            k_min = k
+            k_min, K_start = k, Kr
             break
-    if k_min is None:
+    if k_min is None:                       # no reduction meets every goal: the full order
         k_min = K_full.nstates
-    K_start = reduced(K_full, bv, k_min)
-    if K_start is None:
-        K_start = balred(K_full, k_min)
+        K_start = reduced(K_full, bv, k_min)
+        if K_start is None:
+            K_start = balred(K_full, k_min)
     times["start"] = time.perf_counter() - t0
     say(f"[reduce] full-order start ({K_full.nstates} states) reduced to {k_min}: the lowest "
         f"order whose weighted truncation meets every goal ({times['start']:.1f} s)")
@@ -273,6 +274,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
                            f"{res.message})"),
                           convergence=res.get("convergence"),
                           stationarity=res.get("stationarity", np.nan),
-                          k_min=k_min, orders=records, tune=res, K_full=K_full,
+                          k_min=k_min, K_start=K_start, orders=records, tune=res,
+                          K_full=K_full,
                           start_source=source, times=times, stable=res.stable)
     return out

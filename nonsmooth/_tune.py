@@ -11,7 +11,7 @@ from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE,
                     DimensionError, GoalError, H2HinfError, IllPosedError, NotStabilizableError,
                     PreparedSystem, Problem,
                     SynthesisResult, UnsupportedSystemError, balred, check_float, check_int,
-                    controller_matrices, hinf_level_decision, stable_eigs)
+                    controller_matrices, freqresp, hinf_level_decision, stable_eigs)
 
 from ._closedloop import ClosedLoopMap, Structure
 from ._optimizer import Evaluation, progress_descent
@@ -374,33 +374,26 @@ def _modal_realization(Ak, Bk, Ck, Dk, max_cond=1e8):
     if not np.all(np.isfinite(w)) or np.linalg.cond(Vb) > max_cond:
         return Ak, Bk, Ck, Dk
     V = db[:, None] * Vb
-    cols, groups, i = [], [], 0
+    # the real basis [Re v, Im v] of each pair, in which A T = T M exactly with
+    # M = [[σ, ω], [−ω, σ]]; one column (and M = λ) per real pole
+    cols, groups, Am, i = [], [], np.zeros((n, n)), 0
     while i < n:
-        if abs(w[i].imag) > 0:
-            if i + 1 >= n or abs(w[i + 1] - np.conj(w[i])) > 1e-9 * max(abs(w[i]), 1.0):
+        lam, k = w[i], len(cols)
+        if abs(lam.imag) > 0:
+            if i + 1 >= n or abs(w[i + 1] - np.conj(lam)) > 1e-9 * max(abs(lam), 1.0):
                 return Ak, Bk, Ck, Dk            # (LAPACK returns conjugate pairs adjacent)
             cols += [V[:, i].real, V[:, i].imag]
-            groups.append([len(cols) - 2, len(cols) - 1])
+            groups.append([k, k + 1])
+            Am[k, k] = Am[k + 1, k + 1] = lam.real
+            Am[k, k + 1], Am[k + 1, k] = lam.imag, -lam.imag
             i += 2
         else:
             cols.append(V[:, i].real)
-            groups.append([len(cols) - 1])
+            groups.append([k])
+            Am[k, k] = lam.real
             i += 1
     T = np.array(cols).T
     Ti = np.linalg.inv(T)
-    # A T = T M exactly in the basis [Re v, Im v] of each pair: M = [[σ, ω], [−ω, σ]]
-    Am = np.zeros((n, n))
-    j = 0
-    for g in groups:
-        lam = w[j]
-        if len(g) == 2:
-            a, b = g
-            Am[a, a] = Am[b, b] = lam.real
-            Am[a, b], Am[b, a] = lam.imag, -lam.imag
-            j += 2
-        else:
-            Am[g[0], g[0]] = lam.real
-            j += 1
     Bm, Cm = Ti @ np.asarray(Bk, float), np.asarray(Ck, float) @ T
     sc = np.ones(n)
     for g in groups:
@@ -416,23 +409,20 @@ def _modal_realization(Ak, Bk, Ck, Dk, max_cond=1e8):
 
 def _block_gains(plant, omegas):
     """``(g11, g12, g21, g22)``: the largest σ̄ of the plant's blocks ``P_zw, P_zu, P_yw,
-    P_yu`` over the frequencies ``omegas`` (points where ``jωI − A`` is singular are
-    skipped; a static plant is its ``D``)."""
+    P_yu`` over the frequencies ``omegas`` (:func:`h2hinf.freqresp`; points where
+    ``jωI − A`` is singular are skipped; a static plant is its ``D``)."""
     pl = plant
-    blocks = ((pl.C1, pl.B1, pl.D11), (pl.C1, pl.B2, pl.D12), (pl.C2, pl.B1, pl.D21),
-              (pl.C2, pl.B2, pl.D22))
+    nw, nz = pl.B1.shape[1], pl.C1.shape[0]
     g = np.zeros(4)
-    n = pl.A.shape[0]
-    for w in (omegas if n else [0.0]):
+    for w in (omegas if pl.A.shape[0] else [0.0]):
         try:
-            X = np.linalg.solve(1j * w * np.eye(n) - pl.A, np.hstack([pl.B1, pl.B2])) if n \
-                else np.zeros((0, pl.B1.shape[1] + pl.B2.shape[1]))
-        except np.linalg.LinAlgError:
+            G = freqresp((pl.A, pl.B, pl.C, pl.D), [w])[0]
+        except (np.linalg.LinAlgError, ValueError):
             continue
-        Xw, Xu = X[:, :pl.B1.shape[1]], X[:, pl.B1.shape[1]:]
-        for i, (C, B, D) in enumerate(blocks):
-            M = C @ (Xw if B is pl.B1 else Xu) + D
-            if M.size and np.all(np.isfinite(M)):
+        if not np.all(np.isfinite(G)):
+            continue
+        for i, M in enumerate((G[:nz, :nw], G[:nz, nw:], G[nz:, :nw], G[nz:, nw:])):
+            if M.size:
                 g[i] = max(g[i], np.linalg.norm(M, 2))
     return g
 
