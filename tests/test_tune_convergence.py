@@ -211,26 +211,36 @@ def test_design_search_gives_the_same_design_under_perturbations():
 
 
 def test_the_modal_realization_keeps_the_controller_and_is_block_diagonal():
+    import scipy.linalg as sla
     from nonsmooth._tune import _modal_realization
-    rng = np.random.default_rng(3)
-    for _ in range(5):
-        K = ct.rss(7, 2, 3, strictly_proper=False)
-        # a balanced-truncation-like badly scaled basis of the same controller
-        T = np.diag(10.0 ** rng.uniform(-1, 1, 7)) @ rng.standard_normal((7, 7))
-        A, B, C, D = (np.linalg.solve(T, K.A @ T), np.linalg.solve(T, K.B), K.C @ T, K.D)
-        Am, Bm, Cm, Dm = _modal_realization(A, B, C, D)
-        w = np.logspace(-2, 2, 9)
+    rng = np.random.default_rng(3)        # seeded here: ct.rss draws from numpy's global state
+    w = np.logspace(-2, 2, 9)
 
-        def G(a, b, c, d):
-            return np.array([c @ np.linalg.solve(1j * x * np.eye(a.shape[0]) - a, b) + d
-                             for x in w])
-        # against the controller in its own (well-conditioned) basis; the badly scaled one
-        # costs digits of order cond(V)·eps in the eigenvectors
-        np.testing.assert_allclose(G(Am, Bm, Cm, Dm), G(K.A, K.B, K.C, K.D), rtol=1e-7,
-                                   atol=1e-10 * np.abs(G(K.A, K.B, K.C, K.D)).max())
+    def G(a, b, c, d):
+        return np.array([c @ np.linalg.solve(1j * x * np.eye(a.shape[0]) - a, b) + d for x in w])
+    for _ in range(20):
+        # a 7-state controller: two complex pairs and three real poles in a random basis ...
+        blocks = [np.array([[-s, f], [-f, -s]]) for s, f in 10.0 ** rng.uniform(-1, 1, (2, 2))]
+        Ad = sla.block_diag(*blocks, np.diag(-(10.0 ** rng.uniform(-1, 1, 3))))
+        V = rng.standard_normal((7, 7))
+        # ... and then in a balanced-truncation-like badly scaled one
+        T = np.diag(10.0 ** rng.uniform(-1, 1, 7)) @ V
+        A, B = np.linalg.solve(T, np.linalg.solve(V, Ad @ V) @ T), rng.standard_normal((7, 3))
+        C, D = rng.standard_normal((2, 7)), rng.standard_normal((2, 3))
+        Am, Bm, Cm, Dm = _modal_realization(A, B, C, D)
+        # the oracle: what a backward-stable (orthogonal, real Schur) change of basis of the
+        # same A, B, C keeps; a change to the modal basis cannot be more exact than the
+        # eigenvalues of A are, so it is held to that error (x100) and to 1e-10 of the gain
+        g = G(A, B, C, D)
+        S, Z = sla.schur(A, output="real")
+        schur_err = np.abs(G(S, Z.T @ B, C @ Z, D) - g).max()
+        np.testing.assert_allclose(G(Am, Bm, Cm, Dm), g, rtol=0,
+                                   atol=1e-10 * np.abs(g).max() + 100 * schur_err)
         # block diagonal: nothing outside the 1x1 / 2x2 blocks of the real modal form
         off = np.abs(Am) * (np.abs(np.subtract.outer(range(7), range(7))) > 1)
         assert off.max() <= 1e-12 * np.abs(Am).max()
+        np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(Am)),
+                                   np.sort_complex(np.linalg.eigvals(Ad)), rtol=1e-6)
     # a Jordan block (defective): returned as given
     J = np.array([[-1.0, 1.0], [0.0, -1.0]])
     out = _modal_realization(J, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))
