@@ -60,15 +60,20 @@ def frequency_grid(fmin=1e-3, fmax=1e3, n=4000):
     return np.unique(np.concatenate([f, np.logspace(np.log10(0.2), np.log10(1.5), 1500)]))
 
 
-def _riccati_start(E, Ka):
+def _riccati_start(E, Ka, decay=0.0):
     """``(K, info, plant, iw, iz)``: the full-order H2 Riccati controller of ``E`` at gains
-    ``Ka`` on the channel [w_x, w_u, n] → [z_p, z_u], with that plant and channel."""
+    ``Ka`` on the channel [w_x, w_u, n] → [z_p, z_u], with that plant and channel; with
+    ``decay > 0`` the α-shifted one (every movable closed-loop pole at Re ≤ −decay,
+    :func:`h2hinf.riccati_h2`)."""
     pl = E.problem.with_blocks([np.asarray(Ka, float)]).plant
     iw, iz = E.riccati_channel(pl)
-    info = riccati_h2(pl, iw, iz)
+    info = riccati_h2(pl, iw, iz, decay=decay)
     K = info.K
     return K, info, pl, iw, iz
 
+
+#: the Riccati start's decay rate, in units of the design's floor ``min_decay``
+START_DECAY_MARGIN = 1.25
 
 #: Goals of :attr:`h2hinf.models.ETLF.problem` that are each actuator's u_rms
 U_GOALS = (3, 4, 5)
@@ -141,7 +146,7 @@ def _one_blas_thread(f):
 @_one_blas_thread
 def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None, progress=print,
            lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral", retry=3,
-           ftol=1e-3, search_maxiter=40, fs=None):
+           ftol=1e-3, search_maxiter=40, fs=None, x_rms_target=9e-14):
     """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.
 
     Parameters
@@ -163,6 +168,15 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     fs : float, optional
         Sample rate [Hz]: a design meets every requirement only where its exported loop does
         too (:func:`verify_sampled`).
+    x_rms_target : float or None
+        Target [m] of the objective, the model's x_rms (``nonsmooth.tune(target=...)``,
+        systune's ``SoftTarget``): each tune ends at its first point that meets every
+        constraint with x_rms at or below it.  The default, 9e-14 m, is the requirement
+        (1e-13 m) with 10 % for the detailed disturbance ``x_m`` and the sampled loop.
+        ``None``: minimise x_rms to convergence.  Below the requirement the objective of
+        this problem keeps falling, by decades, for hundreds of iterations (the sensing
+        noise ε that bounds it is tiny): a minimised x_rms depends on the iterations
+        spent, a target does not.
     retry : int
         Other starts tried when a step of the order search fails a requirement
         (:func:`nonsmooth.design_search`); 0: stop at the first failure.
@@ -205,6 +219,8 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     retry = int(check_float(retry, "retry", low=0))
     min_decay = check_float(min_decay, "min_decay", low=0.0)
     start_eps = check_float(start_eps, "start_eps", low=0.0, low_open=True, allow_none=True)
+    x_rms_target = check_float(x_rms_target, "x_rms_target", low=0.0, low_open=True,
+                               allow_none=True)
     times = {}
     t0 = time.perf_counter()
     E = etlf_problem(params, path=data_path)
@@ -220,7 +236,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
 
     t0 = t_start = time.perf_counter()
     E_start = E if start_eps is None else etlf_problem(replace(params, eps=start_eps), path=data_path)
-    K_full, ric_info = _riccati_start(E_start, Ka)[:2]
+    # the decay floor carried by the start (the α-shift on the movable modes, with 25 % for
+    # the reduction), so that the tunes start feasible
+    K_full, ric_info = _riccati_start(E_start, Ka, decay=START_DECAY_MARGIN * min_decay)[:2]
     start = {"source": "riccati", "model": f"sensing noise ε = {E_start.params.eps:g} m/√Hz"
              + (" (the start's synthesis model; the design is tuned and verified on the true "
                 f"ε = {params.eps:g})" if start_eps is not None else ""),
@@ -287,7 +305,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
         prob, SynthesisResult(K=K_full, blocks={"Ka": Ka}), order=order, maxiter=maxiter,
         search_maxiter=min(search_maxiter, maxiter),
         ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
-        max_abscissa=floor)
+        max_abscissa=floor, target=None if x_rms_target is None else x_rms_target * params.Wp)
     times["start"] = t_pre + s.times["start"]
     times["tune"] = s.times["tune"]
     res = s.tune

@@ -14,12 +14,24 @@ Zhou, Doyle & Glover (1996), Theorem 14.7, for the regular problem
 and :math:`K = (A + B_2 F + L C_2 + L D_{22} F,\; -L,\; F,\; 0)` for ``u = K y``.
 The CAREs are solved by SciPy (generalised Schur), after diagonal state
 scaling.
+
+A decay rate :math:`\alpha` (``riccati_h2(..., decay=α)``) is the classical shift
+(Anderson & Moore, *Optimal Control*, Sec. 3.5) restricted to the modes a controller
+moves: the H2 controller :math:`K'` of the plant with :math:`A' = A + \alpha R L`
+(:math:`R, L` the projection onto the controllable and observable part,
+:func:`h2hinf.fixed_modes`) gives :math:`K = (A_{K'} - \alpha I, B_{K'}, C_{K'},
+D_{K'})`, whose movable closed-loop poles are those of :math:`(A', K')` shifted by
+:math:`-\alpha` (the closed loop is block triangular in Kalman's basis, the movable
+block with the controller's states in the middle): all at :math:`\mathrm{Re} \le
+-\alpha`.  The fixed modes (a disturbance model's poles) are not shifted: they need
+only be stable.
 """
 
 import numpy as np
 import scipy.linalg as sla
 
 from ._exceptions import AssumptionError, SolverError
+from ._fixed import fixed_modes
 from ._results import OPTIMAL, SynthesisResult
 from ._stability import is_hurwitz
 from ._statespace import as_statespace, balance_states, scale_states
@@ -45,11 +57,21 @@ def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
     return X, Y, R1, R2
 
 
-def riccati_h2(plant, inputs=None, outputs=None):
+def riccati_h2(plant, inputs=None, outputs=None, decay=0.0):
     """H2-optimal controller for ``plant`` (an :class:`h2hinf.Plant`) on a w/z sub-channel.
 
     The state-space formulas of Zhou, Doyle & Glover, Thm. 14.7, with the controls
     and measurements normalised (``R1 = R2 = I``) and the states balanced first.
+
+    Parameters
+    ----------
+    plant : h2hinf.Plant
+    inputs, outputs : array_like of int, optional
+        The H2 channel ``w[inputs] → z[outputs]`` (default: all).
+    decay : float
+        ``α ≥ 0``: every closed-loop pole a controller moves at ``Re λ ≤ −α`` (the
+        α-shifted problem on the movable modes, module docstring): the H2-optimal
+        controller of the shifted plant, not of the plant; ``0``: the H2 optimum.
 
     Returns
     -------
@@ -65,9 +87,18 @@ def riccati_h2(plant, inputs=None, outputs=None):
         When a Riccati solution fails or is not stabilising.
     """
     P = plant
+    decay = float(decay)
+    if not (np.isfinite(decay) and decay >= 0):
+        raise AssumptionError(f"riccati_h2: decay must be finite and >= 0; got {decay!r}")
     iw = np.arange(P.nw) if inputs is None else np.asarray(inputs)
     iz = np.arange(P.nz) if outputs is None else np.asarray(outputs)
     A, B2, C2 = P.A, P.B2, P.C2
+    if decay > 0:
+        fm = fixed_modes(A, B2, C2)
+        if np.any(fm.poles.real >= 0):
+            raise AssumptionError(f"riccati_h2: fixed modes {fm.poles[fm.poles.real >= 0]} are "
+                                  "not stable: no controller stabilises the plant")
+        A = A + decay * (np.eye(A.shape[0]) if fm.R is None else fm.R @ fm.L)
     B1, C1 = P.B1[:, iw], P.C1[iz]
     D12, D21 = P.D12[iz], P.D21[:, iw]
     R1, R2 = D12.T @ D12, D21 @ D21.T
@@ -96,11 +127,12 @@ def riccati_h2(plant, inputs=None, outputs=None):
             raise SolverError(f"the {what} Riccati solution is not stabilising (SciPy's CARE "
                               "lost it); check stabilisability/detectability and the plant's "
                               "scaling")
-    Ak = As + B2s @ F + L @ C2s + L @ D22 @ F
+    Ak = As + B2s @ F + L @ C2s + L @ D22 @ F - decay * np.eye(As.shape[0])
     # back to the original state coordinates of the controller (x̂ = D^-1 x̂_s) and to the
     # physical controls and measurements
     K = as_statespace(Ak, -L * sy[None, :], su[:, None] * F, np.zeros((P.nu, P.ny)))
     return SynthesisResult(
         K=K, success=True, status=OPTIMAL, message="H2 Riccati controller (both solutions "
-        "stabilising)", cond_X=float(np.linalg.cond(X)), cond_Y=float(np.linalg.cond(Y)),
+        "stabilising" + (f"; movable poles shifted by {-decay:g}" if decay else "") + ")",
+        cond_X=float(np.linalg.cond(X)), cond_Y=float(np.linalg.cond(Y)),
         X=X / d[:, None] / d[None, :], Y=d[:, None] * Y * d[None, :])

@@ -204,7 +204,8 @@ def _better(Ea, Eb):
 
 
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
-                     f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10):
+                     f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10,
+                     target=None):
     r"""Run the progress-function descent from an admissible ``x0``.
 
     Parameters
@@ -228,6 +229,10 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         ``f`` decreased by at most ``ftol·|f|`` over the last ``window``
         accepted steps.  ``ftol = 0`` (default) disables it: only the
         stationarity test ``θ > -tol`` ends the run.
+    target : float, optional
+        Stop ("converged", convergence ``"target"``) at the first feasible iterate (the
+        start included) with ``f ≤ target``: the objective is a goal to reach, not to drive
+        further down (systune's ``SoftTarget``).
 
     Returns
     -------
@@ -237,8 +242,8 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         an admissible start —, ``status``, ``message``, ``nit``, ``nfev``, ``history``
         (list of ``(f, cmax)`` of the accepted iterates), ``stationarity`` (the last
         predicted decrease :math:`-\theta` of the tangent program, ``nan`` before the
-        first), ``convergence`` (``"stationary"``, ``"relative_progress"``, ``"stop"`` or
-        ``None``) and ``best_iteration`` (the index of the returned point in ``history``).
+        first), ``convergence`` (``"stationary"``, ``"relative_progress"``, ``"target"``,
+        ``"stop"`` or ``None``) and ``best_iteration`` (the index of the returned point in ``history``).
 
     Notes
     -----
@@ -263,8 +268,16 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
     prev = None
     status, message = "maxiter", f"iteration limit ({maxiter}) reached"
     convergence, stationarity = None, np.nan
+
+    def reached(E):
+        return target is not None and E.cmax <= 0 and E.f <= target
     it = 0
     for it in range(1, maxiter + 1):
+        if reached(E):
+            it -= 1                               # (this iteration takes no step)
+            status, convergence = "converged", "target"
+            message = f"target reached: f = {E.f:.4g} ≤ {target:.4g}, constraints met"
+            break
         if stop is not None and stop(E):
             status, message, convergence = "converged", "stopping criterion met", "stop"
             break
@@ -353,6 +366,9 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             message = (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} "
                        f"≤ ftol {ftol:.0e} over the last {window} steps")
             break
+    if status == "maxiter" and reached(E):       # (reached by the budget's last step)
+        status, convergence = "converged", "target"
+        message = f"target reached: f = {E.f:.4g} ≤ {target:.4g}, constraints met"
     return dict(x=best_x, E=best_E, status=status, message=message, nit=it, nfev=nfev,
                 history=history, stationarity=stationarity, convergence=convergence,
                 best_iteration=best_i)

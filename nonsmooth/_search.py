@@ -29,7 +29,7 @@ import numpy as np
 from h2hinf import (H2HinfError, Problem, SynthesisResult, balred, check_float,
                     check_int, reduce_controller)
 
-from ._tune import tune
+from ._tune import DEFAULT_MIN_DECAY, tune
 
 __all__ = ["design_search"]
 
@@ -142,12 +142,30 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         except H2HinfError:
             return None
 
+    # the tune's decay floor (its max_abscissa and the problem's own region, the stricter)
+    floor = tune_options.get("max_abscissa", -DEFAULT_MIN_DECAY)
+    if problem.poles is not None and problem.poles.min_decay > 0:
+        floor = -problem.poles.min_decay if floor is None else min(floor, -problem.poles.min_decay)
+
+    def admissible(ev):
+        # every goal met and every movable pole on the floor: a tune from it starts feasible
+        return ev["feasible"] and (floor is None or ev["abscissa"] <= floor)
+
     k_min = K_start = None
+    on_floor = False
+    first_goals = None               # the lowest order meeting the goals, the floor aside
     for k in range(1, K_full.nstates + 1):
         Kr = reduced(K_full, bv, k)
-        if Kr is not None and P0.evaluate(Kr)["feasible"]:
-            k_min, K_start = k, Kr
+        if Kr is None:
+            continue
+        ev = P0.evaluate(Kr)
+        if ev["feasible"] and first_goals is None:
+            first_goals = (k, Kr)
+        if admissible(ev):
+            k_min, K_start, on_floor = k, Kr, True
             break
+    if k_min is None and first_goals is not None:
+        k_min, K_start = first_goals
     if k_min is None:                       # no reduction meets every goal: the full order
         k_min = K_full.nstates
         K_start = reduced(K_full, bv, k_min)
@@ -155,7 +173,9 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
             K_start = balred(K_full, k_min)
     times["start"] = time.perf_counter() - t0
     say(f"[reduce] full-order start ({K_full.nstates} states) reduced to {k_min}: the lowest "
-        f"order whose weighted truncation meets every goal ({times['start']:.1f} s)")
+        f"order whose weighted truncation meets every goal"
+        + (" and the decay floor" if on_floor else " (none meets the decay floor too)")
+        + f" ({times['start']:.1f} s)")
 
     t0 = time.perf_counter()
     records = []
@@ -232,18 +252,34 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     # the order search: the lowest met design, reduced, starts each lower order's tune; an order
     # at which no start meets every requirement does not end the search while fewer than
     # `skip` orders in a row have failed (an order below may still be met)
-    last, fails = (k, rk), 0
-    while met and k > 1 and not (order is not None and k <= order):
-        k -= 1
+    last, fails, jump = (k, rk), 0, True
+    floor_k = 1 if order is None else order
+    while met and k > floor_k:
         kb, rb = last
-        K_next = reduced(rb.K, _blocks_list(problem, rb.blocks), k)
+        bl = _blocks_list(problem, rb.blocks)
+        Pb = problem.with_blocks(bl) if problem.blocks else problem
+        # the lowest order to which the last met design reduces admissibly (every goal and the
+        # floor: its tune starts feasible) is the next step; else one order down
+        k_next, K_next, jumped = k - 1, None, False
+        if jump and fails == 0:
+            for kk in range(floor_k, k - 1):
+                Kr = reduced(rb.K, bl, kk)
+                if Kr is not None and admissible(Pb.evaluate(Kr)):
+                    k_next, K_next, jumped = kk, Kr, True
+                    break
+        if K_next is None:
+            K_next = reduced(rb.K, bl, k_next)
         if K_next is None:
             break
-        rk_, met_ = attempt(k, K_next, _blocks_list(problem, rb.blocks),
-                            f"the order-{kb} design reduced")
+        k = k_next
+        rk_, met_ = attempt(k, K_next, bl, f"the order-{kb} design reduced")
         chain.append((k, rk_, met_))
         if met_:
-            last, fails = (k, rk_), 0
+            last, fails, jump = (k, rk_), 0, True
+        elif jumped:
+            # a jump that failed: the orders between are still open, one at a time from the
+            # last met design
+            k, jump = kb, False
         else:
             fails += 1
             if fails > skip:

@@ -491,7 +491,8 @@ def _run_start(problems, structure, K0, blocks0, label, opts):
                     "message": _inadmissible(cmaps, x), "nit": 0,
                     "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
     out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=opts["maxiter"],
-                           tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0))
+                           tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0),
+                           target=opts.get("target"))
     E = out["E"]
     return {"start": label, "status": _STATUS[out["status"]], "message": out["message"],
             "x": out["x"], "f": E.f, "cmax": E.cmax, "nit": out["nit"], "nfev": out["nfev"],
@@ -568,7 +569,7 @@ DEFAULT_MIN_DECAY = 1e-7
 
 def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=None,
          max_abscissa=-DEFAULT_MIN_DECAY, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
-         ftol=0.0, strictly_proper=False, realization="given"):
+         ftol=0.0, target=None, strictly_proper=False, realization="given"):
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
     Minimises the objective's norm subject to every constraint as a hard
@@ -636,6 +637,10 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         Relative-progress stopping test: a start ends when its objective
         fell by at most ``ftol`` (relative) over its last 10 feasible steps
         (``0``, the default: off).
+    target : float, optional
+        A start ends at its first point that meets every constraint with an objective
+        ``≤ target`` (systune's ``SoftTarget``; ``convergence = "target"``): the objective's
+        requirement reached, the design is not driven further.  Default: minimise.
     n_jobs : int
         Starts run in that many processes (``1``: sequentially).
     block_start : list of array_like, optional
@@ -669,6 +674,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     tol = check_float(tol, "tol", low=0.0, low_open=True)
     eps = check_float(eps, "eps", low=0.0, low_open=True)
     ftol = check_float(ftol, "ftol", low=0.0)
+    target = check_float(target, "target", low=0.0, low_open=True, allow_none=True)
     max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
                                allow_none=True)
     floors = []
@@ -765,7 +771,8 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             fixed = ~st.masks[key]
             M[fixed] = 0.0 if W is None else np.asarray(W, float)[fixed]
         jobs.append((models, st, K0, block_start, f"random{i}"))
-    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": floors, "ftol": ftol}
+    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": floors, "ftol": ftol,
+            "target": target}
     jobs = [j + (opts,) for j in jobs]
     if n_jobs and n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:

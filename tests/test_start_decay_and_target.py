@@ -1,0 +1,126 @@
+"""The admissible start and the objective's target (issue 32).
+
+- ``riccati_h2(decay=α)``: the H2 controller of the α-shifted plant on the movable modes.
+  Oracle: the same shift written out on a plant built in Kalman's coordinates (the fixed
+  mode known by construction) and solved by python-control's SLICOT-based ``h2syn``; then
+  hidden by a random similarity before our function sees it.
+- ``tune(target=...)``: stops at the first feasible point with ``f ≤ target``.  Oracle: the
+  full-order H2 optimum (``h2syn``), a lower bound on every controller's value.
+"""
+
+import control as ct
+import numpy as np
+import pytest
+
+import nonsmooth
+from h2hinf import H2, AssumptionError, Problem, riccati_h2
+
+
+def _plant(rng, alpha=0.0, hide=True):
+    """A 4-state plant [w1 w2 | u] → [z1 z2 | y]: 3 movable states and a disturbance mode
+    at −0.05 that no control reaches (fed by w1, seen by z1 and y); with ``alpha`` the
+    movable block shifted by ``+α``; with ``hide`` a random similarity mixes the states."""
+    Am = rng.standard_normal((3, 3)) - 1.5 * np.eye(3)
+    A = np.zeros((4, 4))
+    A[:3, :3] = Am + alpha * np.eye(3)
+    A[:3, 3] = rng.standard_normal(3)
+    A[3, 3] = -0.05
+    B1 = np.zeros((4, 2))
+    B1[:, 0] = rng.standard_normal(4)
+    B1[3, 0] = 1.0
+    B2 = np.zeros((4, 1))
+    B2[:3, 0] = rng.standard_normal(3)
+    C1 = np.zeros((2, 4))
+    C1[0] = rng.standard_normal(4)
+    C2 = rng.standard_normal((1, 4))
+    D = np.zeros((3, 3))
+    D[1, 2] = 1.0              # z2 = u   (D12 full column rank)
+    D[2, 1] = 1.0              # y += w2  (D21 full row rank)
+    if hide:
+        T = rng.standard_normal((4, 4))
+        Ti = np.linalg.inv(T)
+        A, B1, B2, C1, C2 = Ti @ A @ T, Ti @ B1, Ti @ B2, C1 @ T, C2 @ T
+    return ct.ss(A, np.hstack([B1, B2]), np.vstack([C1, C2]), D)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_riccati_decay_without_fixed_modes_is_slicots_design_of_the_shifted_plant(seed):
+    # every mode movable: the shift is A + αI, unique; h2syn (SLICOT) solves it independently
+    alpha = 0.5
+    rng = np.random.default_rng(seed)
+    A = rng.standard_normal((4, 4)) - 1.0 * np.eye(4)
+    B = np.hstack([rng.standard_normal((4, 1)), np.zeros((4, 1)), rng.standard_normal((4, 1))])
+    C = np.vstack([rng.standard_normal((1, 4)), np.zeros((1, 4)), rng.standard_normal((1, 4))])
+    D = np.zeros((3, 3))
+    D[1, 2] = D[2, 1] = 1.0
+    prob = Problem(ct.ss(A, B, C, D), nmeas=1, ncon=1, objective=H2([0, 1], [0, 1]))
+    assert prob.fixed_modes.poles.size == 0
+    K = riccati_h2(prob.plant, decay=alpha).K
+    Ko = ct.h2syn(ct.ss(A + alpha * np.eye(4), B, C, D), 1, 1)
+    Ko = ct.ss(Ko.A - alpha * np.eye(Ko.nstates), Ko.B, Ko.C, Ko.D)
+    w = np.logspace(-2, 2, 7)
+    np.testing.assert_allclose(ct.frequency_response(K, w).complex,
+                               ct.frequency_response(Ko, w).complex, rtol=1e-6)
+    lam = np.linalg.eigvals(prob.closed_loop(K).A)
+    assert np.max(lam.real) <= -alpha * (1 - 1e-9)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_riccati_decay_moves_every_movable_pole_and_leaves_the_fixed_mode(seed):
+    # a disturbance mode at -0.05 that no control reaches: no design moves it, so a shift of
+    # the whole loop is impossible; the movable ones all go to Re <= -alpha
+    alpha = 0.5
+    P = _plant(np.random.default_rng(seed))
+    prob = Problem(P, nmeas=1, ncon=1, objective=H2([0, 1], [0, 1]))
+    K = riccati_h2(prob.plant, decay=alpha).K
+    ev = prob.evaluate(K)
+    assert ev["stable"]
+    lam = np.linalg.eigvals(prob.closed_loop(K).A)       # the loop, eigenvalues by numpy
+    i = np.argmin(np.abs(lam + 0.05))
+    assert abs(lam[i] + 0.05) < 1e-8
+    assert np.max(np.delete(lam, i).real) <= -alpha * (1 - 1e-9)
+    # the unshifted design is the H2 optimum (SLICOT's h2syn): the shifted one is no better
+    J_opt = prob.evaluate(ct.h2syn(P, 1, 1))["values"][0]
+    assert J_opt <= ev["values"][0] * (1 + 1e-9)
+    assert prob.evaluate(riccati_h2(prob.plant).K)["values"][0] == pytest.approx(J_opt, rel=1e-6)
+
+
+def test_riccati_decay_rejects_a_negative_rate():
+    P = _plant(np.random.default_rng(0))
+    prob = Problem(P, nmeas=1, ncon=1, objective=H2([0, 1], [0, 1]))
+    with pytest.raises(AssumptionError, match="decay"):
+        riccati_h2(prob.plant, decay=-1.0)
+
+
+def _target_problem():
+    P = _plant(np.random.default_rng(4))
+    prob = Problem(P, nmeas=1, ncon=1, objective=H2([0, 1], [0, 1]))
+    J_opt = prob.evaluate(ct.h2syn(P, 1, 1))["values"][0]       # SLICOT: the lower bound
+    return prob, J_opt
+
+
+def test_tune_stops_at_the_target_and_above_the_optimum():
+    prob, J_opt = _target_problem()
+    for target in (1.05 * J_opt, 1.3 * J_opt):
+        r = nonsmooth.tune(prob, order=2, starts=3, seed=0, target=target, maxiter=300)
+        assert r.success, r.message
+        assert r.convergence == "target", r.message
+        f = r.values[0]                                   # recomputed by Problem.evaluate
+        assert J_opt * (1 - 1e-9) <= f <= target * (1 + 1e-9)
+
+
+def test_tune_below_an_unreachable_target_minimises_as_without_it():
+    prob, J_opt = _target_problem()
+    r = nonsmooth.tune(prob, order=4, starts=2, seed=0, target=0.5 * J_opt, maxiter=300,
+                       ftol=1e-6)
+    assert r.success, r.message
+    assert r.convergence in ("stationary", "relative_progress"), r.message
+    assert J_opt * (1 - 1e-9) <= r.values[0] <= 1.01 * J_opt
+
+
+def test_tune_target_is_validated():
+    from h2hinf import ArgumentError
+    prob, _ = _target_problem()
+    for bad in (0.0, -1.0, np.nan):
+        with pytest.raises(ArgumentError, match="target"):
+            nonsmooth.tune(prob, order=1, target=bad)
