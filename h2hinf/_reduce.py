@@ -9,7 +9,7 @@ Moore 1981; Tombs & Postlethwaite 1987).  No slycot.
 import numpy as np
 import scipy.linalg as sla
 
-from ._exceptions import DimensionError, UnsupportedSystemError
+from ._exceptions import DimensionError, SolverError, UnsupportedSystemError
 from ._lyapunov import lyap
 from ._lft import lft_matrices
 from ._stability import is_hurwitz
@@ -47,7 +47,20 @@ def stable_unstable_split(A, B=None, C=None):
 
 
 def _psd_sqrt(M):
-    w, V = np.linalg.eigh((M + M.T) / 2)
+    S = (M + M.T) / 2
+    if not np.all(np.isfinite(S)):
+        raise SolverError("balanced truncation: a Gramian is not finite (the controller or its "
+                          "loop is too close to instability to be reduced)")
+    try:
+        w, V = np.linalg.eigh(S)
+    except np.linalg.LinAlgError:
+        # LAPACK's divide and conquer (syevd) did not converge: the relatively robust
+        # representation (syevr) instead
+        try:
+            w, V = sla.eigh(S, driver="evr")
+        except (np.linalg.LinAlgError, ValueError) as exc:
+            raise SolverError(f"balanced truncation: the eigendecomposition of a Gramian did "
+                              f"not converge ({exc})") from exc
     w = np.clip(w, 0.0, None)
     return V * np.sqrt(w)[None, :]
 
@@ -81,7 +94,11 @@ def _sqrt_balancing(P, Q):
     """Square-root balancing of a controllability-type ``P`` and observability-type ``Q``:
     ``(Lp, Lq, U, σ, Vᵀ)`` with ``Lq^T Lp = U diag(σ) Vᵀ`` (Tombs & Postlethwaite 1987)."""
     Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
-    U, s, Vt = np.linalg.svd(Lq.T @ Lp)
+    try:
+        U, s, Vt = np.linalg.svd(Lq.T @ Lp)
+    except np.linalg.LinAlgError as exc:
+        raise SolverError(f"balanced truncation: the SVD of the Gramians' factors did not "
+                          f"converge ({exc})") from exc
     return Lp, Lq, U, s, Vt
 
 

@@ -124,3 +124,23 @@ def test_tune_target_is_validated():
     for bad in (0.0, -1.0, np.nan):
         with pytest.raises(ArgumentError, match="target"):
             nonsmooth.tune(prob, order=1, target=bad)
+
+
+def test_balanced_truncation_survives_an_eigensolver_failure_and_names_a_bad_gramian(monkeypatch):
+    # seen in the ET-LF search: numpy's eigh (LAPACK syevd) did not converge on a Gramian and a
+    # raw LinAlgError ended the design; the square root is now taken by syevr instead
+    from h2hinf import SolverError
+    from h2hinf._reduce import _psd_sqrt
+    rng = np.random.default_rng(0)
+    X = rng.standard_normal((6, 4))
+    M = X @ X.T                                           # PSD, rank 4
+    eigh = np.linalg.eigh
+
+    def failing(*a, **k):
+        raise np.linalg.LinAlgError("Eigenvalues did not converge")
+    monkeypatch.setattr(np.linalg, "eigh", failing)
+    L = _psd_sqrt(M)
+    np.testing.assert_allclose(L @ L.T, M, atol=1e-12 * np.abs(M).max())
+    monkeypatch.setattr(np.linalg, "eigh", eigh)
+    with pytest.raises(SolverError, match="not finite"):
+        _psd_sqrt(np.where(np.eye(6) > 0, np.nan, M))
