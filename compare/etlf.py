@@ -146,7 +146,7 @@ def _one_blas_thread(f):
 @_one_blas_thread
 def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None, progress=print,
            lmi_options=None, min_decay=0.01, start_eps=1e-13, sizing="neutral", retry=3,
-           ftol=1e-3, search_maxiter=40, fs=None, x_rms_target=9e-14):
+           ftol=1e-3, search_maxiter=40, fs=None, x_rms_target=9e-14, n_jobs=1):
     """The ET-LF design: sizing, a full-order start, weighted reduction, refinement, order search.
 
     Parameters
@@ -168,6 +168,9 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     fs : float, optional
         Sample rate [Hz]: a design meets every requirement only where its exported loop does
         too (:func:`verify_sampled`).
+    n_jobs : int
+        Processes for the other starts of a failed order (:func:`nonsmooth.design_search`;
+        the design does not depend on it).
     x_rms_target : float or None
         Target [m] of the objective, the model's x_rms (``nonsmooth.tune(target=...)``,
         systune's ``SoftTarget``): each tune ends at its first point that meets every
@@ -305,7 +308,8 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
         prob, SynthesisResult(K=K_full, blocks={"Ka": Ka}), order=order, maxiter=maxiter,
         search_maxiter=min(search_maxiter, maxiter),
         ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
-        max_abscissa=floor, target=None if x_rms_target is None else x_rms_target * params.Wp)
+        max_abscissa=floor, target=None if x_rms_target is None else x_rms_target * params.Wp,
+        n_jobs=n_jobs)
     times["start"] = t_pre + s.times["start"]
     times["tune"] = s.times["tune"]
     res = s.tune

@@ -4,16 +4,22 @@ LMI full order → weighted reduction → fixed-order tune → order search, for
 :class:`h2hinf.Problem`:
 
 1. *start*: a full-order controller (``start``, e.g. the verified :func:`lmi.synthesize`
-   result);
+   result, or :func:`h2hinf.riccati_h2` with ``decay``, whose movable poles are on the decay
+   floor);
 2. *reduction*: :func:`h2hinf.reduce_controller` (balanced truncation with the loop's
-   stability weight) to the lowest order :math:`k_{min}` whose loop meets every goal;
-3. *tune*: :func:`nonsmooth.tune` at :math:`k_{min}`, stopped by its stationarity test or
-   by relative progress (``ftol``), the budget a safeguard only;
-4. *order search*: the order-:math:`k` design reduced by one state starts the
-   order-:math:`(k-1)` tune while the designs meet every requirement; a step that fails is
-   tried again from other starts (the same start with a larger budget, the designs of the
-   higher orders and the full-order start, each reduced to :math:`k-1`); the lowest order
-   at which any start meets every requirement is the result;
+   stability weight) to the lowest order :math:`k_{min}` whose loop meets every goal and the
+   tune's decay floor (every goal alone where no reduction meets the floor), so that the
+   tune starts feasible;
+3. *tune*: :func:`nonsmooth.tune` at :math:`k_{min}`, stopped by its stationarity test, by
+   relative progress (``ftol``) or at the objective's ``target`` (a tune option), the budget
+   a safeguard only;
+4. *order search*: the last met design, reduced, starts the next lower order's tune: at the
+   lowest order whose reduction is within ``_JUMP_TOL`` (10 %) of every constraint and of
+   the floor, else one order down.  A step that fails is tried again from other starts
+   (the same start with a larger budget, in its given coordinates, the designs of the
+   higher orders and the full-order start, each reduced), ``n_jobs`` of them at a time; a
+   failed jump goes on one order at a time.  The lowest order at which any start meets
+   every requirement is the result;
 5. *convergence*: where the chosen design's tune ended on its budget, it is tuned again from
    itself until a convergence test stops it (kept where it still meets every requirement).
 
@@ -39,9 +45,38 @@ def _blocks_list(problem, blocks):
                                             for b in problem.blocks]
 
 
+#: the order search jumps to the lowest order whose reduced start is within this (relative) of
+#: every constraint's bound and of the decay floor
+_JUMP_TOL = 0.1
+
+
+def _tune_task(problem, k, K0, blocks, budget, realization, seed, ftol, tune_options, polish,
+               accept):
+    """One tune of the search with its polish and its requirements: ``(result, met, s)``."""
+    tk = time.perf_counter()
+    r = tune(problem, order=k, start=K0, seed=seed, maxiter=budget, ftol=ftol,
+             block_start=blocks or None, **{"realization": realization, **tune_options})
+    if r.goals_met and polish is not None:
+        r = polish(r)
+    met = bool(r.success) and (accept is None or bool(accept(r.K, _blocks_list(problem, r.blocks))))
+    return r, met, time.perf_counter() - tk
+
+
+def _one_thread_task(args):
+    from threadpoolctl import threadpool_limits
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _tune_task(*args)
+
+
+def _parallel(tasks):
+    """The tasks in ``len(tasks)`` loky processes, results in order."""
+    from joblib import Parallel, delayed
+    return Parallel(n_jobs=len(tasks), backend="loky")(delayed(_one_thread_task)(t) for t in tasks)
+
+
 def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
                   retry=3, climb=3, skip=1,
-                  seed=0, accept=None, polish=None, progress=None,
+                  seed=0, accept=None, polish=None, progress=None, n_jobs=1,
                   **tune_options):
     r"""The lowest-order controller meeting every requirement, from a full-order start.
 
@@ -87,6 +122,11 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         ``polish(result) -> result``: applied to each tune's result that meets the goals.
     progress : callable, optional
         ``progress(str)`` receives one line per stage (e.g. ``print``).
+    n_jobs : int
+        The other starts of a failed order run in that many processes (joblib's loky
+        backend, one BLAS thread each).  The design does not depend on it: the first start
+        in the list above that meets every requirement is taken either way.  ``accept``
+        and ``polish`` then run in the workers (closures are sent with cloudpickle).
     **tune_options
         Passed to :func:`nonsmooth.tune` (``max_abscissa``, ``tol``, ``structure`` ...;
         ``realization`` defaults to ``"modal"`` here: each start is tuned in its modal
@@ -98,7 +138,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         ``K``, ``blocks``, ``values``, ``order``, ``success`` (every requirement met by the
         returned design), ``status`` and ``message`` of the final tune, ``convergence`` and
         ``stationarity`` (its stop test and measure), ``k_min`` (the lowest order whose
-        reduced start meets every goal) and ``K_start`` (that reduced start), ``orders`` (one
+        reduced start meets every goal and the decay floor) and ``K_start`` (that reduced start), ``orders`` (one
         record per tune: order, start,
         status, convergence, values, iterations, seconds, requirements met), ``tune``
         (the final tune's result), ``K_full`` and ``start_source``, ``times``.
@@ -116,6 +156,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     retry = check_int(retry, "retry", low=0)
     climb = check_int(climb, "climb", low=0)
     skip = check_int(skip, "skip", low=0)
+    n_jobs = check_int(n_jobs, "n_jobs", low=1)
     ftol = check_float(ftol, "ftol", low=0.0)
     say = progress or (lambda s: None)
     times = {}
@@ -151,6 +192,15 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         # every goal met and every movable pole on the floor: a tune from it starts feasible
         return ev["feasible"] and (floor is None or ev["abscissa"] <= floor)
 
+    def near(ev):
+        # stable, each constraint within _JUMP_TOL of its bound and the poles within _JUMP_TOL
+        # of the floor: a start a tune repairs in a few steps
+        if not ev["stable"] or not np.isfinite(ev["values"][0]):
+            return False
+        ok = all(ev["values"][j] <= (1 + _JUMP_TOL) * g.bound
+                 for j, g in enumerate(problem.goals) if j > 0)
+        return ok and (floor is None or ev["abscissa"] <= (1 - _JUMP_TOL) * floor)
+
     k_min = K_start = None
     on_floor = False
     first_goals = None               # the lowest order meeting the goals, the floor aside
@@ -180,24 +230,26 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     t0 = time.perf_counter()
     records = []
 
-    def run(k, K0, blocks, budget, label, realization="modal"):
-        tk = time.perf_counter()
-        r = tune(problem, order=k, start=K0, seed=seed, maxiter=budget, ftol=ftol,
-                 block_start=blocks or None, **{"realization": realization, **tune_options})
-        if r.goals_met and polish is not None:
-            r = polish(r)
-        met = bool(r.success) and (accept is None or bool(accept(r.K, _blocks_list(problem, r.blocks))))
+    def record(k, label, budget, out):
+        r, met, seconds = out
         records.append({"order": k, "start": label, "status": r.status,
                         "convergence": r.get("convergence"),
                         "stationarity": float(r.get("stationarity", np.nan)),
                         "values": [float(v) for v in r.values], "nit": int(r.nit),
-                        "maxiter": budget, "seconds": time.perf_counter() - tk,
+                        "maxiter": budget, "seconds": seconds,
                         "requirements_met": met})
         say(f"[tune] order {k} from {label}: {r.status}"
             + (f" ({r.convergence})" if r.get("convergence") else "")
             + f", {r.nit} iterations, objective {r.values[0]:.4g}, every requirement met: {met} "
-              f"({records[-1]['seconds']:.1f} s)")
+              f"({seconds:.1f} s)")
         return r, met
+
+    def task(k, K0, blocks, budget, realization):
+        return (problem, k, K0, blocks, budget, realization, seed, ftol, tune_options, polish,
+                accept)
+
+    def run(k, K0, blocks, budget, label, realization="modal"):
+        return record(k, label, budget, _tune_task(*task(k, K0, blocks, budget, realization)))
 
     chain = []                     # (order, result, met)
     top = [k_min]                  # the order the downward search starts from
@@ -227,9 +279,19 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
 
     def attempt(k, K_k, bl_k, label):
         rk, met = run(k, K_k, bl_k, search_maxiter, label)
-        if not met:
-            for K_alt, bl_alt, budget, lab, real in alternatives(k, rk, K_k, bl_k):
-                r2, m2 = run(k, K_alt, bl_alt, budget, lab, real)
+        if met:
+            return rk, met
+        alts = alternatives(k, rk, K_k, bl_k)
+        # the alternatives in list order, n_jobs at a time: the first that meets every
+        # requirement is taken, as one at a time would (the outcome does not depend on n_jobs)
+        step = n_jobs if n_jobs > 1 else 1
+        for i in range(0, len(alts), step):
+            batch = alts[i:i + step]
+            tasks = [task(k, K_alt, bl_alt, budget, real)
+                     for K_alt, bl_alt, budget, lab, real in batch]
+            outs = _parallel(tasks) if len(tasks) > 1 else [_tune_task(*tasks[0])]
+            for (K_alt, bl_alt, budget, lab, real), out in zip(batch, outs):
+                r2, m2 = record(k, lab, budget, out)
                 if m2:
                     return r2, m2
         return rk, met
@@ -258,13 +320,13 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         kb, rb = last
         bl = _blocks_list(problem, rb.blocks)
         Pb = problem.with_blocks(bl) if problem.blocks else problem
-        # the lowest order to which the last met design reduces admissibly (every goal and the
-        # floor: its tune starts feasible) is the next step; else one order down
+        # the next step: the lowest order to which the last met design reduces to a start
+        # near admissible (every constraint and the floor within _JUMP_TOL); else one order down
         k_next, K_next, jumped = k - 1, None, False
         if jump and fails == 0:
             for kk in range(floor_k, k - 1):
                 Kr = reduced(rb.K, bl, kk)
-                if Kr is not None and admissible(Pb.evaluate(Kr)):
+                if Kr is not None and near(Pb.evaluate(Kr)):
                     k_next, K_next, jumped = kk, Kr, True
                     break
         if K_next is None:

@@ -74,6 +74,13 @@ def main(argv=None):
     ap.add_argument("--fs", type=float, default=16384.0,
                     help="sample rate [Hz] of the exported controller (Tustin, prewarped at the "
                          "highest crossover), verified in the sampled loop")
+    ap.add_argument("--x-rms-target", type=float, default=9e-14,
+                    help="target [m] of the model's x_rms: each tune stops once it is met with "
+                         "every constraint (systune's SoftTarget; the requirement is 1e-13 m "
+                         "on the detailed disturbance); 0: minimise x_rms to convergence")
+    ap.add_argument("--jobs", type=int, default=2,
+                    help="processes for the other starts of an order that failed (the design "
+                         "does not depend on it)")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--data", default=None, help="folder with the shared data files")
     ap.add_argument("--start", choices=["lmi", "riccati"], default="riccati",
@@ -105,6 +112,8 @@ def _run(args):
     check_float(args.min_decay, "--min-decay", low=0.0)
     check_float(args.start_eps, "--start-eps", low=0.0, low_open=True)
     check_float(args.lmi_margin, "--lmi-margin", low=0.0)
+    check_float(args.x_rms_target, "--x-rms-target", low=0.0)
+    check_int(args.jobs, "--jobs", low=1)
     try:
         solver_options = json.loads(args.lmi_solver_options)
     except ValueError as exc:
@@ -129,7 +138,8 @@ def _run(args):
                        "solver_options": solver_options}
     d = design(params, order=args.order, seed=args.seed, maxiter=args.maxiter, ftol=args.ftol,
                lmi_options=lmi_options, min_decay=args.min_decay, start_eps=args.start_eps,
-               sizing=args.sizing, fs=args.fs)
+               sizing=args.sizing, fs=args.fs, n_jobs=args.jobs,
+               x_rms_target=args.x_rms_target or None)
     t0 = time.perf_counter()
     v = verify(d.E, d.K, d.Ka, min_decay=d.min_decay)
     d["times"]["verify"] = time.perf_counter() - t0

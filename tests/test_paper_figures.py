@@ -64,6 +64,9 @@ def check_results(tmp_path):
     assert any(o["requirements_met"] and o["order"] == res["controller_order"]
                for o in res["orders"])
     assert "convergence" in res["tune"] and "stationarity" in res["tune"]
+    # the final tune stopped on a convergence test (the x_rms target, stationarity or relative
+    # progress), not on its iteration budget
+    assert res["tune"]["convergence"] in ("target", "stationary", "relative_progress")
     # state-space norms agree with the frequency-domain LFT grid (ratio form)
     ss, grid = np.array(res["values_state_space"]), np.array(res["values_grid"])
     assert np.all(np.abs(ss / grid - 1) < 0.02)
