@@ -106,7 +106,7 @@ def test_export_example_sections_and_sampled_loop():
 
 def test_etlf_example_state_space_and_grid_agree():
     data_file("compleib.json")           # the ET data beside it: fail under CI when missing
-    d, v = _load("etlf_design.py")["main"](order=10)     # k_min: one tune, no continuation
+    d, v = _load("etlf_design.py")["main"]()      # at order 18 (k_min): no order search
     assert all(v["requirements"].values())
     # every goal by our state-space norms and by the independent frequency grid
     np.testing.assert_allclose(v["values_state_space"], v["values_grid"], rtol=2e-2)
