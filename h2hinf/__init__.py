@@ -29,6 +29,7 @@ from ._results import (CONSTRAINTS_VIOLATED, CONVERGED, INFEASIBLE, INFEASIBLE_I
 from ._riccati import h2_riccati_solutions, riccati_h2
 from ._stability import is_hurwitz, stable_eigs
 from ._statespace import as_abcd, balance_states, scale_states
+from ._threads import one_blas_thread
 from ._validate import check_float, check_int
 
 __version__ = "0.2.0"
@@ -55,6 +56,6 @@ __all__ = [
     "UnsupportedSystemError", "AssumptionError", "NotStabilizableError", "NotDetectableError",
     "IllPosedError", "GoalError", "SolverError", "BackendMissingError", "DataMissingError", "DataFormatError",
     "UnknownNameError", "NumericalWarning",
-    # argument checks shared by the packages
-    "check_float", "check_int",
+    # argument checks shared by the packages; the BLAS threads of small kernels
+    "check_float", "check_int", "one_blas_thread",
 ]

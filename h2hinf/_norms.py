@@ -41,6 +41,7 @@ from scipy.optimize import minimize_scalar
 
 from ._exceptions import DimensionError, NumericalWarning
 from ._lyapunov import lyap
+from ._threads import one_blas_thread
 from ._stability import is_hurwitz
 from ._statespace import as_abcd, balance_states, scale_states
 from ._validate import check_choice, check_float
@@ -622,7 +623,8 @@ def hinfnorm(sys, tol=1e-10):
     trivial = _hinf_trivial(prep)
     if trivial is not None:
         return trivial.gamma, trivial.omega
-    gamma, omega, _ = _level_set(prep, tol)
+    with one_blas_thread(prep.n):                # (h2hinf._threads: no BLAS thrashing)
+        gamma, omega, _ = _level_set(prep, tol)
     return float(gamma), float(omega)
 
 
@@ -769,7 +771,9 @@ def h2norm(sys):
     >>> round(h2norm(ct.tf([1], [1, 1])), 12)
     0.707106781187
     """
-    return float(h2_gramians(sys, gramians="").value)
+    A, B, C, D = as_abcd(sys)
+    with one_blas_thread(A.shape[0]):            # (h2hinf._threads: no BLAS thrashing)
+        return float(h2_gramians((A, B, C, D), gramians="").value)
 
 
 def as_frequencies(omega, name="omega"):

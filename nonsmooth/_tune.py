@@ -11,7 +11,8 @@ from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE,
                     DimensionError, GoalError, H2HinfError, IllPosedError, NotStabilizableError,
                     PreparedSystem, Problem,
                     SynthesisResult, UnsupportedSystemError, balred, check_float, check_int,
-                    controller_matrices, freqresp, hinf_level_decision, stable_eigs)
+                    controller_matrices, freqresp, hinf_level_decision, one_blas_thread,
+                    stable_eigs)
 
 from ._closedloop import ClosedLoopMap, Structure
 from ._optimizer import Evaluation, progress_descent
@@ -470,6 +471,13 @@ def _random_start(rng, plant, order):
 
 
 def _run_start(problems, structure, K0, blocks0, label, opts):
+    # the closed loop's kernels on one BLAS thread where it is small (h2hinf._threads)
+    n = problems[0].plant.nstates + np.asarray(K0[0]).shape[0]
+    with one_blas_thread(n):
+        return _run_start_threads(problems, structure, K0, blocks0, label, opts)
+
+
+def _run_start_threads(problems, structure, K0, blocks0, label, opts):
     t0 = time.perf_counter()
     cmaps = [ClosedLoopMap(p, structure, K0, blocks0) for p in problems]
     cmap = cmaps[0]
