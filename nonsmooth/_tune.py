@@ -472,7 +472,7 @@ def _random_start(rng, plant, order):
 
 def _run_start(problems, structure, K0, blocks0, label, opts):
     # the closed loop's kernels on one BLAS thread where it is small (h2hinf._threads)
-    n = problems[0].plant.nstates + np.asarray(K0[0]).shape[0]
+    n = problems[0].plant.A.shape[0] + np.asarray(K0[0]).shape[0]
     with one_blas_thread(n):
         return _run_start_threads(problems, structure, K0, blocks0, label, opts)
 
