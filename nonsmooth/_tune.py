@@ -245,6 +245,32 @@ class _GoalEvaluator:
         return Evaluation(True, f, c, fpieces, cp)
 
 
+class _FeasibilityPhase:
+    """The worst constraint as the objective, no constraint: ``f = max_j c_j``.
+
+    Phase 1 of a start that violates a constraint (systune's feasibility phase): the objective
+    may rise freely while the violation falls, where the progress function would hold its rise
+    to ``μ c(x)_+`` (ANR08) and stall next to the feasible set.  The line search's early
+    decisions pass through: ``f ≤ f_max`` is every ``c_j ≤ f_max``.
+    """
+
+    def __init__(self, evaluate):
+        self.evaluate = evaluate
+
+    def __call__(self, x, pieces, eps=None, reject=None):
+        E = self.evaluate(x, pieces, eps, None if reject is None else (np.inf, reject[0]))
+        if not E.ok or E.rejected or E.accepted:
+            return E
+        if not E.c:
+            return Evaluation(True, -np.inf)
+        return Evaluation(True, float(max(E.c)), [],
+                          [p for pj in E.c_pieces for p in pj] if pieces else [])
+
+
+#: phase 1 ends this far inside every constraint (normalised: ``c_j ≤ -FEASIBILITY_MARGIN``)
+FEASIBILITY_MARGIN = 1e-3
+
+
 class _ModelSetEvaluator:
     """The goals of several models sharing x (one controller, one set of blocks).
 
@@ -498,15 +524,33 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
             return {"start": label, "status": UNSTABLE, "success": False, "x": x,
                     "message": _inadmissible(cmaps, x), "nit": 0,
                     "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
-    out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=opts["maxiter"],
+    maxiter, phase1 = opts["maxiter"], None
+    E0 = obj(x, False)
+    if E0.cmax > 0 and maxiter > 0:
+        # phase 1: the worst violation minimised, until every constraint holds with a margin
+        p1 = progress_descent(_FeasibilityPhase(obj), x, cmap.lower, cmap.upper,
+                              maxiter=maxiter, tol=opts["tol"], eps=opts["eps"],
+                              target=-FEASIBILITY_MARGIN)
+        phase1 = {"nit": p1["nit"], "cmax": float(p1["E"].f), "status": p1["status"],
+                  "message": p1["message"]}
+        if p1["E"].ok and p1["E"].f < E0.cmax:
+            x = p1["x"]
+        maxiter = max(maxiter - p1["nit"], 0)
+    out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=maxiter,
                            tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0),
                            target=opts.get("target"))
     E = out["E"]
-    return {"start": label, "status": _STATUS[out["status"]], "message": out["message"],
-            "x": out["x"], "f": E.f, "cmax": E.cmax, "nit": out["nit"], "nfev": out["nfev"],
+    message = out["message"]
+    if phase1 is not None:
+        message = (f"feasibility phase {phase1['nit']} iterations (worst constraint "
+                   f"{phase1['cmax']:+.3g} relative), then " + message)
+    return {"start": label, "status": _STATUS[out["status"]], "message": message,
+            "x": out["x"], "f": E.f, "cmax": E.cmax,
+            "nit": out["nit"] + (phase1["nit"] if phase1 else 0), "nfev": out["nfev"],
             "history": out["history"], "seconds": time.perf_counter() - t0, "cmap": cmap,
             "stabilised": stab_info is not None, "stationarity": out["stationarity"],
-            "convergence": out["convergence"], "best_iteration": out["best_iteration"]}
+            "convergence": out["convergence"], "best_iteration": out["best_iteration"],
+            "feasibility_phase": phase1}
 
 
 def _h2_feedthrough_mask(problem):

@@ -144,3 +144,34 @@ def test_balanced_truncation_survives_an_eigensolver_failure_and_names_a_bad_gra
     monkeypatch.setattr(np.linalg, "eigh", eigh)
     with pytest.raises(SolverError, match="not finite"):
         _psd_sqrt(np.where(np.eye(6) > 0, np.nan, M))
+
+
+@pytest.mark.parametrize("scale", [2.0, 3.0])
+def test_an_infeasible_start_gets_a_feasibility_phase_first(scale):
+    # Scherer Ex. 7's LMI design, reduced and its gain scaled: stable, but the H∞ constraint
+    # violated (by 1.5 % and 32 %); phase 1 minimises the worst violation until every
+    # constraint holds with a margin, then the objective is minimised from there
+    import lmi
+    from h2hinf import Hinf, Poles, balred
+    from h2hinf.models import scherer_ex7
+    P, part = scherer_ex7()
+    p = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)], poles=Poles(min_decay=0.05))
+    K = balred(lmi.synthesize(p).K, 3)
+    K = ct.ss(K.A, K.B, K.C * scale, K.D * scale)
+    ev0 = p.evaluate(K)
+    assert ev0["stable"] and ev0["violations"] == [1]
+    r = nonsmooth.tune(p, order=3, start=K, maxiter=60)
+    ph = r.starts[0]["feasibility_phase"]
+    assert ph["cmax"] <= -1e-3 and ph["nit"] >= 1
+    assert r.success, r.message
+    assert "feasibility phase" in r.starts[0]["message"]
+    # recomputed independently of the optimiser: the bound holds, by the dense-grid oracle too
+    assert r.values[1] <= 15.0
+    w = np.logspace(-3, 4, 4000)
+    cl = p.closed_loop(r.K)
+    iz, iw = part["hinf_outputs"], [0]
+    G = ct.ss(cl.A, cl.B[:, iw], cl.C[iz], cl.D[np.ix_(iz, iw)])
+    H = np.asarray(ct.frequency_response(G, w).complex).reshape(len(iz), 1, len(w))
+    assert max(np.linalg.svd(H[:, :, i], compute_uv=False)[0] for i in range(len(w))) <= 15.0
+    assert r.values[0] < ev0["values"][0]
