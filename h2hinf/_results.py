@@ -77,11 +77,55 @@ class SynthesisResult(OptimizeResult):
         True when a stabilising controller meeting every constraint was
         found and the method ended normally.
     status : str
-        One of the module-level status constants.
+        One of the module-level status constants (table below).
     message : str
         A human-readable account of the outcome, naming the goal at fault.
     stable : bool
         Closed-loop stability of ``lft(P, K)``, checked from its poles.
+    convergence : str or None
+        :func:`nonsmooth.tune` and :func:`nonsmooth.design_search`: which test stopped the returned start: ``"stationary"`` (the tangent program's
+        predicted decrease below ``tol``), ``"relative_progress"`` (the objective fell by at
+        most ``ftol`` over 10 feasible steps), ``"target"`` (every constraint met with the
+        objective at or below ``target``), ``"stop"``; ``None``: the budget or a stall.
+    stationarity : float
+        The last predicted decrease of the tangent program (0 at a stationary point).
+    nit : int
+        Iterations over all starts (a start's feasibility phase included).
+    starts : list of dict
+        Per start: ``start``, ``status``, ``message``, ``f`` (objective), ``cmax`` (the worst
+        constraint, relative: ``value / bound − 1``, ≤ 0 when met), ``nit``, ``history``
+        (``(f, cmax)`` of each accepted iterate), ``seconds``, ``convergence``,
+        ``stationarity``, ``feasibility_phase`` (``None``, or ``nit``, ``cmax``, ``status`` of
+        the phase that first minimised the worst violation of a start that violated one).
+    best_start, blocks, abscissa, fixed_poles, goals_met, order
+        The winning start's label, the tuned plant blocks (name → values), the largest real
+        part of the movable closed-loop poles, the fixed modes, every goal met (the pole
+        constraint aside), the controller order.
+    k_min, orders, K_start, K_full, tune, times
+        :func:`nonsmooth.design_search` only: the lowest order whose reduced start meets
+        every goal and the decay floor, one record per tune of the search, that start, the
+        full-order start, the final tune's result, the stages' times.
+
+    Notes
+    -----
+    The statuses:
+
+    ============================  ==========================================================
+    ``optimal``                   LMI: the solver met its tolerances (the controller verified)
+    ``optimal_inaccurate``        LMI: reduced accuracy, the controller still verified
+    ``infeasible``                LMI: the specification certified impossible
+    ``infeasible_inaccurate``     LMI: infeasibility suspected, not proved
+    ``numerical_error``,          LMI: the solver failed; no certificate
+    ``solver_error``
+    ``unverified``                LMI: a bound the returned controller does not achieve
+    ``converged``                 tune: a convergence test stopped it (``convergence``)
+    ``maxiter``                   tune: the iteration budget ended it (``success`` may still be
+                                  True: every constraint met, not converged)
+    ``stalled``                   tune: the line search found no decrease
+    ``constraints_violated``      a controller, but a hard constraint or the pole region missed
+                                  (the message names it, with value and bound)
+    ``unstable``                  no stabilising controller found
+    ============================  ==========================================================
     """
 
     # ``values`` would otherwise resolve to ``dict.values``: expose the field.
@@ -90,6 +134,19 @@ class SynthesisResult(OptimizeResult):
         return self["values"]
 
     def __repr__(self):
+        def show(v):
+            # plain numbers, not numpy's np.float64(...) reprs
+            if isinstance(v, (list, tuple)):
+                return "[" + ", ".join(show(x) for x in v) + "]"
+            try:
+                import numpy as np
+                if isinstance(v, np.ndarray):
+                    return show(v.tolist())
+                if isinstance(v, np.generic):
+                    return repr(v.item())
+            except ImportError:             # pragma: no cover
+                pass
+            return repr(v)
         keys = [k for k in ("success", "status", "message", "values", "bounds") if k in self]
-        body = ", ".join(f"{k}={self[k]!r}" for k in keys)
+        body = ", ".join(f"{k}={show(self[k])}" for k in keys)
         return f"SynthesisResult({body}, ...)"
