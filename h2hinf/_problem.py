@@ -184,9 +184,12 @@ class Problem:
             self.plant = self._closed_blocks_plant([b.initial for b in self.blocks])
         for i, c in enumerate(constraints):
             if not isinstance(c, Goal):
-                raise GoalError(f"constraint {i} must be an H2 or Hinf goal; got {type(c).__name__}")
+                # (numbered as everywhere else: goal i + 1, the objective being goal 0)
+                raise GoalError(f"constraint {i + 1} (constraints[{i}]) must be an H2 or Hinf "
+                                f"goal; got {type(c).__name__}")
             if c.bound is None:
-                raise GoalError(f"constraint {i} ({c.label()}) has no bound; give bound=...")
+                raise GoalError(f"constraint {i + 1} (constraints[{i}], {c.label()}) has no "
+                                "bound; give bound=...")
         if poles is not None and not isinstance(poles, Poles):
             raise GoalError(f"poles must be an h2hinf.Poles region; got {type(poles).__name__}")
         if controller_poles is not None and not isinstance(controller_poles, Poles):

@@ -116,3 +116,12 @@ def test_regularity_flags():
     P = random_plant(5)
     r = Plant(P, 2, 2).regularity()
     assert r["D12_full_column_rank"] and r["D21_full_row_rank"] and not r["D11_zero"]
+
+
+def test_constraints_are_numbered_alike_in_errors_and_results():
+    # issue 35: GoalError said "constraint 0" where results and messages say "constraint 1"
+    P = ct.ss([[-1.0]], [[1.0, 1.0]], [[1.0], [1.0]], [[0.0, 0.0], [0.0, 0.0]])
+    with pytest.raises(GoalError, match=r"constraint 1 \(constraints\[0\]"):
+        Problem(P, 1, 1, objective=H2(0, 0), constraints=[Hinf(0, 0)])
+    p = Problem(P, 1, 1, objective=H2(0, 0), constraints=[Hinf(0, 0, bound=1.0)])
+    assert p.goal_label(1).startswith("constraint 1 ")
