@@ -205,7 +205,7 @@ def _better(Ea, Eb):
 
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
                      f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10,
-                     target=None):
+                     target=None, callback=None):
     r"""Run the progress-function descent from an admissible ``x0``.
 
     Parameters
@@ -233,6 +233,9 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         Stop ("converged", convergence ``"target"``) at the first feasible iterate (the
         start included) with ``f ≤ target``: the objective is a goal to reach, not to drive
         further down (systune's ``SoftTarget``).
+    callback : callable, optional
+        ``callback(it, E, t, stationarity)`` after each accepted step (``t`` the step
+        length along ``d``), e.g. for progress output.
 
     Returns
     -------
@@ -358,6 +361,8 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         prev = (y - x, g_agg)
         x, E = y, Ey
         history.append((E.f, E.cmax))
+        if callback is not None:
+            callback(it, E, t, stationarity)
         if _better(E, best_E):
             best_x, best_E, best_i = x, E, len(history) - 1
         if (ftol > 0 and len(history) > window and E.cmax <= 0 and history[-1 - window][1] <= 0

@@ -267,6 +267,54 @@ class _FeasibilityPhase:
                           [p for pj in E.c_pieces for p in pj] if pieces else [])
 
 
+class _Progress:
+    """``tune(verbose=...)``: one line per start's begin and end, one every k iterations."""
+
+    def __init__(self, problems, floor, label):
+        self.p, self.floor, self.label = problems[0], floor, label
+        self.nmodels = len(problems)
+
+    def worst(self, E):
+        """The worst constraint as value against bound, with its goal's name."""
+        if not E.c:
+            return "no constraint"
+        j = int(np.argmax(E.c))
+        per = len(E.c) // self.nmodels
+        jj, m = j % per, j // per
+        pre = f"model {m}: " if self.nmodels > 1 else ""
+        ng = len(self.p.goals) - 1
+        if jj < ng:
+            g = self.p.goals[jj + 1]
+            v = (E.c[j] + 1.0) * g.bound * (1 - _CMARGIN)
+            return f"{pre}{self.p.goal_label(jj + 1)} = {v:.5g} (bound {g.bound:.5g})"
+        if jj == ng and self.floor is not None:
+            a = self.floor + E.c[j] * abs(self.floor)
+            return f"{pre}max Re of the movable poles = {a:.4g} (floor {self.floor:.4g})"
+        return f"{pre}pole region, {E.c[j]:+.3g} (relative)"
+
+    def begin(self, E):
+        print(f"[tune] start {self.label}: objective {E.f:.6g}, worst constraint "
+              f"{self.worst(E)}", flush=True)
+
+    def feasibility(self, every):
+        def cb(it, E, t, stat):
+            if it % every == 0:
+                print(f"  feasibility {it:4d}: worst violation {E.f:+.3g} (relative), "
+                      f"step {t:.2g}", flush=True)
+        return cb
+
+    def iteration(self, every, offset):
+        def cb(it, E, t, stat):
+            if (it + offset) % every == 0:
+                print(f"  iteration {it + offset:4d}: objective {E.f:.6g}, worst constraint "
+                      f"{self.worst(E)}, step {t:.2g}, stationarity {stat:.2g}", flush=True)
+        return cb
+
+    def end(self, E, status, nit, message):
+        print(f"[tune] start {self.label}: {status} after {nit} iterations, objective "
+              f"{E.f:.6g}, worst constraint {self.worst(E)}; {message}", flush=True)
+
+
 #: phase 1 ends this far inside every constraint (normalised: ``c_j ≤ -FEASIBILITY_MARGIN``)
 FEASIBILITY_MARGIN = 1e-3
 
@@ -526,11 +574,16 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
                     "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
     maxiter, phase1 = opts["maxiter"], None
     E0 = obj(x, False)
+    every = opts.get("verbose", 0)
+    say = _Progress(problems, opts["max_abscissa"][0], label) if every else None
+    if say:
+        say.begin(E0)
     if E0.cmax > 0 and maxiter > 0:
         # phase 1: the worst violation minimised, until every constraint holds with a margin
         p1 = progress_descent(_FeasibilityPhase(obj), x, cmap.lower, cmap.upper,
                               maxiter=maxiter, tol=opts["tol"], eps=opts["eps"],
-                              target=-FEASIBILITY_MARGIN)
+                              target=-FEASIBILITY_MARGIN,
+                              callback=say.feasibility(every) if say else None)
         phase1 = {"nit": p1["nit"], "cmax": float(p1["E"].f), "status": p1["status"],
                   "message": p1["message"]}
         if p1["E"].ok and p1["E"].f < E0.cmax:
@@ -538,12 +591,16 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
         maxiter = max(maxiter - p1["nit"], 0)
     out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=maxiter,
                            tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0),
-                           target=opts.get("target"))
+                           target=opts.get("target"),
+                           callback=say.iteration(every, phase1["nit"] if phase1 else 0)
+                           if say else None)
     E = out["E"]
     message = out["message"]
     if phase1 is not None:
         message = (f"feasibility phase {phase1['nit']} iterations (worst constraint "
                    f"{phase1['cmax']:+.3g} relative), then " + message)
+    if say:
+        say.end(E, out["status"], out["nit"] + (phase1["nit"] if phase1 else 0), message)
     return {"start": label, "status": _STATUS[out["status"]], "message": message,
             "x": out["x"], "f": E.f, "cmax": E.cmax,
             "nit": out["nit"] + (phase1["nit"] if phase1 else 0), "nfev": out["nfev"],
@@ -621,7 +678,7 @@ DEFAULT_MIN_DECAY = 1e-7
 
 def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=None,
          max_abscissa=-DEFAULT_MIN_DECAY, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
-         ftol=0.0, target=None, strictly_proper=False, realization="given"):
+         ftol=0.0, target=None, strictly_proper=False, realization="given", verbose=False):
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
     Minimises the objective's norm subject to every constraint as a hard
@@ -695,6 +752,11 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         requirement reached, the design is not driven further.  Default: minimise.
     n_jobs : int
         Starts run in that many processes (``1``: sequentially).
+    verbose : bool or int
+        Progress on standard output: a line when each start begins and ends, and one every
+        ``verbose`` iterations (``True``: 10) with the objective, the worst constraint as
+        value against bound with its goal's name, the step length and the stationarity
+        measure.
     block_start : list of array_like, optional
         Start values of the blocks (projected into their bounds); default their ``initial``.
 
@@ -723,6 +785,10 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     seed = check_int(seed, "seed", low=0, allow_none=True)
     maxiter = check_int(maxiter, "maxiter", low=0)
     n_jobs = check_int(n_jobs, "n_jobs", low=1)
+    if not isinstance(verbose, (bool, int, np.integer)) or verbose < 0:
+        raise ArgumentError(f"verbose must be a bool or a number of iterations >= 0; got "
+                            f"{verbose!r}")
+    every = (10 if verbose is True else int(verbose)) if verbose else 0
     tol = check_float(tol, "tol", low=0.0, low_open=True)
     eps = check_float(eps, "eps", low=0.0, low_open=True)
     ftol = check_float(ftol, "ftol", low=0.0)
@@ -824,7 +890,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             M[fixed] = 0.0 if W is None else np.asarray(W, float)[fixed]
         jobs.append((models, st, K0, block_start, f"random{i}"))
     opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": floors, "ftol": ftol,
-            "target": target}
+            "target": target, "verbose": every}
     jobs = [j + (opts,) for j in jobs]
     if n_jobs and n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:

@@ -175,3 +175,28 @@ def test_an_infeasible_start_gets_a_feasibility_phase_first(scale):
     H = np.asarray(ct.frequency_response(G, w).complex).reshape(len(iz), 1, len(w))
     assert max(np.linalg.svd(H[:, :, i], compute_uv=False)[0] for i in range(len(w))) <= 15.0
     assert r.values[0] < ev0["values"][0]
+
+
+def test_tune_verbose_prints_each_start_and_every_k_iterations(capsys):
+    from h2hinf import ArgumentError, Hinf, Poles
+    from h2hinf.models import scherer_ex7
+    P, part = scherer_ex7()
+    p = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)], poles=Poles(min_decay=0.05))
+    r = nonsmooth.tune(p, order=2, starts=2, seed=0, maxiter=12, verbose=4)
+    out = capsys.readouterr().out.splitlines()
+    for s in r.starts:
+        lines = [ln for ln in out if ln.startswith(f"[tune] start {s['start']}:")]
+        assert len(lines) == 2                        # begin and end
+        assert f"after {s['nit']} iterations" in lines[1]
+        assert "(bound 15)" in lines[1] and "constraint 1 Hinf" in lines[1]
+    its = [ln for ln in out if ln.lstrip().startswith("iteration")]
+    assert its and all(int(ln.split()[1].rstrip(":")) % 4 == 0 for ln in its)
+    # the end line of the winning start reports the objective the result recomputes
+    best = [ln for ln in out if ln.startswith(f"[tune] start {r.best_start}:")][1]
+    f = float(best.split("objective ")[1].split(",")[0])
+    assert f == pytest.approx(r.values[0], rel=1e-5)
+    nonsmooth.tune(p, order=2, starts=1, seed=0, maxiter=3)
+    assert capsys.readouterr().out == ""              # silent by default
+    with pytest.raises(ArgumentError, match="verbose"):
+        nonsmooth.tune(p, order=2, verbose=-1)
