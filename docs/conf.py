@@ -26,11 +26,14 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    # MathJax 3 bundled into _static (sphinx-mathjax-offline, in the docs extra): the math
+    # renders without a network (issue 35: 16 pages showed raw LaTeX offline)
+    "sphinx-mathjax-offline",
     "numpydoc",
     "sphinx_gallery.gen_gallery",
 ]
 
-# no network: no intersphinx, MathJax is referenced, not downloaded at build time
+# no network: no intersphinx; MathJax is served from the build's own _static
 autosummary_generate = True
 autodoc_default_options = {"members": True, "inherited-members": False}
 autodoc_typehints = "none"
