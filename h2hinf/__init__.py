@@ -6,7 +6,7 @@ The convex baseline lives in :mod:`lmi`, the non-smooth refinement in
 :mod:`nonsmooth`.
 """
 
-from ._analysis import loop_margins, loop_transfer
+from ._analysis import loop_margins, loop_transfer, plot_goals
 from ._blocks import TunableGain
 from ._export import ExportResult, export_controller, zpk
 from ._exceptions import (ArgumentError, AssumptionError, BackendMissingError, DataFormatError,
@@ -42,7 +42,7 @@ __all__ = [
     "hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "freqresp", "HinfPeak", "HinfInfo",
     "H2Info", "PreparedSystem", "hinf_peaks_reusing", "hinf_level_decision",
     # a design's loop and margins
-    "loop_transfer", "loop_margins",
+    "loop_transfer", "loop_margins", "plot_goals",
     # stability
     "is_stable", "is_hurwitz", "stable_eigs", "fixed_modes", "FixedModes",
     # state space, closed loops, reduction, Riccati designs

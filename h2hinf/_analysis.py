@@ -18,7 +18,7 @@ from ._exceptions import ArgumentError
 from ._norms import hinfnorm
 from ._problem import Problem, controller_matrices
 
-__all__ = ["loop_transfer", "loop_margins"]
+__all__ = ["loop_transfer", "loop_margins", "plot_goals"]
 
 
 def loop_transfer(problem, K, at="u", block_values=None):
@@ -115,3 +115,97 @@ def loop_margins(problem, K, at="u", block_values=None):
         out["phase_crossover"].append(float(wpc))
         out["gain_crossover"].append(float(wgc))
     return out
+
+
+def plot_goals(problem, K, block_values=None, omega=None, axes=None):
+    r"""Each goal of a design against its bound, and the poles against their region
+    (MATLAB's ``viewGoal``).
+
+    * an H∞ goal: :math:`\bar\sigma(T_j(j\omega))` of its weighted closed-loop channel, with
+      its bound and its exact value (:meth:`Problem.evaluate`) as a marker;
+    * an H2 goal: the spectral density :math:`\operatorname{tr} T_j T_j^*(j\omega)`, whose
+      integral :math:`\frac1\pi \int_0^\infty` is the squared H2 norm; the title gives the
+      norm (and the bound);
+    * the closed-loop poles in the complex plane, the fixed modes marked apart, with the
+      decay floor of ``problem.poles``.
+
+    The responses are the frequency-domain LFT (:meth:`Problem.goal_responses`).
+
+    Parameters
+    ----------
+    problem : h2hinf.Problem
+    K : control.StateSpace or (A, B, C, D)
+        The controller, ``u = K y``.
+    block_values : list of array_like, optional
+    omega : array_like, optional
+        Frequencies [rad/s]; default 600 points from a hundredth of the slowest closed-loop
+        pole's modulus to a hundred times the fastest.
+    axes : sequence of matplotlib Axes, optional
+        One per goal and one for the poles (``len(problem.goals) + 1``); default a new
+        figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    import matplotlib.pyplot as plt
+    if not isinstance(problem, Problem):
+        raise ArgumentError(f"plot_goals takes an h2hinf.Problem; got {type(problem).__name__}")
+    ng = len(problem.goals)
+    ev = problem.evaluate(K, block_values=block_values)
+    lam = np.linalg.eigvals(problem.closed_loop(K, block_values=block_values).A)
+    if omega is None:
+        mag = np.abs(lam[np.abs(lam) > 0]) if lam.size else np.array([1.0])
+        mag = mag if mag.size else np.array([1.0])
+        omega = np.logspace(np.log10(mag.min()) - 2, np.log10(mag.max()) + 2, 600)
+    omega = np.asarray(omega, float)
+    if axes is None:
+        ncol = min(ng + 1, 3)
+        nrow = -(-(ng + 1) // ncol)
+        fig, ax = plt.subplots(nrow, ncol, figsize=(4.2 * ncol, 3.3 * nrow), squeeze=False)
+        axes = list(ax.ravel())
+        for a in axes[ng + 1:]:
+            a.set_visible(False)
+    else:
+        axes = list(axes)
+        if len(axes) < ng + 1:
+            raise ArgumentError(f"plot_goals needs {ng + 1} axes (one per goal and one for "
+                                f"the poles); got {len(axes)}")
+        fig = axes[0].figure
+    resp = problem.goal_responses(K, omega, block_values=block_values)
+    for j, g in enumerate(problem.goals):
+        a, T, v = axes[j], resp[j], ev["values"][j]
+        label = problem.goal_label(j)
+        if g.kind == "Hinf":
+            sv = np.array([np.linalg.svd(T[k], compute_uv=False)[0] for k in range(len(omega))])
+            a.loglog(omega, sv, label=r"$\bar\sigma(T(j\omega))$")
+            k = int(np.argmax(sv))
+            a.plot(omega[k], v, "o", label=f"‖·‖∞ = {v:.4g}")
+            if g.bound is not None:
+                a.axhline(g.bound, color="r", ls="--", label=f"bound {g.bound:.4g}")
+        else:
+            dens = np.sum(np.abs(T) ** 2, axis=(1, 2))
+            a.loglog(omega, dens, label=r"tr $T T^*(j\omega)$")
+            a.set_title(f"H2 = {v:.4g}" + (f" (bound {g.bound:.4g})" if g.bound else ""),
+                        fontsize=8)
+        a.set_xlabel("ω [rad/s]")
+        a.set_ylabel(label, fontsize=7)
+        a.legend(fontsize=7)
+        a.grid(True, which="both", alpha=0.3)
+    a = axes[ng]
+    fixed = np.asarray(problem.fixed_modes.poles)
+    is_fixed = np.array([fixed.size > 0 and np.min(np.abs(fixed - x)) <= 1e-8 * max(1, abs(x))
+                         for x in lam], bool)
+    a.plot(lam[~is_fixed].real, lam[~is_fixed].imag, "x", label="closed-loop poles")
+    if is_fixed.any():
+        a.plot(lam[is_fixed].real, lam[is_fixed].imag, "s", mfc="none", label="fixed modes")
+    if problem.poles is not None and problem.poles.min_decay > 0:
+        a.axvline(-problem.poles.min_decay, color="r", ls="--",
+                  label=f"Re λ = −{problem.poles.min_decay:g}")
+    a.axvline(0.0, color="k", lw=0.5)
+    a.set_xlabel("Re λ")
+    a.set_ylabel("Im λ")
+    a.legend(fontsize=7)
+    a.grid(True, alpha=0.3)
+    fig.tight_layout()
+    return fig

@@ -110,3 +110,17 @@ def test_etlf_example_state_space_and_grid_agree():
     assert all(v["requirements"].values())
     # every goal by our state-space norms and by the independent frequency grid
     np.testing.assert_allclose(v["values_state_space"], v["values_grid"], rtol=2e-2)
+
+
+def test_loop_analysis_example_margins_and_goals():
+    import control as ct
+    s, m, fig = _load("loop_analysis.py")["main"]()
+    assert s.success, s.message
+    # the margins of L = -K P_yu, P_yu read from the plant by python-control (an independent
+    # construction of the loop)
+    P, part = scherer_ex7()
+    Pyu = ct.ss(P.A, P.B[:, [-1]], P.C[[-1], :], P.D[[-1]][:, [-1]])
+    gm, pm, *_ = ct.stability_margins(-(s.K * Pyu))
+    assert m["phase_margin"][0] == pytest.approx(pm, rel=1e-6)
+    assert m["gain_margin"][0] == pytest.approx(gm, rel=1e-6)
+    assert len(fig.axes) >= 3

@@ -119,3 +119,34 @@ def test_an_unstable_loop_has_no_margin():
     m = loop_margins(p, -ct.ss(C) * 50.0)           # far too much gain: unstable
     assert not m["stable"]
     assert m["modulus_margin"] == 0.0 and m["disk_margin"] == 0.0
+
+
+def test_plot_goals_draws_each_goal_as_its_norm_measures_it():
+    import matplotlib
+    matplotlib.use("Agg")
+    import lmi
+    from h2hinf import Hinf, Poles, hinfnorm, plot_goals
+    from h2hinf.models import scherer_ex7
+    P, part = scherer_ex7()
+    p = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
+                constraints=[Hinf(0, part["hinf_outputs"], bound=15.0)], poles=Poles(min_decay=0.05))
+    K = lmi.synthesize(p).K
+    w = np.logspace(-4, 5, 20001)
+    fig = plot_goals(p, K, omega=w)
+    axes = fig.axes
+    ev = p.evaluate(K)
+    # the H2 goal's density integrates (1/π ∫_0^∞) to the squared norm (our state-space value)
+    dens = axes[0].lines[0].get_ydata()
+    assert np.trapezoid(dens, w) / np.pi == pytest.approx(ev["values"][0] ** 2, rel=1e-3)
+    # the Hinf goal's σ̄ curve peaks at the exact norm (AB13DD-checked elsewhere), below it
+    sv = axes[1].lines[0].get_ydata()
+    g = hinfnorm(p.goal_channels(K)[1])[0]
+    assert sv.max() <= g * (1 + 1e-9) and sv.max() == pytest.approx(g, rel=1e-3)
+    assert axes[1].lines[2].get_ydata()[0] == 15.0                  # the bound line
+    # the poles: every closed-loop eigenvalue drawn, the floor at -0.05
+    x = np.concatenate([ln.get_xdata() for ln in axes[2].lines[:-2]])
+    lam = np.linalg.eigvals(p.closed_loop(K).A)
+    np.testing.assert_allclose(np.sort(x), np.sort(lam.real))
+    assert axes[2].lines[-2].get_xdata()[0] == -0.05
+    import matplotlib.pyplot as plt
+    plt.close(fig)
