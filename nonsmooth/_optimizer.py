@@ -155,8 +155,13 @@ def _tangent_qp(Hinv, G, v):
     if Hinv is None:
         Z = G / c
     else:
-        w, U = np.linalg.eigh(Hinv)
-        Z = (np.sqrt(np.maximum(w, 0.0))[:, None] * U.T) @ (G / c)
+        try:
+            # B⁻¹ = R Rᵀ (Cholesky, a third of eigh's cost on the ~400 × 400 B⁻¹ of an
+            # order-18 ET-LF tune): Z = Rᵀ G
+            Z = np.linalg.cholesky(Hinv).T @ (G / c)
+        except np.linalg.LinAlgError:
+            w, U = np.linalg.eigh(Hinv)          # not numerically PD: clip its eigenvalues
+            Z = (np.sqrt(np.maximum(w, 0.0))[:, None] * U.T) @ (G / c)
     return _simplex_qp(Z.T @ Z, v / c / c)
 
 
