@@ -659,13 +659,15 @@ def h2_gramians(sys, gramians="Q", known_stable=False):
     Qs, T = lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
     val2 = float(np.sum((Qs @ Bs) * Bs))
     Ps = None
-    if not _gramian_consistent(Qs, val2):
+    if not _gramian_consistent(Qs, val2, scale=float(np.sum(np.abs(Qs) @ np.abs(Bs) * np.abs(Bs)))):
         # an indefinite Gramian (or a negative trace) is no H2 norm: a second opinion from
         # the controllability Gramian, then the frequency integral
         Ps, _ = lyap(As, Bs)
         val2P = float(np.sum((Cs @ Ps) * Cs))
-        val2 = val2P if _gramian_consistent(Ps, val2P) else _h2_quadrature(As, Bs, Cs) ** 2
-    value = np.inf if np.any(D) else np.sqrt(val2)
+        scaleP = float(np.sum(np.abs(Cs) @ np.abs(Ps) * np.abs(Cs)))
+        val2 = val2P if _gramian_consistent(Ps, val2P, scale=scaleP) else \
+            _h2_quadrature(As, Bs, Cs) ** 2
+    value = np.inf if np.any(D) else np.sqrt(max(val2, 0.0))
     P = Q = None
     if "Q" in gramians:
         Q = Qs / d[:, None] / d[None, :]          # Q = D^-1 Q_s D^-1
@@ -676,11 +678,13 @@ def h2_gramians(sys, gramians="Q", known_stable=False):
     return H2Info(value, P, Q, True)
 
 
-def _gramian_consistent(X, val2, rtol=1e-8):
+def _gramian_consistent(X, val2, rtol=1e-8, scale=0.0):
     r"""True when the Gramian ``X`` (a positive semidefinite matrix in exact arithmetic)
-    and the trace ``val2`` it gives are what a Gramian can be: ``val2 ≥ 0`` and
+    and the trace ``val2`` it gives are what a Gramian can be: ``val2 ≥ −rtol·scale``
+    (``scale`` the sum of the trace's terms' magnitudes: a channel that cancels exactly,
+    whose value is 0, rounds to either sign) and
     :math:`\lambda_{min}(X) \ge -\text{rtol}\,\lambda_{max}(X)` (rounding only)."""
-    if not np.isfinite(val2) or val2 < 0:
+    if not np.isfinite(val2) or val2 < -rtol * scale:
         return False
     if X.size == 0:
         return True

@@ -645,3 +645,28 @@ def test_hinf_peaks_reusing_gives_what_hinf_peaks_and_hinfnorm_give():
     unstable = (np.array([[0.5]]), np.ones((1, 1)), np.ones((1, 1)), np.zeros((1, 1)))
     info, known = hinf_peaks_reusing(unstable, 1e-10, 0.0, value_only=True)
     assert info.gamma == np.inf and info.stable is False and known is None
+
+
+def test_h2norm_of_an_exactly_cancelled_channel_is_zero_without_a_warning():
+    # G ≡ 0 (C sees only a mode that B does not reach), hidden by random similarities: the
+    # trace rounds to either sign around 0; that is a consistent Gramian, not a stiff system
+    # to integrate (the quadrature then warned about its relative error on a zero value)
+    import warnings
+    from h2hinf import NumericalWarning, h2norm
+    rng = np.random.default_rng(5)
+    for _ in range(20):
+        A = np.diag([-1.0, -2.0, -3.0, -0.5])
+        B = np.array([[1.0], [0.5], [0.0], [0.0]])
+        C = np.array([[0.0, 0.0, 1.0, -2.0]])
+        T = rng.standard_normal((4, 4))
+        Ti = np.linalg.inv(T)
+        sys = (Ti @ A @ T, Ti @ B, C @ T, np.zeros((1, 1)))
+        # the oracle: the response on a grid is rounding only
+        w = np.logspace(-3, 3, 61)
+        g = max(abs((sys[2] @ np.linalg.solve(1j * x * np.eye(4) - sys[0], sys[1]))[0, 0])
+                for x in w)
+        scale = np.linalg.norm(sys[1]) * np.linalg.norm(sys[2])
+        assert g <= 1e-12 * scale
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", NumericalWarning)
+            assert h2norm(sys) <= 1e-6 * scale
