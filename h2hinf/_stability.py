@@ -97,7 +97,7 @@ _STAB_RTOL = 1e-13
 
 
 def stable_eigs(ev, norm_a=0.0):
-    """True when every eigenvalue satisfies Re λ < -1e-13·|λ| - 1e-15·‖A‖.
+    """True when every eigenvalue satisfies ``Re λ < -1e-13·abs(λ) - 1e-15·‖A‖``.
 
     The tuner's inner-loop admissibility test on eigenvalues it has computed
     anyway: conservative (a margin, no certificate), so an iterate it accepts is

@@ -464,3 +464,20 @@ def test_tune_strictly_proper_holds_dk_at_zero_as_the_equivalent_mask_does():
     assert r.values[0] == pytest.approx(ab13dd(prob.goal_channels(r.K)[0]), rel=1e-6)
     with pytest.raises(h2hinf.ArgumentError, match="PIDF"):
         nonsmooth.tune(prob, start=nonsmooth.PIDF(Kp=1.0), strictly_proper=True)
+
+
+def test_every_public_name_is_in_the_reference():
+    """issue 35: 41 public names were missing from docs/api.rst (Goal, the statuses,
+    UnsupportedSystemError, lmi.regions_of, ...): each name of each package's __all__ is an
+    autosummary entry or named as a literal there."""
+    import re
+    from pathlib import Path
+    import h2hinf.models
+    import lmi
+    import nonsmooth
+    txt = (Path(__file__).resolve().parents[1] / "docs" / "api.rst").read_text()
+    entries = set(re.findall(r"^\s+([A-Za-z_][\w.]*)\s*$", txt, re.M))
+    literals = set(re.findall(r"``(?:[\w.]*\.)?([A-Za-z_]\w*)``", txt))
+    missing = [f"{m.__name__}.{n}" for m in (h2hinf, lmi, nonsmooth, h2hinf.models)
+               for n in m.__all__ if n not in entries and n not in literals]
+    assert not missing, missing
