@@ -24,8 +24,8 @@ def _load(name):
 
 def test_every_example_is_tested():
     assert sorted(p.name for p in EXAMPLES.glob("*.py")) == [
-        "design_search.py", "etlf_design.py", "export_controller.py", "mixed_h2_hinf_tradeoff.py", "pid_tuning.py",
-        "robust_mimo.py", "robust_siso.py"]
+        "design_search.py", "etlf_design.py", "export_controller.py", "loop_analysis.py",
+        "mixed_h2_hinf_tradeoff.py", "pid_tuning.py", "robust_mimo.py", "robust_siso.py"]
 
 
 def test_robust_siso_example_reaches_hinfsyn():
