@@ -124,3 +124,25 @@ def test_loop_analysis_example_margins_and_goals():
     assert m["phase_margin"][0] == pytest.approx(pm, rel=1e-6)
     assert m["gain_margin"][0] == pytest.approx(gm, rel=1e-6)
     assert len(fig.axes) >= 3
+
+
+def test_the_readme_first_design_runs_as_written():
+    """issue 35: the README's example runs as it stands (its first python block), and what it
+    prints is checked against independent oracles."""
+    import re
+    import control as ct
+    text = (EXAMPLES.parent / "README.md").read_text()
+    block = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    ns = {}
+    exec(compile(block, "README.md", "exec"), ns)
+    r, s, m, prob = ns["r"], ns["s"], ns["m"], ns["prob"]
+    assert r.success and s.success, (r.message, s.message)
+    # SLICOT's AB13DD on the tuned loop's constrained channel: the bound holds
+    assert ab13dd(prob.goal_channels(s.K)[1]) <= 2.0 * (1 + 1e-9)
+    # the LMI's H2 certificate bounds its achieved value; the tune is no worse than it
+    assert r.values[0] <= r.bounds[0] * (1 + 1e-9)
+    # the margins of L = -K G as python-control computes them on its own product
+    gm, pm, _, _, wgc, _ = ct.stability_margins(-(s.K * ns["G"]))
+    assert m["phase_margin"][0] == pytest.approx(pm, rel=1e-6)
+    assert m["gain_crossover"][0] == pytest.approx(wgc, rel=1e-6)
+    assert ns["ex"].Kd.dt == pytest.approx(1e-3)
