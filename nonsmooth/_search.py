@@ -33,9 +33,9 @@ import time
 import numpy as np
 
 from h2hinf import (H2HinfError, Problem, SynthesisResult, balred, check_float,
-                    check_int, reduce_controller)
+                    check_int, one_blas_thread, reduce_controller)
 
-from ._tune import DEFAULT_MIN_DECAY, tune
+from ._tune import DEFAULT_MIN_DECAY, _decay_floor, tune
 
 __all__ = ["design_search"]
 
@@ -63,8 +63,7 @@ def _tune_task(problem, k, K0, blocks, budget, realization, seed, ftol, tune_opt
 
 
 def _one_thread_task(args):
-    from threadpoolctl import threadpool_limits
-    with threadpool_limits(limits=1, user_api="blas"):
+    with one_blas_thread():
         return _tune_task(*args)
 
 
@@ -184,9 +183,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
             return None
 
     # the tune's decay floor (its max_abscissa and the problem's own region, the stricter)
-    floor = tune_options.get("max_abscissa", -DEFAULT_MIN_DECAY)
-    if problem.poles is not None and problem.poles.min_decay > 0:
-        floor = -problem.poles.min_decay if floor is None else min(floor, -problem.poles.min_decay)
+    floor = _decay_floor(problem, tune_options.get("max_abscissa", -DEFAULT_MIN_DECAY))
 
     def admissible(ev):
         # every goal met and every movable pole on the floor: a tune from it starts feasible
@@ -284,9 +281,8 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         alts = alternatives(k, rk, K_k, bl_k)
         # the alternatives in list order, n_jobs at a time: the first that meets every
         # requirement is taken, as one at a time would (the outcome does not depend on n_jobs)
-        step = n_jobs if n_jobs > 1 else 1
-        for i in range(0, len(alts), step):
-            batch = alts[i:i + step]
+        for i in range(0, len(alts), n_jobs):
+            batch = alts[i:i + n_jobs]
             tasks = [task(k, K_alt, bl_alt, budget, real)
                      for K_alt, bl_alt, budget, lab, real in batch]
             outs = _parallel(tasks) if len(tasks) > 1 else [_tune_task(*tasks[0])]

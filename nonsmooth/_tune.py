@@ -544,6 +544,15 @@ def _random_start(rng, plant, order):
     return Ak, Bk, Ck, Dk
 
 
+def _decay_floor(problem, max_abscissa):
+    """The abscissa constraint of a tune on ``problem``: ``max_abscissa`` or the problem's
+    own pole region's decay rate (``Poles(min_decay=...)``), the stricter; ``None``: none."""
+    a = max_abscissa
+    if problem.poles is not None and problem.poles.min_decay > 0:
+        a = -problem.poles.min_decay if a is None else min(a, -problem.poles.min_decay)
+    return a
+
+
 def _run_start(problems, structure, K0, blocks0, label, opts):
     # the closed loop's kernels on one BLAS thread where it is small (h2hinf._threads)
     n = problems[0].plant.A.shape[0] + np.asarray(K0[0]).shape[0]
@@ -559,7 +568,8 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
     evs = [_GoalEvaluator(m, opts["eps"], a) for m, a in zip(cmaps, opts["max_abscissa"])]
     obj = evs[0] if len(evs) == 1 else _ModelSetEvaluator(evs)
     stab_info = None
-    if not obj(x, False).ok:
+    E0 = obj(x, False)
+    if not E0.ok:
         x, ok, stab_info = _stabilise(cmaps, x)
         if not ok:
             return {"start": label, "status": UNSTABLE, "success": False, "x": x,
@@ -568,12 +578,12 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
                     "nit": stab_info["nit"], "history": [], "seconds": time.perf_counter() - t0,
                     "cmap": cmap}
         # the stabilised point may still be marginal, or a goal infinite: require admissibility
-        if not obj(x, False).ok:
+        E0 = obj(x, False)
+        if not E0.ok:
             return {"start": label, "status": UNSTABLE, "success": False, "x": x,
                     "message": _inadmissible(cmaps, x), "nit": 0,
                     "history": [], "seconds": time.perf_counter() - t0, "cmap": cmap}
-    maxiter, phase1 = opts["maxiter"], None
-    E0 = obj(x, False)
+    maxiter, phase1, n1 = opts["maxiter"], None, 0
     every = opts.get("verbose", 0)
     say = _Progress(problems, opts["max_abscissa"][0], label) if every else None
     if say:
@@ -588,22 +598,22 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
                   "message": p1["message"]}
         if p1["E"].ok and p1["E"].f < E0.cmax:
             x = p1["x"]
-        maxiter = max(maxiter - p1["nit"], 0)
+        n1 = p1["nit"]
+        maxiter = max(maxiter - n1, 0)
     out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=maxiter,
                            tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0),
                            target=opts.get("target"),
-                           callback=say.iteration(every, phase1["nit"] if phase1 else 0)
-                           if say else None)
+                           callback=say.iteration(every, n1) if say else None)
     E = out["E"]
     message = out["message"]
     if phase1 is not None:
-        message = (f"feasibility phase {phase1['nit']} iterations (worst constraint "
+        message = (f"feasibility phase {n1} iterations (worst constraint "
                    f"{phase1['cmax']:+.3g} relative), then " + message)
     if say:
-        say.end(E, out["status"], out["nit"] + (phase1["nit"] if phase1 else 0), message)
+        say.end(E, out["status"], out["nit"] + n1, message)
     return {"start": label, "status": _STATUS[out["status"]], "message": message,
             "x": out["x"], "f": E.f, "cmax": E.cmax,
-            "nit": out["nit"] + (phase1["nit"] if phase1 else 0), "nfev": out["nfev"],
+            "nit": out["nit"] + n1, "nfev": out["nfev"],
             "history": out["history"], "seconds": time.perf_counter() - t0, "cmap": cmap,
             "stabilised": stab_info is not None, "stationarity": out["stationarity"],
             "convergence": out["convergence"], "best_iteration": out["best_iteration"],
@@ -795,13 +805,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     target = check_float(target, "target", low=0.0, low_open=True, allow_none=True)
     max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
                                allow_none=True)
-    floors = []
-    for p in models:
-        # a model's pole region: its decay rate is the abscissa constraint (the stricter)
-        a = max_abscissa
-        if p.poles is not None and p.poles.min_decay > 0:
-            a = -p.poles.min_decay if a is None else min(a, -p.poles.min_decay)
-        floors.append(a)
+    floors = [_decay_floor(p, max_abscissa) for p in models]
     for i, p in enumerate(models):
         # a fixed mode (moved by no tunable element) is outside every pole constraint but
         # must be stable: otherwise no design exists
