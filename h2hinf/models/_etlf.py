@@ -369,7 +369,9 @@ def _fit_shape(path, nsec, starts):
         q0[0] = 0.0
         q0[0] = -np.mean(resid(q0))
         q0 = np.clip(q0, lo + 1e-9, hi - 1e-9)
-        sol = least_squares(resid, q0, jac=jac, bounds=(lo, hi))
+        # (a start that converges does so in a few hundred evaluations; one that has not by
+        # 400 is crawling along a valley, and is kept only where it is still the best)
+        sol = least_squares(resid, q0, jac=jac, bounds=(lo, hi), max_nfev=400)
         if best is None or sol.cost < best.cost:
             best = sol
     k, zeros, poles = unpack(best.x)
@@ -636,11 +638,21 @@ def dac_limited_gains(params=ETLFParams()):
     paper's result.  Returns ``(Ka_max, Ka_start)``.
     """
     params = _params(params)
-    from .._norms import hinfnorm
+    from .._norms import PreparedSystem, _level_set, is_stable
+    from .._statespace import as_abcd
     G = pendulum(params)[2, 1:]
     W = wdac(params)
-    kmax = np.array([1.0 / hinfnorm(W * G[0, i] * params.Vu)[0] for i in range(3)])
-    comb = hinfnorm(W * G * ct.ss([], [], [], np.diag(kmax * params.Vu)))[0]
+    if not (is_stable(G) and is_stable(W)):
+        raise ArgumentError("the pendulum or the DAC weight of these parameters is unstable: "
+                            "check the masses, lengths and W_dac")
+
+    def norm(sys):
+        # a series connection of the stable G and W_dac: stable, decided on the factors (the
+        # series realisation has nearly coincident poles, whose stability test is the costly
+        # 50-digit one)
+        return float(_level_set(PreparedSystem(*as_abcd(sys)), 1e-10)[0])
+    kmax = np.array([1.0 / norm(W * G[0, i] * params.Vu) for i in range(3)])
+    comb = norm(W * G * ct.ss([], [], [], np.diag(kmax * params.Vu)))
     return kmax, kmax * 0.95 / comb
 
 
