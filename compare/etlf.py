@@ -309,7 +309,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
         search_maxiter=min(search_maxiter, maxiter),
         ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
         max_abscissa=floor, target=None if x_rms_target is None else x_rms_target * params.Wp,
-        n_jobs=n_jobs)
+        margin=x_rms_target is not None, n_jobs=n_jobs)
     times["start"] = t_pre + s.times["start"]
     times["tune"] = s.times["tune"]
     res = s.tune

@@ -165,6 +165,34 @@ def _tangent_qp(Hinv, G, v):
     return _simplex_qp(Z.T @ Z, v / c / c)
 
 
+def _box_direction(Hinv, G, v, lam, x, lower, upper):
+    r"""The tangent program's step with the box's active bounds held: ``(d, λ)``.
+
+    ``d = -B⁻¹ G λ``; a variable at a bound that ``d`` would leave is fixed and the
+    program solved again on the free variables (the free block of ``B⁻¹``), until no
+    fixed variable is left: the step, and its predicted decrease
+    :math:`\theta = \max_i (v_i + g_i^T d) \le 0`, are the program's on the face of the box
+    (clipping ``d`` instead can predict an increase).
+    """
+    n = x.size
+    fixed = np.zeros(n, bool)
+    d = -Hinv @ (G @ lam)
+    for _ in range(n):
+        leave = ~fixed & (((x <= lower) & (d < 0)) | ((x >= upper) & (d > 0)))
+        if not leave.any():
+            break
+        fixed |= leave
+        free = ~fixed
+        d = np.zeros(n)
+        if free.any():
+            Hf, Gf = Hinv[np.ix_(free, free)], G[free]
+            lam = _tangent_qp(Hf, Gf, v)
+            d[free] = -Hf @ (Gf @ lam)
+        else:
+            lam = _tangent_qp(None, G[:0], v)
+    return d, lam
+
+
 def _pieces_of_F(E, f_ref, mu, eps):
     """Pieces (v_i, g_i) of F(·, x) at x, within eps of the max (= 0)."""
     cp = max(E.cmax, 0.0)
@@ -317,11 +345,23 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
                 Hinv = 0.5 * (Hinv + Hinv.T)
                 lam = _tangent_qp(Hinv, G, v)
                 g_agg = G @ lam
-        d = -Hinv @ g_agg
-        # keep the box: no motion out of an active bound
-        d[(x <= lower) & (d < 0)] = 0.0
-        d[(x >= upper) & (d > 0)] = 0.0
-        theta = float(np.max(v + G.T @ d)) if G.size else 0.0
+        d, lam = _box_direction(Hinv, G, v, lam, x, lower, upper)
+        g_agg = G @ lam
+        Gd = G.T @ d if G.size else np.zeros(0)
+        theta = float(np.max(v + Gd)) if G.size else 0.0
+        if np.isfinite(theta) and theta > 1e3 * tol + 1e-6 * (
+                float(np.max(np.abs(v), initial=0.0)) + float(np.max(np.abs(Gd), initial=0.0))):
+            # the tangent program predicts a clear increase (not a rounding-level one at a
+            # stationary point): its solve failed (pieces decades apart through an
+            # ill-conditioned metric), the point is not shown stationary
+            if prev is not None:
+                Hinv = np.eye(n)
+                prev = None
+                continue
+            status, message = "stalled", (f"the tangent program predicts an increase "
+                                          f"({theta:.2e}) along its own step: no descent "
+                                          "direction computed")
+            break
         if np.isfinite(theta):
             stationarity = max(-theta, 0.0)
         if not np.isfinite(theta) or theta > -tol or np.linalg.norm(d) <= tol * (1 + np.linalg.norm(x)):

@@ -74,7 +74,7 @@ def _parallel(tasks):
 
 
 def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
-                  retry=3, climb=3, skip=1,
+                  retry=3, climb=3, skip=1, margin=False,
                   seed=0, accept=None, polish=None, progress=None, n_jobs=1,
                   **tune_options):
     r"""The lowest-order controller meeting every requirement, from a full-order start.
@@ -95,15 +95,15 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         its stationarity or relative-progress test first).
     search_maxiter : int
         Iterations of each tune of the order search (it needs a design that meets every
-        requirement at each order, not an optimum; a failed step is retried with
-        ``retry + 1`` times as many).
+        requirement at each order, not an optimum; a failed step is retried from the same
+        start with twice as many).
     ftol : float
         Relative-progress test of each tune: stop when the objective fell by at most
         ``ftol`` (relative) over the last 10 feasible steps.
     retry : int
         Other starts tried when an order fails (at most this many): the same start with
-        ``retry + 1`` times the budget, the same start in its given coordinates, the higher
-        orders' designs and the full-order start reduced.
+        twice the budget, the same start in its given coordinates (twice the budget too),
+        the higher orders' designs and the full-order start reduced.
     climb : int
         Where no start meets every requirement at :math:`k_{min}`, the full-order start
         reduced to each of up to ``climb`` higher orders is tried, and the search goes down
@@ -112,6 +112,13 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         Orders below a failed one still tried (from the lowest met design, reduced) before
         the search ends: an order at which no start meets every requirement does not prove
         that none below does.
+    margin : bool
+        With a ``target`` (a tune option): the chosen design is tuned once more with
+        ``tune(margin=True)`` — the objective held at or below its target, the smallest
+        relative margin of every requirement maximised to convergence — and kept where it
+        meets every requirement.  The search's tunes stop at the target, at a point that
+        depends on the path that reached it; this last stage's optimum does not, and its
+        status is a convergence test's.
     seed : int
         Seed passed to :func:`nonsmooth.tune` (the search itself is deterministic).
     accept : callable, optional
@@ -157,6 +164,9 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     skip = check_int(skip, "skip", low=0)
     n_jobs = check_int(n_jobs, "n_jobs", low=1)
     ftol = check_float(ftol, "ftol", low=0.0)
+    if margin and tune_options.get("target") is None:
+        raise H2HinfError("design_search(margin=True) holds the objective at its target: give "
+                          "target=... (a tune option)")
     say = progress or (lambda s: None)
     times = {}
     t0 = time.perf_counter()
@@ -241,12 +251,13 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
               f"({seconds:.1f} s)")
         return r, met
 
-    def task(k, K0, blocks, budget, realization):
-        return (problem, k, K0, blocks, budget, realization, seed, ftol, tune_options, polish,
+    def task(k, K0, blocks, budget, realization, options=tune_options):
+        return (problem, k, K0, blocks, budget, realization, seed, ftol, options, polish,
                 accept)
 
-    def run(k, K0, blocks, budget, label, realization="modal"):
-        return record(k, label, budget, _tune_task(*task(k, K0, blocks, budget, realization)))
+    def run(k, K0, blocks, budget, label, realization="modal", options=tune_options):
+        return record(k, label, budget,
+                      _tune_task(*task(k, K0, blocks, budget, realization, options)))
 
     chain = []                     # (order, result, met)
     top = [k_min]                  # the order the downward search starts from
@@ -258,9 +269,9 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         out = []
         if failed.status != "unstable" and failed.get("convergence") is None:
             # (a tune that stopped on its stationarity test ends there again)
-            out.append((K_k, bl_k, (retry + 1) * search_maxiter, "the same start, a larger budget",
+            out.append((K_k, bl_k, 2 * search_maxiter, "the same start, a larger budget",
                         "modal"))
-        out.append((K_k, bl_k, (retry + 1) * search_maxiter,
+        out.append((K_k, bl_k, 2 * search_maxiter,
                     "the same start in its given coordinates", "given"))
         parents = [(r.K, _blocks_list(problem, r.blocks), kk) for kk, r, m in reversed(chain)
                    if m][1:]
@@ -352,9 +363,17 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         korder, res = min(good, key=lambda t: t[0]) if order is None else good[-1]
     else:
         korder, res = first
+    if good and margin:
+        # the centre of the requirements at the chosen order (tune(margin=True)), from the
+        # design the search found there
+        r2, m2 = run(korder, res.K, _blocks_list(problem, res.blocks), maxiter,
+                     f"the order-{korder} design (margins)",
+                     options={**tune_options, "margin": True})
+        if m2:
+            res = r2
     # the chosen design converged: tuned again from itself, with the full safeguard, until a
     # convergence test stops it (kept where it still meets every requirement and is no worse)
-    if good and res.get("convergence") is None:
+    elif good and res.get("convergence") is None:
         r2, m2 = run(korder, res.K, _blocks_list(problem, res.blocks), maxiter,
                      f"the order-{korder} design (convergence)")
         if m2 and r2.values[0] <= res.values[0]:

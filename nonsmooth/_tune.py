@@ -267,6 +267,35 @@ class _FeasibilityPhase:
                           [p for pj in E.c_pieces for p in pj] if pieces else [])
 
 
+class _MarginPhase:
+    r"""The worst share of a bound as the objective, no constraint (``tune(margin=True)``).
+
+    .. math:: f_m(x) = \max\Big(\frac{f(x)}{f_t},\; 1 + c_1(x),\; \dots,\; 1 + c_m(x)\Big),
+
+    with :math:`f_t` the objective's ``target`` and :math:`c_j` the normalised constraints
+    (:math:`1 + c_j = v_j / b_j` for a goal, the pole constraints shifted alike): the
+    objective becomes the constraint :math:`f \le f_t`, and the smallest relative margin of
+    all of them is maximised.  Its minimiser is a property of the problem (the margins are
+    equalised on the active set), not of the path that reached the feasible set, as a stop
+    at the first point below :math:`f_t` is.  The line search's early decisions pass through:
+    ``f_m ≤ f_max`` is ``f ≤ f_t f_max`` and every ``c_j ≤ f_max - 1``.
+    """
+
+    def __init__(self, evaluate, target):
+        self.evaluate, self.target = evaluate, target
+
+    def __call__(self, x, pieces, eps=None, reject=None):
+        t = self.target
+        E = self.evaluate(x, pieces, eps,
+                          None if reject is None else (t * reject[0], reject[0] - 1.0))
+        if not E.ok or E.rejected or E.accepted:
+            return E
+        f = max([E.f / t] + [1.0 + c for c in E.c])
+        fp = ([(v / t, g / t) for v, g in E.f_pieces]
+              + [(1.0 + v, g) for pj in E.c_pieces for v, g in pj]) if pieces else []
+        return Evaluation(True, float(f), [], fp)
+
+
 class _Progress:
     """``tune(verbose=...)``: one line per start's begin and end, one every k iterations."""
 
@@ -301,6 +330,13 @@ class _Progress:
             if it % every == 0:
                 print(f"  feasibility {it:4d}: worst violation {E.f:+.3g} (relative), "
                       f"step {t:.2g}", flush=True)
+        return cb
+
+    def margin(self, every):
+        def cb(it, E, t, stat):
+            if it % every == 0:
+                print(f"  margin {it:4d}: worst share of a bound {E.f:.6g}, step {t:.2g}, "
+                      f"stationarity {stat:.2g}", flush=True)
         return cb
 
     def iteration(self, every, offset):
@@ -474,8 +510,9 @@ def _modal_realization(Ak, Bk, Ck, Dk, max_cond=1e8):
     for g in groups:
         nb, nc = np.linalg.norm(Bm[g]), np.linalg.norm(Cm[:, g])
         if nb > 0 and nc > 0:
-            sc[g] = np.sqrt(nc / nb)
-    # z = S⁻¹ x̂ with S = diag(sc): A' = S⁻¹ A S, B' = S⁻¹ B, C' = C S
+            sc[g] = np.sqrt(nb / nc)
+    # z = S⁻¹ x̂ with S = diag(sc): A' = S⁻¹ A S, B' = S⁻¹ B, C' = C S, so that
+    # ‖B'_g‖ = nb / sc = √(nb nc) = nc sc = ‖C'_g‖
     # (one factor per mode: the blocks of Am are unchanged)
     Bm = Bm / sc[:, None]
     Cm = Cm * sc[None, :]
@@ -588,6 +625,8 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
     say = _Progress(problems, opts["max_abscissa"][0], label) if every else None
     if say:
         say.begin(E0)
+    if opts.get("margin"):
+        return _run_margin(obj, x, cmap, label, opts, say, stab_info, t0)
     if E0.cmax > 0 and maxiter > 0:
         # phase 1: the worst violation minimised, until every constraint holds with a margin
         p1 = progress_descent(_FeasibilityPhase(obj), x, cmap.lower, cmap.upper,
@@ -618,6 +657,27 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
             "stabilised": stab_info is not None, "stationarity": out["stationarity"],
             "convergence": out["convergence"], "best_iteration": out["best_iteration"],
             "feasibility_phase": phase1}
+
+
+def _run_margin(obj, x, cmap, label, opts, say, stab_info, t0):
+    """``tune(margin=True)``: one phase, the worst share of a bound minimised (_MarginPhase)."""
+    target = opts["target"]
+    out = progress_descent(_MarginPhase(obj, target), x, cmap.lower, cmap.upper,
+                           maxiter=opts["maxiter"], tol=opts["tol"], eps=opts["eps"],
+                           ftol=opts.get("ftol", 0.0),
+                           callback=say.margin(opts["verbose"]) if say else None)
+    E = obj(out["x"], False)              # the objective and constraints at the point kept
+    share = float(out["E"].f)
+    message = (f"worst share of a bound {share:.6g} (objective against its target "
+               f"{E.f / target:.6g}): " + out["message"])
+    if say:
+        say.end(E, out["status"], out["nit"], message)
+    return {"start": label, "status": _STATUS[out["status"]], "message": message,
+            "x": out["x"], "f": E.f, "cmax": E.cmax, "nit": out["nit"], "nfev": out["nfev"],
+            "history": out["history"], "seconds": time.perf_counter() - t0, "cmap": cmap,
+            "stabilised": stab_info is not None, "stationarity": out["stationarity"],
+            "convergence": out["convergence"], "best_iteration": out["best_iteration"],
+            "feasibility_phase": None, "worst_share": share}
 
 
 def _h2_feedthrough_mask(problem):
@@ -688,7 +748,8 @@ DEFAULT_MIN_DECAY = 1e-7
 
 def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=None,
          max_abscissa=-DEFAULT_MIN_DECAY, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
-         ftol=0.0, target=None, strictly_proper=False, realization="given", verbose=False):
+         ftol=0.0, target=None, margin=False, strictly_proper=False, realization="given",
+         verbose=False):
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
     Minimises the objective's norm subject to every constraint as a hard
@@ -760,6 +821,15 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         A start ends at its first point that meets every constraint with an objective
         ``≤ target`` (systune's ``SoftTarget``; ``convergence = "target"``): the objective's
         requirement reached, the design is not driven further.  Default: minimise.
+    margin : bool
+        With ``target``: the objective becomes the constraint :math:`f \le` ``target``, and
+        each start minimises the worst share of a bound,
+        :math:`\max(f/f_t, v_1/b_1, \dots, v_m/b_m)` (the pole constraints alike), to
+        convergence — the smallest relative margin of every requirement maximised, the
+        design at the centre of its requirements.  Its result does not depend on the path
+        that reached the feasible set (a stop at the target does) and its status is a
+        convergence test's, not the target's; ``worst_share`` (≤ 1: every requirement met
+        with the objective at or below its target) is in each ``starts`` record.
     n_jobs : int
         Starts run in that many processes (``1``: sequentially).
     verbose : bool or int
@@ -803,6 +873,9 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     eps = check_float(eps, "eps", low=0.0, low_open=True)
     ftol = check_float(ftol, "ftol", low=0.0)
     target = check_float(target, "target", low=0.0, low_open=True, allow_none=True)
+    if margin and target is None:
+        raise ArgumentError("margin=True maximises the margins with the objective held at or "
+                            "below its target: give target=...")
     max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
                                allow_none=True)
     floors = [_decay_floor(p, max_abscissa) for p in models]
@@ -894,7 +967,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             M[fixed] = 0.0 if W is None else np.asarray(W, float)[fixed]
         jobs.append((models, st, K0, block_start, f"random{i}"))
     opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": floors, "ftol": ftol,
-            "target": target, "verbose": every}
+            "target": target, "margin": bool(margin), "verbose": every}
     jobs = [j + (opts,) for j in jobs]
     if n_jobs and n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:
@@ -905,7 +978,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     def key(r):
         if "f" not in r:
             return (2, np.inf)
-        return (0, r["f"]) if r["cmax"] <= 0 else (1, r["cmax"])
+        return (0, r.get("worst_share", r["f"])) if r["cmax"] <= 0 else (1, r["cmax"])
     best = min(runs, key=key)
     cmap = best["cmap"]
     K, blocks = cmap.unpack(best["x"])

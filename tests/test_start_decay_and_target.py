@@ -12,8 +12,9 @@ import control as ct
 import numpy as np
 import pytest
 
+import lmi
 import nonsmooth
-from h2hinf import H2, AssumptionError, Problem, riccati_h2
+from h2hinf import H2, AssumptionError, Hinf, Problem, riccati_h2
 
 
 def _plant(rng, alpha=0.0, hide=True):
@@ -200,3 +201,62 @@ def test_tune_verbose_prints_each_start_and_every_k_iterations(capsys):
     assert capsys.readouterr().out == ""              # silent by default
     with pytest.raises(ArgumentError, match="verbose"):
         nonsmooth.tune(p, order=2, verbose=-1)
+
+
+# -- tune(margin=True): the centre of the requirements ------------------------------------
+
+def _margin_problem(bound):
+    # the README's plant: an H2 objective traded against an H∞ bound on the noise's gain
+    G = ct.ss(ct.tf(200, [10, 1]) * ct.tf(1, [0.05, 1]) ** 2, inputs="u", outputs="yp")
+    Wd = ct.ss(ct.tf(1, [1, 0.1]), inputs="w", outputs="d")
+    Wu = ct.ss([], [], [], 0.01, inputs="u", outputs="zu")
+    P = ct.interconnect([G, Wd, Wu, ct.summing_junction(["yp", "d"], "y"),
+                         ct.summing_junction(["y", "n"], "ym")],
+                        inplist=["w", "n", "u"], outlist=["y", "zu", "ym"],
+                        inputs=["w", "n", "u"], outputs=["y", "zu", "ym"])
+    return Problem(P, nmeas=["ym"], ncon=["u"], objective=H2(["w", "n"], ["y", "zu"]),
+                   constraints=[Hinf(["n"], ["y"], bound=bound)])
+
+
+def test_margin_mode_is_the_minmax_point_of_the_objective_and_the_constraint():
+    prob = _margin_problem(0.8)
+    s = nonsmooth.tune(prob, order=2, starts=3, seed=0, ftol=1e-6)
+    assert s.success, s.message
+    target = 1.2 * s.values[0]
+    m = nonsmooth.tune(prob, order=2, start=s, ftol=1e-6, target=target, margin=True)
+    assert m.success, m.message
+    assert m.convergence in ("stationary", "relative_progress"), m.message
+    share_f, share_c = m.values[0] / target, m.values[1] / 0.8     # recomputed values
+    # the worst share of a bound, minimised: below the start's (there 1/1.2 and 1.0) ...
+    assert max(share_f, share_c) < max(s.values[0] / target, s.values[1] / 0.8)
+    assert m.starts[0]["worst_share"] == pytest.approx(max(share_f, share_c), rel=1e-9)
+    # ... and at the trade-off's balance: the two are equal (they conflict)
+    assert share_f == pytest.approx(share_c, rel=1e-3)
+    # the oracle, by the other phase of the tuner: the objective minimised with the constraint
+    # at that share of its bound is that share of the target (were the margin point not
+    # min-max, a lower objective would exist there)
+    k = Problem(prob.plant, nmeas=1, ncon=1, objective=prob.goals[0],
+                constraints=[Hinf(["n"], ["y"], bound=share_c * 0.8)])
+    o = nonsmooth.tune(k, order=2, start=m, ftol=1e-7, maxiter=500)
+    assert o.success, o.message
+    assert o.values[0] / target == pytest.approx(share_c, rel=2e-3)
+
+
+def test_margin_mode_reaches_one_point_from_different_starts():
+    prob = _margin_problem(0.8)
+    s = nonsmooth.tune(prob, order=2, starts=3, seed=0, ftol=1e-6)
+    target = 1.2 * s.values[0]
+    shares = [nonsmooth.tune(prob, order=2, start=st, seed=1, ftol=1e-6, target=target,
+                             margin=True).starts[0]["worst_share"]
+              # (the full-order LMI of a looser bound: a start that violates this one)
+              for st in (s, lmi.synthesize(_margin_problem(1.0)))]
+    assert shares[0] == pytest.approx(shares[1], rel=2e-3)
+
+
+def test_margin_mode_needs_a_target():
+    from h2hinf import ArgumentError, H2HinfError
+    prob = _margin_problem(0.8)
+    with pytest.raises(ArgumentError, match="target"):
+        nonsmooth.tune(prob, order=1, margin=True)
+    with pytest.raises(H2HinfError, match="target"):
+        nonsmooth.design_search(prob, ct.ss([], [], [], [[0.0]]), margin=True)

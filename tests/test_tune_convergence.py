@@ -241,7 +241,77 @@ def test_the_modal_realization_keeps_the_controller_and_is_block_diagonal():
         assert off.max() <= 1e-12 * np.abs(Am).max()
         np.testing.assert_allclose(np.sort_complex(np.linalg.eigvals(Am)),
                                    np.sort_complex(np.linalg.eigvals(Ad)), rtol=1e-6)
+        # each mode's rows of B and columns of C have one norm (the docstring's scaling);
+        # the modes are the 1x1 and 2x2 blocks of Am
+        i = 0
+        while i < 7:
+            j = i + (2 if i < 6 and Am[i, i + 1] != 0 else 1)
+            nb, nc = np.linalg.norm(Bm[i:j]), np.linalg.norm(Cm[:, i:j])
+            np.testing.assert_allclose(nb, nc, rtol=1e-9)
+            i = j
+        # a controller whose input and output scales are decades apart (a plant in metres
+        # and volts: B ~ 1e30, C ~ 1e-18): the balanced entries are ~ sqrt(1e12) each
+        Am, Bm, Cm, Dm = _modal_realization(A, 1e30 * B, 1e-18 * C, D)
+        assert 1e3 < np.abs(Bm).max() < 1e9 and 1e3 < np.abs(Cm).max() < 1e9
     # a Jordan block (defective): returned as given
     J = np.array([[-1.0, 1.0], [0.0, -1.0]])
     out = _modal_realization(J, np.ones((2, 1)), np.ones((1, 2)), np.zeros((1, 1)))
     assert out[0] is J
+
+
+# -- the tangent program on the face of the box ---------------------------------------------
+
+def test_the_step_at_an_active_bound_is_the_tangent_programs_on_the_face():
+    """``_box_direction``: a variable at a bound that the step would leave is held, and the
+    program solved on the others.  Oracle: CVXPY (Clarabel) on the same face,
+    ``min_d max_i (v_i + g_iᵀd) + ½ dᵀB d`` with the held variables fixed at zero."""
+    import cvxpy as cp
+    from nonsmooth._optimizer import _box_direction, _tangent_qp
+    rng = np.random.default_rng(11)
+    clipped_increase = 0
+    for _ in range(40):
+        n, m = 6, 3
+        G = rng.standard_normal((n, m))
+        v = np.r_[0.0, -rng.uniform(0, 0.1, m - 1)]
+        R = rng.standard_normal((n, n))
+        Hinv = R @ R.T / n + 0.1 * np.eye(n)
+        x, lower, upper = np.zeros(n), -np.ones(n), np.ones(n)
+        at = rng.random(n) < 0.5
+        lower[at] = 0.0                              # half the variables at their lower bound
+        lam = _tangent_qp(Hinv, G, v)
+        d_clip = -Hinv @ (G @ lam)
+        d_clip[(x <= lower) & (d_clip < 0)] = 0.0
+        clipped_increase += np.max(v + G.T @ d_clip) > 1e-9
+        d, lam = _box_direction(Hinv, G, v, lam, x, lower, upper)
+        theta = np.max(v + G.T @ d)
+        assert theta <= 1e-12                         # a decrease, or stationary
+        assert not np.any((x <= lower) & (d < 0))     # the box is kept
+        free = d != 0
+        if not free.any():
+            continue
+        # the oracle on the face the step chose (the held variables at zero)
+        z = cp.Variable(int(free.sum()))
+        B = np.linalg.inv(Hinv[np.ix_(free, free)])
+        B = 0.5 * (B + B.T)
+        prob = cp.Problem(cp.Minimize(cp.max(v + G[free].T @ z) + 0.5 * cp.quad_form(z, B)))
+        prob.solve(solver=cp.CLARABEL)
+        np.testing.assert_allclose(d[free], z.value, atol=1e-6 * (1 + np.abs(z.value).max()))
+    # the case the method is for: clipping the unconstrained step predicts an increase
+    assert clipped_increase >= 3
+
+
+def test_a_step_that_predicts_an_increase_is_reported_stalled_not_stationary(monkeypatch):
+    # a failed tangent program (simulated: the step reversed) is no proof of stationarity
+    import nonsmooth._optimizer as O
+    orig = O._box_direction
+
+    def uphill(*args):
+        d, lam = orig(*args)
+        return -d, lam
+    monkeypatch.setattr(O, "_box_direction", uphill)
+
+    def ev(x, pieces, eps=None, reject=None):
+        return O.Evaluation(True, float(x @ x + 1.0), [], [(float(x @ x + 1.0), 2 * x)] if pieces else [])
+    out = O.progress_descent(ev, np.ones(3), -10 * np.ones(3), 10 * np.ones(3), maxiter=50)
+    assert out["status"] == "stalled" and out["convergence"] is None
+    assert "predicts an increase" in out["message"]
