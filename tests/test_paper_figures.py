@@ -16,6 +16,52 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     res = json.loads((tmp_path / "results.json").read_text())
     assert rc == 0, res["requirements"]
     check_results(tmp_path)
+    check_readme(res)
+
+
+def check_readme(res):
+    """The README's ET-LF table: written by paper_figures.readme (not by hand), and what this
+    run of the same command gives, to what a converged design guarantees on another machine."""
+    from pathlib import Path
+    from paper_figures import readme
+    text = (Path(__file__).parents[1] / "README.md").read_text()
+    block = readme.current(text)
+    order, x_rms, met = readme.values(block)
+    # generated: the table's layout is the module's (its rows and columns), for its own values
+    assert [line.split("|")[1] for line in block.splitlines()] == \
+        [line.split("|")[1] for line in readme.table(res).splitlines()]
+    assert met and all(res["requirements"].values())
+    assert abs(order - res["controller_order"]) <= readme.ORDER_SPREAD, (order, res["controller_order"])
+    ratio = max(x_rms, res["x_rms_m"]) / min(x_rms, res["x_rms_m"])
+    assert ratio < readme.X_RMS_RATIO, (x_rms, res["x_rms_m"])
+    assert res["tune"]["convergence"] in ("stationary", "relative_progress"), res["tune"]
+
+
+def test_readme_table_is_written_between_its_markers_and_checked(tmp_path):
+    import copy
+    from paper_figures import readme
+    res = {"controller_order": 7, "x_rms_m": 6.5e-14, "modulus_margin": 0.27, "gamma_dac": 0.85,
+           "u_rms": [9.9, 9.9, 9.9], "requirements": {"a": True},
+           "sampled": {"requirements": {"b": True}}, "parameters": {"Wrob": 0.25},
+           "paper": {"x_rms_m": 9.88e-14, "gamma_dac": 1.07, "u_rms": [6.0, 1.5, 1.3]},
+           "tune": {"status": "converged", "convergence": "stationary", "nit": 12},
+           "stage_seconds": {"model": 1.0, "tune": 50.0, "total": 60.0}}
+    (tmp_path / "r.json").write_text(json.dumps(res))
+    md = tmp_path / "README.md"
+    md.write_text(f"# x\n\n{readme.BEGIN}\nold\n{readme.END}\n\nrest\n")
+    assert readme.main([str(tmp_path / "r.json"), str(md), "--check"]) == 1
+    assert readme.main([str(tmp_path / "r.json"), str(md)]) == 0
+    text = md.read_text()
+    assert text.startswith("# x\n\n" + readme.BEGIN) and text.endswith(readme.END + "\n\nrest\n")
+    assert readme.values(readme.current(text)) == (7, 6.5e-14, True)
+    assert readme.main([str(tmp_path / "r.json"), str(md), "--check"]) == 0
+    bad = copy.deepcopy(res)
+    bad["sampled"]["requirements"]["b"] = False       # a failed requirement shows as NO
+    assert readme.values(readme.table(bad))[2] is False
+    md.write_text("no markers\n")
+    with pytest.raises(SystemExit) as e:
+        readme.main([str(tmp_path / "r.json"), str(md)])
+    assert e.value.code == 2
 
 
 def check_results(tmp_path):
