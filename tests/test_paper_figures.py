@@ -19,6 +19,21 @@ def test_pipeline_smoke(tmp_path, monkeypatch):
     check_readme(res)
 
 
+@pytest.mark.slow
+def test_pipeline_reproduces_on_one_blas_thread_with_a_spec_moved_by_1e_3(tmp_path, monkeypatch):
+    """Issue 32: the README's command on one BLAS thread, its modulus margin moved by 1e-3
+    relative, gives the README's design to what a converged design guarantees."""
+    from threadpoolctl import threadpool_limits
+    monkeypatch.setenv("H2HINF_DATA", str(data_file("compleib.json").parent))
+    from paper_figures.__main__ import main
+    with threadpool_limits(limits=1, user_api="blas"):
+        rc = main(["--out", str(tmp_path), "--modulus-margin", "0.25025", "--jobs", "1"])
+    res = json.loads((tmp_path / "results.json").read_text())
+    assert rc == 0, res["requirements"]
+    assert res["modulus_margin"] >= 0.25025
+    check_readme(res)
+
+
 def check_readme(res):
     """The README's ET-LF table: written by paper_figures.readme (not by hand), and what this
     run of the same command gives, to what a converged design guarantees on another machine."""
