@@ -591,7 +591,7 @@ def verify(E, K, Ka, f=None, data_path=None, min_decay=0.0):
         if g.kind == "H2":
             grid.append(float(np.sqrt(2 * np.trapezoid(Sg, f))))
         else:
-            grid.append(float(max(np.linalg.norm(r, 2) for r in resp[j])))
+            grid.append(float(np.linalg.svd(resp[j], compute_uv=False)[:, 0].max()))
     ls = loop_spectra(E, K, Ka, f)
     L, S = ls["L"], ls["S"]
     lo, hi = p.band

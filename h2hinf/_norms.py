@@ -208,6 +208,30 @@ class PreparedSystem:
         X = sla.solve_banded(self._lu, ab, self.Bh, overwrite_ab=True, check_finite=False)
         return self.Ch @ X + self.D
 
+    def G_many(self, ws, chunk=None):
+        """Frequency responses at each of ``ws`` [rad/s], shape ``(len(ws), p, m)``.
+
+        The solve of :meth:`G` (Gaussian elimination with partial pivoting on the Hessenberg
+        matrix :math:`j\omega I - H`), vectorised across the frequencies: each of its ``n``
+        elimination and ``n`` substitution steps is one array operation over a chunk of
+        frequencies, not one LAPACK call per frequency.  The same operations in the same
+        order as a per-frequency banded solve, so the same backward stability.
+        """
+        ws = np.asarray(ws, float).ravel()
+        out = np.empty((ws.size, self.p, self.m), complex)
+        fin = np.isfinite(ws)
+        out[~fin] = self.D
+        if self.n == 0:
+            out[fin] = self.D
+            return out
+        idx = np.flatnonzero(fin)
+        # a chunk's matrices in ~32 MB (n² K complex entries)
+        chunk = chunk or int(np.clip(2 ** 21 // (self.n * self.n), 8, 1024))
+        for i0 in range(0, idx.size, chunk):
+            sel = idx[i0:i0 + chunk]
+            out[sel] = self.Ch @ _hessenberg_solve(self._mH, 1j * ws[sel], self.Bh) + self.D
+        return out
+
     def smax_many(self, ws):
         """σ_max(G(jω)) at each of ``ws`` (one stacked solve and SVD for small ``n``)."""
         ws = np.asarray(ws, float).ravel()
@@ -794,6 +818,36 @@ def as_frequencies(omega, name="omega"):
     return w
 
 
+def _hessenberg_solve(mH, s, B):
+    """``(s_k I + mH)⁻¹ B`` for each ``s_k``, ``mH`` upper Hessenberg: ``(K, n, m)``.
+
+    Gaussian elimination with partial pivoting between the two rows each step touches (the
+    only ones with a non-zero in the pivot column), then back substitution, each step one
+    array operation over the ``K`` shifts (stored last, so that each is contiguous).
+    """
+    K, n = s.size, mH.shape[0]
+    M = np.repeat(mH[:, :, None], K, axis=2)
+    M[np.arange(n), np.arange(n), :] += s[None, :]
+    X = np.repeat(B.astype(complex)[:, :, None], K, axis=2)          # (n, m, K)
+    for k in range(n - 1):
+        # pivot: swap rows k and k+1 where the sub-diagonal entry is the larger
+        swap = np.abs(M[k + 1, k]) > np.abs(M[k, k])
+        if swap.any():
+            a, b = M[k, k:].copy(), M[k + 1, k:].copy()
+            M[k, k:], M[k + 1, k:] = np.where(swap, b, a), np.where(swap, a, b)
+            a, b = X[k].copy(), X[k + 1].copy()
+            X[k], X[k + 1] = np.where(swap, b, a), np.where(swap, a, b)
+        piv = M[k, k]
+        lk = M[k + 1, k] / np.where(piv == 0, np.finfo(float).tiny, piv)
+        M[k + 1, k + 1:] -= lk * M[k, k + 1:]
+        X[k + 1] -= lk * X[k]
+    for k in range(n - 1, -1, -1):
+        if k < n - 1:
+            X[k] -= np.einsum("jk,jmk->mk", M[k, k + 1:], X[k + 1:])
+        X[k] /= M[k, k]
+    return np.moveaxis(X, 2, 0)
+
+
 def freqresp(sys, omega):
     """Frequency response ``G(jω)`` on a grid, shape ``(len(omega), p, m)``.
 
@@ -813,7 +867,7 @@ def freqresp(sys, omega):
     w = as_frequencies(omega)
     A, B, C, D = as_abcd(sys)
     prep = PreparedSystem(A, B, C, D)
-    return np.array([prep.G(x) for x in w]).reshape(w.size, *D.shape)
+    return prep.G_many(w).reshape(w.size, *D.shape)
 
 
 def is_stable(sys):

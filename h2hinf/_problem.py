@@ -350,14 +350,12 @@ class Problem:
         Pj = freqresp((pl.A, pl.B, pl.C, pl.D), omega)
         Kj = freqresp((Ak, Bk, Ck, Dk), omega)
         nw, nz = pl.nw, pl.nz
-        out = [np.empty((omega.size, ch[1].size, ch[0].size), complex) for ch in self.channels]
-        for k in range(omega.size):
-            P11, P12 = Pj[k, :nz, :nw], Pj[k, :nz, nw:]
-            P21, P22 = Pj[k, nz:, :nw], Pj[k, nz:, nw:]
-            T = P11 + P12 @ Kj[k] @ np.linalg.solve(np.eye(pl.ny) - P22 @ Kj[k], P21)
-            for j, (iw, iz, wi, wo) in enumerate(self.channels):
-                out[j][k] = wo[:, None] * T[np.ix_(iz, iw)] * wi[None, :]
-        return out
+        # every frequency at once (stacked products and solves)
+        P11, P12 = Pj[:, :nz, :nw], Pj[:, :nz, nw:]
+        P21, P22 = Pj[:, nz:, :nw], Pj[:, nz:, nw:]
+        T = P11 + P12 @ Kj @ np.linalg.solve(np.eye(pl.ny) - P22 @ Kj, P21)
+        return [wo[None, :, None] * T[:, iz][:, :, iw] * wi[None, None, :]
+                for iw, iz, wi, wo in self.channels]
 
     def evaluate(self, K, tol=1e-10, block_values=None):
         """Closed-loop stability and every goal's value, with the library's norms.

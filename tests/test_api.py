@@ -40,6 +40,32 @@ def test_freqresp_matches_python_control(seed):
     assert np.allclose(h2hinf.freqresp(G, np.inf)[0], G.D)          # ω = ∞: the feedthrough
 
 
+@pytest.mark.parametrize("n", [1, 3, 24, 25, 60])
+def test_freqresp_at_many_frequencies_is_the_per_frequency_solve(n):
+    """freqresp's stacked Hessenberg elimination (every frequency in one array operation per
+    step) against python-control's per-frequency solve and the library's own per-frequency
+    LAPACK path, with the poles spread over six decades and a frequency at 0, on a pole's
+    imaginary part and at ∞, in a random order."""
+    from h2hinf._norms import PreparedSystem
+    rng = np.random.default_rng(n)
+    lam = -(10.0 ** rng.uniform(-3, 3, n))
+    Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
+    A = Q @ np.diag(lam) @ Q.T + 0.1 * np.triu(rng.standard_normal((n, n)), 1)
+    G = ct.ss(A, rng.standard_normal((n, 2)), rng.standard_normal((3, n)), rng.standard_normal((3, 2)))
+    w = rng.permutation(np.r_[np.logspace(-4, 4, 700), 0.0, abs(lam[0]), np.inf])
+    fin = np.isfinite(w)
+    got = h2hinf.freqresp(G, w)
+    ref = np.array([np.asarray(G(1j * x)).reshape(3, 2) for x in w[fin]])   # (in this order)
+    scale = np.abs(ref).max(axis=(1, 2))[:, None, None]      # backward stable: per frequency
+    assert np.all(np.abs(got[fin] - ref) <= 1e-11 * scale)
+    assert np.array_equal(got[~fin][0], G.D)
+    prep = PreparedSystem(*(np.asarray(M, float) for M in (G.A, G.B, G.C, G.D)))
+    one = np.array([prep.G(x) for x in w])
+    assert np.all(np.abs(got - one) <= 1e-12 * np.abs(one).max(axis=(1, 2))[:, None, None])
+    # a chunk size that does not divide the grid
+    assert np.allclose(prep.G_many(w, chunk=7), got, rtol=0, atol=1e-13 * np.abs(got).max())
+
+
 @pytest.mark.parametrize("seed", range(3))
 def test_balance_and_scale_states_keep_the_response(seed):
     G = stable_sys(seed)
