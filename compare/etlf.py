@@ -281,7 +281,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     progress(f"[balance] start's u_rms brought to 99 % of the bound: Ka "
              f"{np.array2string(Ka, precision=3)} N/V (alpha {np.array2string(alpha, precision=3)})")
     t0 = time.perf_counter()
-    floor = -min_decay if min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
+    decay = min_decay if min_decay > 0 else nonsmooth.DEFAULT_MIN_DECAY
 
     def polish(r):
         # the tuner stops before the flat direction of each actuator's scaling: taken exactly
@@ -308,7 +308,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
         prob, SynthesisResult(K=K_full, blocks={"Ka": Ka}), order=order, maxiter=maxiter,
         search_maxiter=min(search_maxiter, maxiter),
         ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
-        max_abscissa=floor, target=None if x_rms_target is None else x_rms_target * params.Wp,
+        min_decay=decay, target=None if x_rms_target is None else x_rms_target * params.Wp,
         margin=x_rms_target is not None, n_jobs=n_jobs)
     times["start"] = t_pre + s.times["start"]
     times["tune"] = s.times["tune"]

@@ -102,7 +102,7 @@ def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, 
              f"({time.perf_counter() - t0:.1f} s)")
     fit = fit_platform_filter(params, data_path)          # the same ground at every stage
     models = model_set(params, corners, data_path, five=five, platform_fit=fit)
-    floor = -d.min_decay if d.min_decay > 0 else -nonsmooth.DEFAULT_MIN_DECAY
+    decay = d.min_decay if d.min_decay > 0 else nonsmooth.DEFAULT_MIN_DECAY
     nominal = [_summary(verify(E, d.K, d.Ka, data_path=data_path, min_decay=d.min_decay))
                for _, E in models]
     progress(f"[nominal on the set] every requirement met on "
@@ -131,7 +131,7 @@ def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, 
             continue
         ts = time.perf_counter()
         r = nonsmooth.tune([E.problem for _, E in ms], order=order or d.order, start=K,
-                           block_start=[Ka], max_abscissa=floor,
+                           block_start=[Ka], min_decay=decay,
                            maxiter=final_maxiter if size == full else maxiter, seed=seed)
         met_r = [all(verify(E, r.K, np.asarray(r.blocks["Ka"]), data_path=data_path,
                             min_decay=d.min_decay)["requirements"].values()) for _, E in ms]

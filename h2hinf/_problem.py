@@ -291,7 +291,7 @@ class Problem:
         """The closed-loop poles no controller and no block value moves (:func:`fixed_modes`
         of the plant with every tunable channel as an input/output), computed once.
 
-        Pole constraints (``poles``, the tuner's ``max_abscissa``) apply to the other
+        Pole constraints (``poles``, the tuner's ``min_decay``) apply to the other
         poles; a fixed mode must only be stable.
         """
         if getattr(self, "_fixed", None) is None:

@@ -35,7 +35,7 @@ import numpy as np
 from h2hinf import (H2HinfError, Problem, SynthesisResult, balred, check_float,
                     check_int, one_blas_thread, reduce_controller)
 
-from ._tune import DEFAULT_MIN_DECAY, _decay_floor, tune
+from ._tune import DEFAULT_MIN_DECAY, _UNSET, _decay_floor, _decay_floor_of, tune
 
 __all__ = ["design_search"]
 
@@ -134,7 +134,7 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         in the list above that meets every requirement is taken either way.  ``accept``
         and ``polish`` then run in the workers (closures are sent with cloudpickle).
     **tune_options
-        Passed to :func:`nonsmooth.tune` (``max_abscissa``, ``tol``, ``structure`` ...;
+        Passed to :func:`nonsmooth.tune` (``min_decay``, ``tol``, ``structure`` ...;
         ``realization`` defaults to ``"modal"`` here: each start is tuned in its modal
         coordinates).
 
@@ -192,8 +192,12 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
         except H2HinfError:
             return None
 
-    # the tune's decay floor (its max_abscissa and the problem's own region, the stricter)
-    floor = _decay_floor(problem, tune_options.get("max_abscissa", -DEFAULT_MIN_DECAY))
+    # the tune's decay floor (its min_decay and the problem's own region, the stricter); the
+    # deprecated max_abscissa is converted once, here
+    a = _decay_floor_of(tune_options.pop("min_decay", DEFAULT_MIN_DECAY),
+                        tune_options.pop("max_abscissa", _UNSET), "design_search")
+    tune_options["min_decay"] = None if a is None else -a
+    floor = _decay_floor(problem, a)
 
     def admissible(ev):
         # every goal met and every movable pole on the floor: a tune from it starts feasible

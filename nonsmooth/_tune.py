@@ -1,6 +1,7 @@
 """``nonsmooth.tune``: fixed-order / structured controllers and tunable blocks."""
 
 import time
+import warnings
 from concurrent.futures import ProcessPoolExecutor
 
 import control as ct
@@ -740,14 +741,32 @@ def _run_start_packed(args):
 DEFAULT_STARTS = 8
 
 
-#: default ``max_abscissa = -DEFAULT_MIN_DECAY`` [rad/s]: systune's default minimum decay rate
+#: default ``min_decay`` [rad/s] of :func:`tune`: systune's default minimum decay rate
 #: of the closed-loop poles (systuneOptions ``MinDecay``); without it an H2 objective that an
 #: integrator does not help drove the integrator gain to 2e-11, a closed-loop pole to -8e-12
 DEFAULT_MIN_DECAY = 1e-7
 
 
+#: the default of a deprecated keyword: "not given"
+_UNSET = object()
+
+
+def _decay_floor_of(min_decay=DEFAULT_MIN_DECAY, max_abscissa=_UNSET, caller="tune"):
+    """The tuner's abscissa bound ``-min_decay`` (``None``: stability only), from
+    ``min_decay`` or the deprecated ``max_abscissa`` (``= -min_decay``)."""
+    if max_abscissa is not _UNSET:
+        warnings.warn(f"{caller}(max_abscissa=a) is deprecated: give the decay floor as "
+                      "min_decay=-a (every movable closed-loop pole at Re λ <= -min_decay), "
+                      "or in the problem, Problem(poles=Poles(min_decay=...))",
+                      DeprecationWarning, stacklevel=3)
+        a = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True, allow_none=True)
+        return a
+    d = check_float(min_decay, "min_decay", low=0.0, low_open=True, allow_none=True)
+    return None if d is None else -d
+
+
 def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=None,
-         max_abscissa=-DEFAULT_MIN_DECAY, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
+         min_decay=DEFAULT_MIN_DECAY, max_abscissa=_UNSET, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
          ftol=0.0, target=None, margin=False, strictly_proper=False, realization="given",
          verbose=False):
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
@@ -795,13 +814,17 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         each mode's input and output rows balanced (where the poles are not nearly
         defective), far better conditioned than a balanced truncation's basis on stiff
         loops.  Only for a fully tunable ``A_K``, ``B_K``, ``C_K``.
+    max_abscissa : float or None, optional
+        Deprecated: ``min_decay = -max_abscissa`` (a ``DeprecationWarning``).
     strictly_proper : bool, optional
         Hold the controller's feedthrough at ``D_K = 0`` in every start (the start's ``D``
         is zeroed; systune's strictly proper ``tunableSS``).  Not with a PIDF start.
-    max_abscissa : float or None, optional
-        Every closed-loop pole at ``Re λ ≤ max_abscissa < 0``, a hard constraint (a
-        minimum decay rate).  Default ``-1e-7`` rad/s, systune's ``MinDecay``: a loop
-        "stable" with a pole at ``-1e-12`` is not, in practice.  ``None``: stability only.
+    min_decay : float or None, optional
+        Decay floor [rad/s]: every closed-loop pole at :math:`\mathrm{Re}\,\lambda \le
+        -` ``min_decay`` (``min_decay > 0``), a hard constraint, the same as
+        ``Problem(poles=Poles(min_decay=...))``.  Default ``1e-7`` rad/s
+        (:data:`DEFAULT_MIN_DECAY`), systune's ``MinDecay``: a loop "stable" with a pole at
+        ``-1e-12`` is not, in practice.  ``None``: stability only.
         The problem's own region (``Problem(poles=h2hinf.Poles(...))``) is imposed too:
         its decay rate here (the stricter of the two), its damping and frequency
         limits as further hard constraints on the closed-loop spectrum; its
@@ -845,7 +868,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     h2hinf.SynthesisResult
         ``K``, ``blocks`` (dict name → values), ``values`` (recomputed with
         ``problem.evaluate``), ``success`` (stable, a finite objective, every constraint
-        met and every movable closed-loop pole at Re ≤ max_abscissa), ``abscissa`` (the
+        met and every movable closed-loop pole at Re ≤ -min_decay), ``abscissa`` (the
         achieved max Re λ over them), ``fixed_poles`` (the fixed modes), ``goals_met`` (stable, finite objective and every constraint met, the
         pole constraint aside),
         ``status``, ``message``, ``starts`` (per start: status, objective,
@@ -876,9 +899,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     if margin and target is None:
         raise ArgumentError("margin=True maximises the margins with the objective held at or "
                             "below its target: give target=...")
-    max_abscissa = check_float(max_abscissa, "max_abscissa", high=0.0, high_open=True,
-                               allow_none=True)
-    floors = [_decay_floor(p, max_abscissa) for p in models]
+    floors = [_decay_floor(p, _decay_floor_of(min_decay, max_abscissa)) for p in models]
     for i, p in enumerate(models):
         # a fixed mode (moved by no tunable element) is outside every pole constraint but
         # must be stable: otherwise no design exists
@@ -1032,7 +1053,8 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         res.status = CONSTRAINTS_VIOLATED
         c, a = checks[bad], floors[bad]
         if a is not None and c["abscissa"] > a:
-            region = f"spectral abscissa {c['abscissa']:.3g} > max_abscissa {a:g}"
+            region = (f"spectral abscissa {c['abscissa']:.3g} > {a:g} (decay floor "
+                      f"min_decay = {-a:g} rad/s)")
         elif not c["controller_poles_ok"]:
             region = f"controller poles outside {models[bad].controller_poles!r}"
         else:

@@ -108,7 +108,7 @@ def test_tune_does_not_ask_a_decay_floor_of_a_mode_no_controller_moves():
     # constraint whatever the controller; now it holds on the poles the controller moves
     P, prob = _filtered_plant(-0.005)
     assert prob.fixed_modes.poles == pytest.approx([-0.005])
-    r = nonsmooth.tune(prob, order=2, seed=0, max_abscissa=-0.01)
+    r = nonsmooth.tune(prob, order=2, seed=0, min_decay=0.01)
     assert r.success, r.message
     # the floor costs nothing here: the H2 optimum (SLICOT's Riccati synthesis through
     # python-control) has its movable poles at -2.29 ± 2.18j and -3.48; with the floor on the

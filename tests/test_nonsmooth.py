@@ -154,7 +154,7 @@ def test_default_tune_makes_several_starts(name, best):
 
 
 def test_success_needs_the_pole_constraint():
-    # a start whose slowest closed-loop pole violates max_abscissa, with no iteration to fix
+    # a start whose slowest closed-loop pole violates the decay floor, with no iteration to fix
     # it: the result must not say success (it did: success was stability and the goals only)
     import control as ct
 
@@ -162,11 +162,34 @@ def test_success_needs_the_pole_constraint():
               [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
     prob = Problem(P, nmeas=1, ncon=1, objective=Hinf([0, 1], [0, 1]))
     K0 = ct.ss([], [], [], [[-1e-4]])                     # closed-loop pole at -0.0011
-    r = nonsmooth.tune(prob, order=0, start=K0, maxiter=0, max_abscissa=-0.5)
+    r = nonsmooth.tune(prob, order=0, start=K0, maxiter=0, min_decay=0.5)
     pole = np.linalg.eigvals(prob.closed_loop(r.K).A).real.max()
     assert pole > -0.5
     assert not r.success and r.abscissa == pytest.approx(pole)
     assert "pole constraint" in r.message
     ok = nonsmooth.tune(prob, order=0, start=ct.ss([], [], [], [[-1.0]]), maxiter=0,
-                        max_abscissa=-0.5)                # pole at -1.001: within the floor
+                        min_decay=0.5)                # pole at -1.001: within the floor
     assert ok.success and ok.abscissa == pytest.approx(-1.001)
+
+
+def test_max_abscissa_is_a_deprecated_spelling_of_min_decay():
+    """One spelling of the decay floor: ``min_decay`` (as ``Poles(min_decay=...)``);
+    ``max_abscissa = -min_decay`` still works, with a DeprecationWarning, and gives the same
+    design (tune and design_search)."""
+    import control as ct
+
+    P = ct.ss([[-0.001]], [[1.0, 0.0, 1.0]], [[1.0], [0.0], [1.0]],
+              [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]])
+    prob = Problem(P, nmeas=1, ncon=1, objective=Hinf([0, 1], [0, 1]))
+    K0 = ct.ss([], [], [], [[-0.3]])                     # a pole at -0.301: repaired
+    new = nonsmooth.tune(prob, order=0, start=K0, min_decay=0.5, maxiter=50)
+    with pytest.warns(DeprecationWarning, match="min_decay"):
+        old = nonsmooth.tune(prob, order=0, start=K0, max_abscissa=-0.5, maxiter=50)
+    assert new.success and old.success
+    assert np.array_equal(old.K.D, new.K.D) and new.abscissa <= -0.5
+    with pytest.warns(DeprecationWarning, match="min_decay"):
+        s_old = nonsmooth.design_search(prob, ct.ss([], [], [], [[-1.0]]), max_abscissa=-0.5,
+                                        maxiter=30)
+    s_new = nonsmooth.design_search(prob, ct.ss([], [], [], [[-1.0]]), min_decay=0.5,
+                                    maxiter=30)
+    assert s_old.order == s_new.order and np.array_equal(s_old.K.D, s_new.K.D)

@@ -42,7 +42,7 @@ def test_synthesize_on_a_static_plant_says_what_to_do():
 
 
 @pytest.mark.parametrize("kw", [dict(maxiter=-5), dict(tol=float("nan")), dict(eps=-1),
-                                dict(max_abscissa=1.0), dict(max_abscissa=0.0), dict(starts=-1),
+                                dict(min_decay=-1.0), dict(min_decay=0.0), dict(starts=-1),
                                 dict(starts=1.5), dict(seed=-3), dict(n_jobs=0),
                                 dict(structure={"Q": np.ones((1, 1))}), dict(structure=[1]),
                                 dict(ftol=-1), dict(block_start=[[1.0]])])
@@ -175,7 +175,7 @@ def _poles_by_python_control(P, K):
 def test_tune_keeps_closed_loop_poles_off_the_axis_by_default():
     # an I controller K = ki/s (A fixed at 0): the integral gain went to ~1e-9 and a
     # closed-loop pole to -1.3e-9, reported success=True; now systune's default minimum
-    # decay 1e-7 rad/s holds, and max_abscissa=None reproduces the marginal loop
+    # decay 1e-7 rad/s holds, and min_decay=None reproduces the marginal loop
     P, prob = _pi_problem()
     K0 = ct.ss([[0.0]], [[1.0]], [[-1.0]], [[0.0]])
     mask = {"A": np.array([[False]]), "D": np.array([[False]])}
@@ -184,7 +184,7 @@ def test_tune_keeps_closed_loop_poles_off_the_axis_by_default():
     assert r.success and poles.real.max() <= -nonsmooth.DEFAULT_MIN_DECAY * (1 - 1e-6)
     assert r.abscissa == pytest.approx(poles.real.max(), rel=1e-6)
     assert r.values[0] == pytest.approx(2 ** -0.5, rel=1e-6)          # the infimum, 1/√2
-    loose = nonsmooth.tune(prob, start=K0, structure=mask, seed=0, max_abscissa=None)
+    loose = nonsmooth.tune(prob, start=K0, structure=mask, seed=0, min_decay=None)
     assert _poles_by_python_control(P, loose.K).real.max() > -nonsmooth.DEFAULT_MIN_DECAY
 
 
