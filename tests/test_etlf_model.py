@@ -152,6 +152,7 @@ def test_model_set_varies_masses_and_damping_on_one_platform(monkeypatch, size):
         np.testing.assert_allclose(np.unique(np.round(wn / (2 * np.pi), 9)), np.round(f, 9))
 
 
+@pytest.mark.slow
 def test_balance_actuators_keeps_the_loop_and_spends_each_dac_range():
     """(Ka_i, K_i) → (Ka_i/α_i, α_i K_i) leaves L = Σ G_i Ka_i K_i and so S, the margins and
     the seismic motion unchanged (python-control's responses), scales u_i to 99 % of its

@@ -104,6 +104,7 @@ def test_export_example_sections_and_sampled_loop():
     assert abs(out["peak_sampled"] / out["peak_continuous"] - 1) < 0.05
 
 
+@pytest.mark.slow
 def test_etlf_example_state_space_and_grid_agree():
     data_file("compleib.json")           # the ET data beside it: fail under CI when missing
     d, v = _load("etlf_design.py")["main"]()      # at order 18 (k_min): no order search

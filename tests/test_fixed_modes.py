@@ -102,6 +102,7 @@ def _filtered_plant(pole):
     return P, Problem(P, nmeas=1, ncon=1, objective=H2([0, 1], [0, 1]))
 
 
+@pytest.mark.slow
 def test_tune_does_not_ask_a_decay_floor_of_a_mode_no_controller_moves():
     # the disturbance filter's pole at -0.005 is slower than the floor 0.01: before, the floor
     # (on every closed-loop pole) was unattainable and tune reported a violated pole

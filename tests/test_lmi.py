@@ -194,7 +194,13 @@ def test_compleib_regular_matches_riccati(name):
 BADLY_SCALED = ["HF2D10", "HF2D12", "HF2D14", "HF2D16", "HF2D17", "HF2D_IS5", "TF2"]
 
 
-@pytest.mark.parametrize("name", [n for n in compleib_params(False, 12) if n not in BADLY_SCALED])
+#: the singular plants whose LMI takes over 10 s on a 2-core machine: in the slow set
+SLOW_SINGULAR = ("ROC3", "AC9", "AC7")
+
+
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_SINGULAR
+                                  else n for n in compleib_params(False, 12)
+                                  if n not in BADLY_SCALED])
 def test_compleib_singular_verified(name):
     P, info, prob, r = synthesize_compleib(name)
     if r is not None:

@@ -64,6 +64,7 @@ def nominal():
     return nonsmooth.tune(problem(*MODELS[0]), order=0, seed=0, starts=4)
 
 
+@pytest.mark.slow
 def test_every_model_meets_its_goals_by_slycot(robust):
     assert robust.success, robust.message
     assert len(robust.models) == len(MODELS)
@@ -76,6 +77,7 @@ def test_every_model_meets_its_goals_by_slycot(robust):
     assert robust.worst_objective == pytest.approx(worst(robust.K.D.ravel())[0], rel=1e-6)
 
 
+@pytest.mark.slow
 def test_worst_case_matches_brute_force_min_max(robust):
     """min over (k_p, k_d) of max_m ‖T_m‖₂ subject to max_m ‖w → x‖∞ ≤ bound: a 21×21 grid
     over the stabilising, feasible quadrant, then Nelder–Mead on a penalised worst case."""
@@ -93,6 +95,7 @@ def test_worst_case_matches_brute_force_min_max(robust):
     assert robust.worst_objective >= f_ref * 0.99       # and no better than a near-feasible optimum
 
 
+@pytest.mark.slow
 def test_nominal_design_fails_on_the_set_and_robust_is_never_worse(robust, nominal):
     assert nominal.success
     f_nom, h_nom = worst(nominal.K.D.ravel())

@@ -218,6 +218,7 @@ def _margin_problem(bound):
                    constraints=[Hinf(["n"], ["y"], bound=bound)])
 
 
+@pytest.mark.slow
 def test_margin_mode_is_the_minmax_point_of_the_objective_and_the_constraint():
     prob = _margin_problem(0.8)
     s = nonsmooth.tune(prob, order=2, starts=3, seed=0, ftol=1e-6)
@@ -242,6 +243,7 @@ def test_margin_mode_is_the_minmax_point_of_the_objective_and_the_constraint():
     assert o.values[0] / target == pytest.approx(share_c, rel=2e-3)
 
 
+@pytest.mark.slow
 def test_margin_mode_reaches_one_point_from_different_starts():
     prob = _margin_problem(0.8)
     s = nonsmooth.tune(prob, order=2, starts=3, seed=0, ftol=1e-6)
