@@ -209,7 +209,7 @@ class PreparedSystem:
         return self.Ch @ X + self.D
 
     def G_many(self, ws, chunk=None):
-        """Frequency responses at each of ``ws`` [rad/s], shape ``(len(ws), p, m)``.
+        r"""Frequency responses at each of ``ws`` [rad/s], shape ``(len(ws), p, m)``.
 
         The solve of :meth:`G` (Gaussian elimination with partial pivoting on the Hessenberg
         matrix :math:`j\omega I - H`), vectorised across the frequencies: each of its ``n``

@@ -96,7 +96,9 @@ class SynthesisResult(OptimizeResult):
         constraint, relative: ``value / bound − 1``, ≤ 0 when met), ``nit``, ``history``
         (``(f, cmax)`` of each accepted iterate), ``seconds``, ``convergence``,
         ``stationarity``, ``feasibility_phase`` (``None``, or ``nit``, ``cmax``, ``status`` of
-        the phase that first minimised the worst violation of a start that violated one).
+        the phase that first minimised the worst violation of a start that violated one),
+        ``worst_share`` (``tune(margin=True)``: the minimised
+        ``max(f / target, value_j / bound_j)``, ≤ 1 when every requirement is met).
     best_start, blocks, abscissa, fixed_poles, goals_met, order
         The winning start's label, the tuned plant blocks (name → values), the largest real
         part of the movable closed-loop poles, the fixed modes, every goal met (the pole
@@ -121,7 +123,8 @@ class SynthesisResult(OptimizeResult):
     ``converged``                 tune: a convergence test stopped it (``convergence``)
     ``maxiter``                   tune: the iteration budget ended it (``success`` may still be
                                   True: every constraint met, not converged)
-    ``stalled``                   tune: the line search found no decrease
+    ``stalled``                   tune: the line search found no decrease, or the tangent
+                                  program predicted an increase along its own step
     ``constraints_violated``      a controller, but a hard constraint or the pole region missed
                                   (the message names it, with value and bound)
     ``unstable``                  no stabilising controller found
