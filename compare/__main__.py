@@ -114,6 +114,13 @@ def build_parser():
     lh.add_argument("--random", type=int, default=200, help="seeded random plants")
     lh.add_argument("--sof-starts", type=int, default=5, help="starts of the static-gain reference tune")
     lh.add_argument("--seed", type=int, default=0)
+    lh.add_argument("--max-order", type=int, default=12,
+                    help="random plants have 2 to this many states (issue 33 widens to 20)")
+    lh.add_argument("--gamma-decades", type=float, default=2.0,
+                    help="disturbance and performance blocks each scaled by up to 10^this "
+                         "(optimal gamma up to ~10^(2 x this + 2); 3.5: up to ~1e7)")
+    lh.add_argument("--random-only", action="store_true",
+                    help="only the random plants (not robust_siso, COMPleib, the mixed case)")
     mu = sub.add_parser("mutation", help="mutation score of the norms, LMI and gradient modules (mutmut)")
     mu.add_argument("--out", default="results/mutation")
     mu.add_argument("--modules", nargs="+", default=["norms", "lmi", "gradients"],

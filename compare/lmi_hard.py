@@ -139,11 +139,37 @@ def third_order_mixed():
                                 Hinf("r", "uks", bound=5.0, name="|KS| <= 5")]), P
 
 
-def run(n_random=200, seed=0, compleib_path=None, sof_starts=5, progress=None):
+def run(n_random=200, seed=0, compleib_path=None, sof_starts=5, progress=None, max_order=12,
+        gamma_decades=2.0, random_only=False):
+    rows = []
+    bar = Progress((0 if random_only else 2 + len(KNOWN_BAD)) + n_random, "lmi-hard",
+                   stream=progress)  # about
+    if not random_only:
+        _fixed_cases(rows, bar, compleib_path, sof_starts, seed)
+    rng = np.random.default_rng(seed)
+    counted = 0
+    while counted < n_random:
+        s = int(rng.integers(0, 2 ** 31))
+        Pr, ny, nu = ill_conditioned_plant(np.random.default_rng(s), n_range=(2, max_order),
+                                           gamma_decades=(0.0, gamma_decades))
+        g, _ = sb10fd_bisection(Pr, ny, nu)
+        row = _lmi_row(f"random:{s}", Problem(Pr, ny, nu, objective=Hinf()), Pr, ny, nu, g,
+                       "SB10FD bisection")
+        # the study is about large optimal γ: a plant whose optimum is ~0 (perfect
+        # rejection possible) or that SB10FD cannot solve is listed but not counted
+        row["counted"] = bool(np.isfinite(g) and g >= 1e-3)
+        counted += row["counted"]
+        rows.append(row)
+        bar.update(row)
+    if not random_only:
+        _mixed_case(rows, bar)
+    return rows
+
+
+def _fixed_cases(rows, bar, compleib_path, sof_starts, seed):
+    """robust_siso and the badly scaled COMPleib plants."""
     import nonsmooth
     from h2hinf.models import load_compleib
-    rows = []
-    bar = Progress(2 + len(KNOWN_BAD) + n_random, "lmi-hard", stream=progress)  # about
     P = robust_siso_design2()
     _, _, gam, _ = ct.hinfsyn(P, 1, 1)
     rows.append(_lmi_row("robust_siso", Problem(P, 1, 1, objective=Hinf()), P, 1, 1, gam,
@@ -159,20 +185,10 @@ def run(n_random=200, seed=0, compleib_path=None, sof_starts=5, progress=None):
         row["lower_bound"] = float(lmi.hinf_lower_bound(prob.plant)["bound"])
         rows.append(row)
         bar.update(row)
-    rng = np.random.default_rng(seed)
-    counted = 0
-    while counted < n_random:
-        s = int(rng.integers(0, 2 ** 31))
-        Pr, ny, nu = ill_conditioned_plant(np.random.default_rng(s))
-        g, _ = sb10fd_bisection(Pr, ny, nu)
-        row = _lmi_row(f"random:{s}", Problem(Pr, ny, nu, objective=Hinf()), Pr, ny, nu, g,
-                       "SB10FD bisection")
-        # the study is about optimal γ from 1 to 1e6: a plant whose optimum is ~0 (perfect
-        # rejection possible) or that SB10FD cannot solve is listed but not counted
-        row["counted"] = bool(np.isfinite(g) and g >= 1e-3)
-        counted += row["counted"]
-        rows.append(row)
-        bar.update(row)
+
+
+def _mixed_case(rows, bar):
+    """``third_order_mixed`` with its two H∞ constraints scored by AB13DD."""
     prob, Pm = third_order_mixed()
     t0 = time.perf_counter()
     r = lmi.synthesize(prob)
@@ -183,14 +199,21 @@ def run(n_random=200, seed=0, compleib_path=None, sof_starts=5, progress=None):
         row["KS_ab13dd"] = scored_hinf(Pm, 1, 1, r.K, [2], [3])
     rows.append(row)
     bar.update(row)
-    return rows
 
 
 def summary(rows):
     rnd = [r for r in rows if r["case"].startswith("random:") and r.get("counted")]
     within = [r for r in rnd if r["ratio"] <= 1.01]
     ok = [r for r in rows if r.get("success") and "certified_grid" in r]
+    succ = [r for r in rnd if r["success"]]
+    worst = max(succ, key=lambda r: r["ratio"]) if succ else None
     return {"random_plants": len(rnd), "random_within_1pct": len(within),
+            "random_successes": len(succ),
+            "random_successes_within_1pct": sum(r["ratio"] <= 1.01 for r in succ),
+            "worst_success_ratio": None if worst is None else float(worst["ratio"]),
+            "worst_success_case": None if worst is None else worst["case"],
+            "random_statuses": {st: sum(r["status"] == st for r in rnd)
+                                for st in sorted({r["status"] for r in rnd})},
             "random_not_counted": sum(1 for r in rows if r["case"].startswith("random:")
                                       and not r.get("counted")),
             "random_never_infeasible": all(r["status"] != "infeasible" for r in rnd),
@@ -204,7 +227,8 @@ def summary(rows):
 def main(args):
     import sys
     rows = run(n_random=args.random, seed=args.seed, sof_starts=args.sof_starts,
-               progress=sys.stderr)
+               progress=sys.stderr, max_order=args.max_order, gamma_decades=args.gamma_decades,
+               random_only=args.random_only)
     path = write_rows(rows, args.out, "lmi_hard")
     print("| case | nx | status | solves | bound | value (AB13DD) | reference | ratio | s |")
     print("|---|---|---|---|---|---|---|---|---|")
