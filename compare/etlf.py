@@ -42,8 +42,9 @@ from scipy.signal import sosfreqz
 from threadpoolctl import threadpool_limits
 
 import nonsmooth
-from h2hinf import (H2, H2HinfError, Problem, SynthesisResult, check_float,
-                    export_controller, freqresp, hinfnorm, riccati_h2)
+from h2hinf import (H2, H2HinfError, Problem, SynthesisResult, export_controller, freqresp,
+                    hinfnorm, riccati_h2)
+from h2hinf.kernels import check_float
 from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
                            etlf_problem)
 

@@ -15,7 +15,7 @@ The controller is the full-order H∞ design of ``examples/robust_siso.py``
    circle, and the sensitivity peak beside the continuous one;
 4. written as second-order sections (``scipy.signal.zpk2sos``), the form a
    real-time filter bank (LIGO's Foton, for one) takes, from zeros and poles
-   computed without polynomials (:func:`h2hinf.zpk`) and mapped one by one
+   computed without polynomials (:func:`h2hinf.zpkdata`) and mapped one by one
    (:func:`h2hinf.export_controller`, which also gives a Foton-style string).
 
 Run: ``python examples/export_controller.py``.
@@ -28,7 +28,7 @@ import numpy as np
 from scipy import signal as sig
 
 import lmi
-from h2hinf import Hinf, Problem, export_controller, zpk
+from h2hinf import Hinf, Problem, export_controller, zpkdata
 
 FS = 1000.0         # sample rate [Hz]
 
@@ -62,7 +62,7 @@ def main(fs=FS):
     T = 1 / fs
     Kc = K                                    # u = -Kc y (augw's error convention)
     wc = crossover(g * Kc)
-    z, p, k = zpk(Kc)
+    z, p, k = zpkdata(Kc)
     print(f"K(s) (u = -K y): {len(z)} zeros, {len(p)} poles, gain {k:.6g}; crossover {wc:.4f} rad/s")
     for name, v in (("zeros", z), ("poles", p)):
         print(f"  {name} [rad/s]: " + ", ".join(f"{x.real:.5g}{x.imag:+.5g}j" for x in np.sort_complex(v)))

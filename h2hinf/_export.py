@@ -1,7 +1,7 @@
 r"""Export of a controller to a real-time system: zeros/poles/gain, prewarped Tustin, sections.
 
 Each SISO channel of ``K`` is written as zeros, poles and gain computed without
-polynomials (:func:`zpk`: the poles are the eigenvalues of ``A``, the zeros the
+polynomials (:func:`zpkdata`: the poles are the eigenvalues of ``A``, the zeros the
 finite generalised eigenvalues of the system pencil), mapped root by root by the
 bilinear transform prewarped at ``ω_p``,
 
@@ -26,11 +26,13 @@ from ._exceptions import ArgumentError
 from ._statespace import as_abcd, balance_states, scale_states
 from ._validate import check_float
 
-__all__ = ["zpk", "export_controller", "ExportResult"]
+__all__ = ["zpkdata", "export_controller", "ExportResult"]
 
 
-def zpk(sys):
-    """``(zeros, poles, gain)`` of a SISO continuous-time system, without polynomials.
+def zpkdata(sys):
+    """``(zeros, poles, gain)`` of a SISO continuous-time system, without polynomials
+    (MATLAB's ``zpkdata``; the constructor ``zpk`` of MATLAB and python-control builds a
+    system from them).
 
     Poles: eigenvalues of ``A``; zeros: the finite generalised eigenvalues of
     ``([[A, B], [C, D]], [[I, 0], [0, 0]])``; gain: matched at one frequency, so that
@@ -38,7 +40,7 @@ def zpk(sys):
     """
     A, B, C, D = as_abcd(sys, "sys")
     if B.shape[1] != 1 or C.shape[0] != 1:
-        raise ArgumentError(f"zpk takes a SISO system; got {C.shape[0]}×{B.shape[1]}")
+        raise ArgumentError(f"zpkdata takes a SISO system; got {C.shape[0]}×{B.shape[1]}")
     n = A.shape[0]
     # the zeros are invariant under state, input and output scaling; the pencil's eigenvalues
     # are not accurate unless its blocks are of one size (ET-LF controller channels: gains of
@@ -121,7 +123,7 @@ def export_controller(K, fs, prewarp):
     channels = []
     for i in range(C.shape[0]):
         for j in range(B.shape[1]):
-            z, p, k = zpk(ct.ss(A, B[:, [j]], C[[i]], D[[i]][:, [j]]))
+            z, p, k = zpkdata(ct.ss(A, B[:, [j]], C[[i]], D[[i]][:, [j]]))
             zd, pd, kd = sig.bilinear_zpk(z, p, k, fw)
             channels.append({"output": i, "input": j, "zpk": (z, p, k), "zpk_d": (zd, pd, kd),
                              "sos": sig.zpk2sos(zd, pd, kd), "foton": _foton(z, p, k)})

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 import cvxpy as cp
 import numpy as np
 
-from h2hinf import GoalError, check_float
+from h2hinf import GoalError
+from h2hinf.kernels import check_float
 
 __all__ = ["DecayRate", "Disk", "Sector", "regions_of"]
 

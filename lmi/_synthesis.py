@@ -68,8 +68,9 @@ import numpy as np
 from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
                     OPTIMAL, OPTIMAL_INACCURATE, SOLVER_ERROR, UNSTABLE, UNVERIFIED, ArgumentError,
                     BackendMissingError, DimensionError, GoalError, Problem, SynthesisResult,
-                    UnsupportedSystemError, balance_states, check_float, check_int, scale_states,
-                    controller_matrices, h2_riccati_solutions, hinfnorm, lft_matrices, lyap)
+                    UnsupportedSystemError, balance_states, scale_states, controller_matrices,
+                    hinfnorm, lft_matrices, lyap)
+from h2hinf.kernels import check_float, check_int, h2_riccati_solutions
 
 from ._regions import regions_of
 from ._solve import solve

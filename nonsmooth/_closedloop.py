@@ -49,8 +49,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from h2hinf import ArgumentError, DimensionError, augment, channel_matrices, h2_gramians, static_lft
-from h2hinf import hinf_peaks_reusing
+from h2hinf import ArgumentError, DimensionError
+from h2hinf.kernels import (augment, channel_matrices, h2_gramians, hinf_peaks_reusing,
+                            static_lft)
 from h2hinf import Problem
 
 __all__ = ["Structure", "ClosedLoopMap", "Piece"]

@@ -23,7 +23,8 @@ term (``Kd=None``) the state is left out (PD, PI, P).  The library's feedback is
 import control as ct
 import numpy as np
 
-from h2hinf import ArgumentError, check_float
+from h2hinf import ArgumentError
+from h2hinf.kernels import check_float
 
 __all__ = ["PIDF"]
 

@@ -32,8 +32,9 @@ import time
 
 import numpy as np
 
-from h2hinf import (H2HinfError, Problem, SynthesisResult, balred, check_float,
-                    check_int, one_blas_thread, reduce_controller)
+from h2hinf import (H2HinfError, Problem, SynthesisResult, balred, one_blas_thread,
+                    reduce_controller)
+from h2hinf.kernels import check_float, check_int
 
 from ._tune import DEFAULT_MIN_DECAY, _UNSET, _decay_floor, _decay_floor_of, tune
 

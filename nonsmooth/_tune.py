@@ -10,10 +10,11 @@ import scipy.linalg as sla
 
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE, ArgumentError,
                     DimensionError, GoalError, H2HinfError, IllPosedError, NotStabilizableError,
-                    PreparedSystem, Problem,
-                    SynthesisResult, UnsupportedSystemError, balred, check_float, check_int,
-                    controller_matrices, freqresp, hinf_level_decision, one_blas_thread,
-                    stable_eigs)
+                    Problem, SynthesisResult, UnsupportedSystemError, balred,
+                    controller_matrices, freqresp, one_blas_thread)
+
+from h2hinf.kernels import (PreparedSystem, check_float, check_int, hinf_level_decision,
+                            stable_eigs)
 
 from ._closedloop import ClosedLoopMap, Structure
 from ._optimizer import Evaluation, progress_descent
@@ -131,7 +132,7 @@ class _GoalEvaluator:
         above, None when an H∞ goal is undecided (then the values are computed).
 
         An H∞ goal costs one Hamiltonian eigenproblem at its limit
-        (:func:`h2hinf.hinf_level_decision`): below the limit ⇔ no imaginary
+        (:func:`h2hinf.kernels.hinf_level_decision`): below the limit ⇔ no imaginary
         eigenvalue, above it proved by σ_max > (1 + 1e-7)·limit at a sampled
         frequency — where the level-set value ``γ ≥ ‖G‖∞ / (1 + 2 tol)`` is above
         the limit too, so the decision is the one the values would give.  H2 goals

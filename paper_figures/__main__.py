@@ -102,7 +102,8 @@ def main(argv=None):
 
 def _run(args):
     from compare import output_dir
-    from h2hinf import ArgumentError, check_float, check_int
+    from h2hinf import ArgumentError
+    from h2hinf.kernels import check_float, check_int
     # every argument checked before any computation (the output folder last: it is created)
     check_float(args.fs, "--fs", low=0.0, low_open=True)
     check_int(args.maxiter, "--maxiter", low=1)

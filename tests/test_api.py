@@ -504,6 +504,30 @@ def test_every_public_name_is_in_the_reference():
     txt = (Path(__file__).resolve().parents[1] / "docs" / "api.rst").read_text()
     entries = set(re.findall(r"^\s+([A-Za-z_][\w.]*)\s*$", txt, re.M))
     literals = set(re.findall(r"``(?:[\w.]*\.)?([A-Za-z_]\w*)``", txt))
-    missing = [f"{m.__name__}.{n}" for m in (h2hinf, lmi, nonsmooth, h2hinf.models)
+    missing = [f"{m.__name__}.{n}" for m in (h2hinf, lmi, nonsmooth, h2hinf.models,
+                                              h2hinf.kernels)
                for n in m.__all__ if n not in entries and n not in literals]
     assert not missing, missing
+
+
+def test_the_user_namespace_holds_no_building_block_and_the_old_names_warn():
+    """issue 34: h2hinf's namespace is the user API; the building blocks the method packages
+    share are h2hinf.kernels (documented apart), and the 0.2 names still resolve, warning."""
+    import ast
+    from pathlib import Path
+    import h2hinf.kernels as kernels
+    assert not set(kernels.__all__) & set(h2hinf.__all__)
+    assert "zpk" not in h2hinf.__all__ and "zpkdata" in h2hinf.__all__
+    for name in kernels.__all__ + ["zpk"]:
+        with pytest.warns(DeprecationWarning, match="deprecated"):
+            obj = getattr(h2hinf, name)
+        assert obj is (h2hinf.zpkdata if name == "zpk" else getattr(kernels, name))
+    # no library module reaches a building block through the user namespace (or a warning
+    # would fire in every user's session)
+    root = Path(__file__).resolve().parents[1]
+    for pkg in ("h2hinf", "lmi", "nonsmooth", "compare", "paper_figures"):
+        for f in (root / pkg).rglob("*.py"):
+            for node in ast.walk(ast.parse(f.read_text())):
+                if isinstance(node, ast.ImportFrom) and node.module == "h2hinf":
+                    bad = {a.name for a in node.names} & (set(kernels.__all__) | {"zpk"})
+                    assert not bad, (str(f), bad)

@@ -7,8 +7,9 @@ import scipy.linalg as sla
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from h2hinf import (NonFiniteError, DimensionError, UnsupportedSystemError, h2_gramians,
-                    h2norm, hinf_peaks, hinfnorm)
+from h2hinf import (NonFiniteError, DimensionError, UnsupportedSystemError, h2norm, hinf_peaks,
+                    hinfnorm)
+from h2hinf.kernels import h2_gramians
 
 from compare.problems import grid_max, random_stable, sigma_max_direct
 from conftest import reference_case
@@ -162,7 +163,7 @@ def test_level_decision_agrees_with_ab13dd(params):
     (spurious near-imaginary Hamiltonian eigenvalues), not 1e-3 away from a
     norm on a plant with ζ ≥ 1e-2 (at 1.001·‖G‖ a ζ = 1e-4 peak leaves Hamiltonian
     eigenvalues 5e-6 off the axis, inside the crossing tolerance)."""
-    from h2hinf import PreparedSystem, hinf_level_decision
+    from h2hinf.kernels import PreparedSystem, hinf_level_decision
     seed, n, m, p, zmin, mag, ft = params
     A, B, C, D = random_stable(np.random.default_rng(seed), n, m, p, zmin, mag, ft)
     ref, wref = ab13dd(A, B, C, D, tol=1e-10)
@@ -402,7 +403,7 @@ def test_imaginary_eigenvalues_are_the_singular_value_crossings(seed, route):
     pencil used where R = I − DᵀD/γ² is ill-conditioned): their imaginary eigenvalues jω are
     exactly the frequencies where a singular value of G(jω) equals γ — against numpy's SVD of
     the dense response on a grid, crossings refined by bisection."""
-    from h2hinf import PreparedSystem
+    from h2hinf.kernels import PreparedSystem
     A, B, C, D = random_stable(np.random.default_rng(500 + seed), 5, 2, 2, 0.05, 1.0, True)
     prep = PreparedSystem(A, B, C, D)
     w = np.logspace(-3, 3, 4000)
@@ -426,7 +427,7 @@ def test_level_decision_branches_against_direct_evaluations():
     against an independent value: empty channels (‖G‖ = 0), an unstable system (‖G‖ = ∞ by
     its eigenvalues), static gains (σ_max(D) by numpy's SVD), levels ≤ 0; the verdict is
     exactly −1, 0 or +1."""
-    from h2hinf import PreparedSystem, hinf_level_decision as dec
+    from h2hinf.kernels import PreparedSystem, hinf_level_decision as dec
     A = np.array([[-1.0, 2.0], [0.0, -3.0]])
     empty_in = PreparedSystem(A, np.zeros((2, 0)), np.ones((1, 2)), np.zeros((1, 0)))
     empty_out = PreparedSystem(A, np.ones((2, 1)), np.zeros((0, 2)), np.zeros((0, 1)))
@@ -456,7 +457,7 @@ def test_empty_channels_aliases_and_infinite_frequency():
     (no input or no output) has ‖G‖ = 0 with zero n×n Gramians and no peaks; ``gramians="QP"``
     is ``"PQ"`` (both Gramians against SciPy's Lyapunov solver); σ_max at ω = ∞ is σ_max(D)
     (numpy's SVD), on the stacked small-n path too."""
-    from h2hinf import PreparedSystem
+    from h2hinf.kernels import PreparedSystem
     A = np.array([[-1.0, 2.0], [0.0, -3.0]])
     for B, C, D in [(np.zeros((2, 0)), np.ones((1, 2)), np.zeros((1, 0))),
                     (np.ones((2, 1)), np.zeros((0, 2)), np.zeros((0, 1)))]:
@@ -503,7 +504,7 @@ def test_gramians_of_a_badly_scaled_realisation_transform_back(spread):
 def test_iterations_count_the_hamiltonian_eigenproblems(monkeypatch):
     """``HinfInfo.iterations`` is documented as the number of Hamiltonian eigenvalue problems
     solved: counted here by wrapping the eigensolver (an empty channel solves none)."""
-    from h2hinf import PreparedSystem
+    from h2hinf.kernels import PreparedSystem
     calls = []
     orig = PreparedSystem.hamiltonian_eigs
     monkeypatch.setattr(PreparedSystem, "hamiltonian_eigs",
@@ -523,7 +524,7 @@ def test_static_and_empty_systems_return_the_documented_shapes():
     """A static gain (n = 0) and an empty channel, against numpy's SVD of D: the Gramians of
     a static system are 0×0, an unrequested Gramian is None, an empty channel's norm is
     attained at ω = 0, and σ_max of a static gain is σ_max(D) at every frequency."""
-    from h2hinf import PreparedSystem
+    from h2hinf.kernels import PreparedSystem
     E = np.zeros((0, 0))
     D = np.array([[0.3, -2.0], [1.0, 0.5]])
     for Dk, value in [(np.zeros((2, 2)), 0.0), (D, np.inf)]:
@@ -558,7 +559,7 @@ def test_a_peak_at_infinite_frequency_is_an_active_peak():
 def test_modal_screen_matches_the_exact_response():
     """Above the dense size (n > 24) the first lower bound is screened through a modal form;
     on a well-conditioned system it is σ_max(G(jω)) itself (dense complex solves)."""
-    from h2hinf import PreparedSystem
+    from h2hinf.kernels import PreparedSystem
     A, B, C, D = random_stable(np.random.default_rng(5), 30, 2, 3, 1e-2, 1.0, feedthrough=True)
     prep = PreparedSystem(A, B, C, D)
     w = np.r_[0.0, np.logspace(-2, 3, 40)]
@@ -579,7 +580,7 @@ def test_local_peaks_finds_every_maximum_of_an_interval(case):
     an interval from ω = 0 whose σ(0) is above the level but rises to an interior peak, and a
     sub-decade interval with two peaks, one exactly on the search grid's second sample
     (linspace(1, 4, 16)[1] = 1.2)."""
-    from h2hinf import PreparedSystem
+    from h2hinf.kernels import PreparedSystem
     from h2hinf._norms import _local_peaks
     if case == "from_dc":
         G, h = _second_order(0.45, 0.3)
@@ -631,7 +632,7 @@ def test_hinf_peaks_reusing_gives_what_hinf_peaks_and_hinfnorm_give():
     """The tuner's entry point: its level-set result passed back as ``known`` gives the peaks
     :func:`hinf_peaks` computes from scratch, and ``value_only`` the norm (AB13DD) with no
     peaks and ``stable`` True; an unstable system is infinite and not stable."""
-    from h2hinf import hinf_peaks_reusing
+    from h2hinf.kernels import hinf_peaks_reusing
     rng = np.random.default_rng(17)
     for _ in range(4):
         A, B, C, D = random_stable(rng, 6, 2, 2, 1e-2, 1.0, feedthrough=True)
