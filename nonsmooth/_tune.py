@@ -327,26 +327,28 @@ class _Progress:
         print(f"[tune] start {self.label}: objective {E.f:.6g}, worst constraint "
               f"{self.worst(E)}", flush=True)
 
-    def feasibility(self, every):
-        def cb(it, E, t, stat):
-            if it % every == 0:
-                print(f"  feasibility {it:4d}: worst violation {E.f:+.3g} (relative), "
-                      f"step {t:.2g}", flush=True)
-        return cb
-
-    def margin(self, every):
-        def cb(it, E, t, stat):
-            if it % every == 0:
-                print(f"  margin {it:4d}: worst share of a bound {E.f:.6g}, step {t:.2g}, "
-                      f"stationarity {stat:.2g}", flush=True)
-        return cb
-
-    def iteration(self, every, offset):
+    @staticmethod
+    def _every(every, line, offset=0):
+        """A progress_descent callback printing ``line(i, E, t, stationarity)`` every
+        ``every`` iterations (numbered from ``offset``)."""
         def cb(it, E, t, stat):
             if (it + offset) % every == 0:
-                print(f"  iteration {it + offset:4d}: objective {E.f:.6g}, worst constraint "
-                      f"{self.worst(E)}, step {t:.2g}, stationarity {stat:.2g}", flush=True)
+                print(line(it + offset, E, t, stat), flush=True)
         return cb
+
+    def feasibility(self, every):
+        return self._every(every, lambda i, E, t, s: f"  feasibility {i:4d}: worst violation "
+                                                     f"{E.f:+.3g} (relative), step {t:.2g}")
+
+    def margin(self, every):
+        return self._every(every, lambda i, E, t, s: f"  margin {i:4d}: worst share of a bound "
+                                                     f"{E.f:.6g}, step {t:.2g}, stationarity "
+                                                     f"{s:.2g}")
+
+    def iteration(self, every, offset):
+        return self._every(every, lambda i, E, t, s: f"  iteration {i:4d}: objective {E.f:.6g}, "
+                                                     f"worst constraint {self.worst(E)}, step "
+                                                     f"{t:.2g}, stationarity {s:.2g}", offset)
 
     def end(self, E, status, nit, message):
         print(f"[tune] start {self.label}: {status} after {nit} iterations, objective "

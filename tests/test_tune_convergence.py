@@ -8,7 +8,7 @@ import control as ct
 import mpmath as mp
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import assume, given, settings, strategies as st
 
 import lmi
 import nonsmooth
@@ -58,6 +58,30 @@ def test_the_result_is_never_worse_than_an_admissible_lmi_start(seed):
     assert r.values[0] <= r0.values[0] * (1 + 1e-9)
     # the value recomputed independently on the returned loop
     assert ab13dd(prob.goal_channels(r.K)[0]) == pytest.approx(r.values[0], rel=1e-7)
+
+
+@pytest.mark.slow
+@settings(max_examples=12, deadline=None, derandomize=True)
+@given(st.integers(0, 2 ** 31 - 1), st.sampled_from([None, 1]))
+def test_never_worse_than_an_admissible_start_over_random_plants(seed, order):
+    """Issue 33, as a property: over random plants, from the verified LMI controller (full
+    order) or its reduction to one state, the result is never worse than an admissible start,
+    and no accepted step raises the objective of a feasible iterate; the values are scored by
+    SLICOT's AB13DD on the returned loop."""
+    prob = _random_mixed_problem(seed)
+    r0 = lmi.synthesize(prob)
+    assume(r0.success)
+    k = r0.K.nstates if order is None else order
+    r = nonsmooth.tune(prob, order=k, start=r0, seed=0, maxiter=40)
+    start = r.starts[0]
+    f0 = start["history"][0][0]               # the start as the tuner saw it (reduced or not)
+    assert r.values[0] <= f0 * (1 + 1e-9) or not np.isfinite(f0)
+    if order is None:
+        assert r.values[0] <= r0.values[0] * (1 + 1e-9)
+    for (fa, ca), (fb, cb) in zip(start["history"][:-1], start["history"][1:]):
+        assert not (ca <= 0 and cb <= 0 and fb > fa)
+    if r.stable:
+        assert ab13dd(prob.goal_channels(r.K)[0]) == pytest.approx(r.values[0], rel=1e-7)
 
 
 def test_a_static_plant_from_random_starts_reaches_its_exact_optimum():
