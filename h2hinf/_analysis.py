@@ -29,9 +29,12 @@ def loop_transfer(problem, K, at="u", block_values=None):
     problem : h2hinf.Problem
     K : control.StateSpace or (A, B, C, D)
         The controller, ``u = K y``.
-    at : {"u", "y"}
+    at : {"u", "y"}, str or list of str
         Break the loop at the plant input (``L_u = −K P_yu``, ``ncon × ncon``) or at the
-        measurements (``L_y = −P_yu K``, ``nmeas × nmeas``).
+        measurements (``L_y = −P_yu K``, ``nmeas × nmeas``); or at named control or
+        measurement signals (the plant's signal names, as MATLAB's analysis points): the
+        loop seen at those channels with every other loop closed,
+        :math:`[L (I + E L)^{-1}]_{SS}` (``E`` the identity off the selected set ``S``).
     block_values : list of array_like, optional
         Values of the tunable blocks (default: their initial values).
 
@@ -43,13 +46,39 @@ def loop_transfer(problem, K, at="u", block_values=None):
     """
     if not isinstance(problem, Problem):
         raise ArgumentError(f"loop_transfer takes an h2hinf.Problem; got {type(problem).__name__}")
-    if at not in ("u", "y"):
-        raise ArgumentError(f"at must be 'u' (the controls) or 'y' (the measurements); got {at!r}")
     pl = problem._plant_at(block_values)
+    side, sel = _loop_point(pl, at)
     P = ct.ss(pl.A, pl.B2, pl.C2, pl.D22)
     Kss = ct.ss(*controller_matrices(K, problem.ncon, problem.nmeas))
-    L = -(Kss * P) if at == "u" else -(P * Kss)      # (K * P: P first, then K)
-    return ct.ss(L.A, L.B, L.C, L.D)
+    L = -(Kss * P) if side == "u" else -(P * Kss)      # (K * P: P first, then K)
+    L = ct.ss(L.A, L.B, L.C, L.D)
+    if sel is None:
+        return L
+    m = L.ninputs
+    E = np.eye(m)
+    E[sel, sel] = 0.0                                  # the other loops closed
+    Lc = ct.feedback(L, ct.ss(np.zeros((0, 0)), np.zeros((0, m)), np.zeros((m, 0)), E))
+    return ct.ss(Lc.A, Lc.B[:, sel], Lc.C[sel, :], Lc.D[np.ix_(sel, sel)])
+
+
+def _loop_point(pl, at):
+    """``(side, indices)`` of a loop point: ``"u"``/``"y"`` (every channel: ``None``), or
+    signal names of the controls or of the measurements (one side only)."""
+    if isinstance(at, str) and at in ("u", "y"):
+        return at, None
+    names = [at] if isinstance(at, str) else list(at) if isinstance(at, (list, tuple)) else None
+    u = list(getattr(pl, "u_labels", []) or [])
+    y = list(getattr(pl, "y_labels", []) or [])
+    if not names or not all(isinstance(n, str) for n in names):
+        raise ArgumentError(f"at must be 'u' (the controls), 'y' (the measurements) or signal "
+                            f"names of either; got {at!r}")
+    for side, labels in (("u", u), ("y", y)):
+        if all(n in labels for n in names):
+            if len(set(names)) != len(names):
+                raise ArgumentError(f"at names a signal twice: {names!r}")
+            return side, [labels.index(n) for n in names]
+    raise ArgumentError(f"at={at!r}: not all controls {u} nor all measurements {y} (a loop "
+                        "point is a set of controls or a set of measurements)")
 
 
 def loop_margins(problem, K, at="u", block_values=None):

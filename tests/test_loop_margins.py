@@ -150,3 +150,41 @@ def test_plot_goals_draws_each_goal_as_its_norm_measures_it():
     assert axes[2].lines[-2].get_xdata()[0] == -0.05
     import matplotlib.pyplot as plt
     plt.close(fig)
+
+
+def test_named_loop_points_are_the_loops_at_those_channels_with_the_others_closed():
+    """loop_transfer(at="u1") is MATLAB's getLoopTransfer at an analysis point: the loop at
+    that control with every other loop closed. Oracle: python-control's interconnect of the
+    plant and the controller, broken at u1 (injected at the plant's input u1, read at the
+    controller's output u1), and at the measurement y2 likewise."""
+    G = ct.ss([[-1.0, 2.0], [-2.0, -1.0]], [[1.0, 0.3], [0.2, 1.0]], [[1.0, 0.0], [0.4, 1.0]],
+              [[0.0, 0.0], [0.0, 0.0]], inputs=["u1", "u2"], outputs=["y1", "y2"])
+    Kc = ct.ss([[-3.0]], [[1.0, 0.5]], [[-2.0], [-0.7]], [[-1.0, 0.2], [0.1, -0.8]],
+               inputs=["y1", "y2"], outputs=["u1", "u2"])          # u = K y
+    A, B, C, D = (np.asarray(M) for M in (G.A, G.B, G.C, G.D))
+    P = ct.ss(A, np.hstack([B, B]), np.vstack([C, C]), np.block([[D, D], [D, D]]),
+              inputs=["w1", "w2", "u1", "u2"], outputs=["z1", "z2", "y1", "y2"])
+    prob = Problem(P, nmeas=["y1", "y2"], ncon=["u1", "u2"], objective=H2(["w1"], ["z1"]))
+    w = np.logspace(-2, 2, 60)
+    # broken at u1: the plant sees u1 = d (injected), the controller's u1 is read out
+    Gp = ct.ss(G.A, G.B, G.C, G.D, inputs=["d", "u2"], outputs=["y1", "y2"])
+    Kp = ct.ss(Kc.A, Kc.B, Kc.C, Kc.D, inputs=["y1", "y2"], outputs=["k1", "u2"])
+    T = ct.interconnect([Gp, Kp], inplist=["d"], outlist=["k1"], inputs=["d"], outputs=["k1"])
+    L1 = loop_transfer(prob, Kc, at="u1")
+    np.testing.assert_allclose(_resp(L1, w), -_resp(T, w), rtol=1e-9, atol=1e-12)
+    # broken at y2: the controller sees y2 = d, the plant's y2 is read out
+    Gq = ct.ss(G.A, G.B, G.C, G.D, inputs=["u1", "u2"], outputs=["y1", "g2"])
+    Kq = ct.ss(Kc.A, Kc.B, Kc.C, Kc.D, inputs=["y1", "d"], outputs=["u1", "u2"])
+    T2 = ct.interconnect([Gq, Kq], inplist=["d"], outlist=["g2"], inputs=["d"], outputs=["g2"])
+    L2 = loop_transfer(prob, Kc, at=["y2"])
+    np.testing.assert_allclose(_resp(L2, w), -_resp(T2, w), rtol=1e-9, atol=1e-12)
+    # both controls: the full loop at u; margins at a named point are that loop's
+    np.testing.assert_allclose(_resp(loop_transfer(prob, Kc, at=["u1", "u2"]), w),
+                               _resp(loop_transfer(prob, Kc, at="u"), w), rtol=1e-12)
+    m = loop_margins(prob, Kc, at="u1")
+    gm, pm, *_ = ct.stability_margins(ct.ss(L1.A, L1.B, L1.C, L1.D))
+    assert m["phase_margin"][0] == pytest.approx(pm, rel=1e-9)
+    from h2hinf import ArgumentError
+    for bad in ("u3", ["u1", "y1"], ["u1", "u1"], 3, []):
+        with pytest.raises(ArgumentError):
+            loop_transfer(prob, Kc, at=bad)
