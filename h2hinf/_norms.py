@@ -116,13 +116,15 @@ class H2Info:
 
 
 class PreparedSystem:
-    """A system scaled and in Hessenberg form, for repeated G(jω).
+    """A system scaled (diagonal balancing of its states) and prepared for repeated G(jω).
 
-    ``A = Q H Q^T`` with ``H`` upper Hessenberg: ``(jωI - H) X = Q^T B`` is a
-    banded LU solve (one sub-diagonal), O(n² m) per frequency and backward
-    stable.  (A Schur-based triangular solve is cheaper still but measurably
-    less accurate on highly non-normal closed loops: 5e-5 relative error on
-    an LMI closed loop of COMPleib AC12, cond(A) ≈ 3e11.)
+    Up to ``_DENSE_N`` states, ``(jωI - A) X = B`` is an LU solve of the balanced ``A``
+    itself, which keeps the accuracy of graded matrices.  Above, ``A = Q H Q^T`` with
+    ``H`` upper Hessenberg: ``(jωI - H) X = Q^T B`` is a banded LU solve (one
+    sub-diagonal), O(n² m) per frequency and normwise backward stable.  (A Schur-based
+    triangular solve is cheaper still but measurably less accurate on highly non-normal
+    closed loops: 5e-5 relative error on an LMI closed loop of COMPleib AC12,
+    cond(A) ≈ 3e11.)
     """
 
     #: built on first use (the line search's level decision needs only the balanced A, B, C, D)
@@ -153,9 +155,16 @@ class PreparedSystem:
             self.poles = np.zeros(0, complex)
             self._modal = None
             return
-        H, Q = sla.hessenberg(self.A, calc_q=True, check_finite=False)
-        H = np.triu(H, -1)
-        self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
+        if n <= _DENSE_N:
+            # dense solves on the balanced A itself: an orthogonal reduction mixes the scales
+            # of a graded A (an LMI loop of COMPleib TF2, poles from -1.3e-7 to ‖A‖ = 4e3:
+            # G(0) 5e-4 off through its Hessenberg form, 1e-9 through the LU of A)
+            H = self.A
+            self.Bh, self.Ch = self.B.astype(complex), self.C
+        else:
+            H, Q = sla.hessenberg(self.A, calc_q=True, check_finite=False)
+            H = np.triu(H, -1)
+            self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
         self._H = H
         self._mH = -H.astype(complex)
         self._diag = np.diag_indices(n)
@@ -211,11 +220,12 @@ class PreparedSystem:
     def G_many(self, ws, chunk=None):
         r"""Frequency responses at each of ``ws`` [rad/s], shape ``(len(ws), p, m)``.
 
-        The solve of :meth:`G` (Gaussian elimination with partial pivoting on the Hessenberg
-        matrix :math:`j\omega I - H`), vectorised across the frequencies: each of its ``n``
-        elimination and ``n`` substitution steps is one array operation over a chunk of
-        frequencies, not one LAPACK call per frequency.  The same operations in the same
-        order as a per-frequency banded solve, so the same backward stability.
+        The solve of :meth:`G`, vectorised across the frequencies: up to ``_DENSE_N``
+        states, stacked LAPACK solves; above, Gaussian elimination with partial pivoting
+        on the Hessenberg matrix :math:`j\omega I - H`, each of its ``n`` elimination and
+        ``n`` substitution steps one array operation over a chunk of frequencies, not one
+        LAPACK call per frequency: the same operations in the same order as a
+        per-frequency banded solve, so the same backward stability.
         """
         ws = np.asarray(ws, float).ravel()
         out = np.empty((ws.size, self.p, self.m), complex)
@@ -229,7 +239,11 @@ class PreparedSystem:
         chunk = chunk or int(np.clip(2 ** 21 // (self.n * self.n), 8, 1024))
         for i0 in range(0, idx.size, chunk):
             sel = idx[i0:i0 + chunk]
-            out[sel] = self.Ch @ _hessenberg_solve(self._mH, 1j * ws[sel], self.Bh) + self.D
+            if self.n <= _DENSE_N:          # stacked LAPACK solves on A (see _build)
+                M = (1j * ws[sel])[:, None, None] * np.eye(self.n) - self._H
+                out[sel] = self.Ch @ np.linalg.solve(M, self.Bh) + self.D
+            else:
+                out[sel] = self.Ch @ _hessenberg_solve(self._mH, 1j * ws[sel], self.Bh) + self.D
         return out
 
     def smax_many(self, ws):
@@ -440,7 +454,9 @@ def _level_set(prep, tol, maxiter=50):
             # norm was certified at the DC value 24.8354 below the peak 24.8424 at 0.578).
             # Midpoints between the nearly imaginary eigenvalues cost one batch of
             # frequency evaluations; any value above the level resumes the iteration.
-            w = _imag_axis_freqs(ev, tol=1e-2)
+            # (COMPleib NN6's LMI loop: σ_max within 2e-6 of its peak from 0.12 to 7 rad/s,
+            # both crossings with Re/|λ| = 1.6e-2: certified 2e-6 below the norm with 1e-2.)
+            w = _imag_axis_freqs(ev, tol=0.1)
             if w.size == 0:
                 break
             lo, hi = np.r_[0.0, w[:-1]], w

@@ -620,12 +620,32 @@ def _project_feedthrough(S, kinds, Nh):
     return x.reshape(Nh.shape, order="F")
 
 
-def _reconstruct(S, v):
-    """Controller matrices from the LMI variables (SGC97, Sec. IV)."""
+def _reconstruct(S, v, how="svd"):
+    r"""Controller matrices from the LMI variables (SGC97, Sec. IV).
+
+    The change of variables (SGC97, eq. (27)) with any factorisation
+    :math:`N M^T = I - XY`:
+
+    .. math::
+        \hat K = N A_K M^T + N B_K C_2 Y + X B_2 C_K M^T + X (A + B_2 D_K C_2) Y,\quad
+        \hat L = N B_K + X B_2 D_K,\quad \hat M = C_K M^T + D_K C_2 Y,\quad
+        \hat N = D_K,
+
+    solved for :math:`(A_K, B_K, C_K, D_K)`.  ``how="svd"`` factors :math:`I - XY` by
+    its SVD in the solve's coordinates; ``how="balanced"`` first changes the plant's
+    state coordinates, :math:`x = T\tilde x`, to those where :math:`\tilde X = T^T X T`
+    and :math:`\tilde Y = T^{-1} Y T^{-T}` are one diagonal :math:`\Sigma` (the LMI
+    is invariant: :math:`\hat K \to T^T \hat K T^{-T}`, :math:`\hat L \to T^T \hat L`,
+    :math:`\hat M \to \hat M T^{-T}`), where :math:`I - \tilde X\tilde Y =
+    I - \Sigma^2` is diagonal and its condition number is the pair's own, not that of
+    the coordinates.  Returns ``((Ak, Bk, Ck, Dk), cond(I - XY))``.
+    """
     X, Y, Kh, Lh, Mh, Nh = (v[k] for k in ("X", "Y", "Kh", "Lh", "Mh", "Nh"))
     X, Y = (X + X.T) / 2, (Y + Y.T) / 2
     n = S.n
     A, B, C = S.A, S.B2, S.C2
+    if how == "balanced" and n:
+        return _reconstruct_balanced(A, B, C, X, Y, Kh, Lh, Mh, Nh)
     U, s, Vt = np.linalg.svd(np.eye(n) - X @ Y)
     cond = s[0] / s[-1] if s[-1] > 0 else np.inf
     rs = np.sqrt(s)
@@ -636,6 +656,30 @@ def _reconstruct(S, v):
     Ck = (Mh - Dk @ C @ Y) @ MtInv
     Bk = Ninv @ (Lh - X @ B @ Dk)
     Ak = Ninv @ (Kh - N @ Bk @ C @ Y - X @ B @ Ck @ Mt - X @ (A + B @ Dk @ C) @ Y) @ MtInv
+    return (Ak, Bk, Ck, Dk), cond
+
+
+def _reconstruct_balanced(A, B, C, X, Y, Kh, Lh, Mh, Nh):
+    """:func:`_reconstruct` in the coordinates where ``X`` and ``Y`` are one diagonal."""
+    lx, Vx = np.linalg.eigh(X)
+    R = np.sqrt(np.maximum(lx, np.finfo(float).tiny))[:, None] * Vx.T     # X = RᵀR
+    l2, U = np.linalg.eigh(_sym(R @ Y @ R.T))                                # = U Σ² Uᵀ
+    sig = np.sqrt(np.maximum(l2, np.finfo(float).tiny))
+    rs = np.sqrt(sig)
+    T = np.linalg.solve(R, U * rs[None, :])             # T = R⁻¹ U Σ^½: TᵀXT = Σ
+    Ti = (U / rs[None, :]).T @ R                        # T⁻¹ = Σ^-½ Uᵀ R: T⁻¹YT⁻ᵀ = Σ
+    At, Bt, Ct = Ti @ A @ T, Ti @ B, C @ T
+    Kt, Lt, Mt = T.T @ Kh @ Ti.T, T.T @ Lh, Mh @ Ti.T
+    e = 1.0 - sig ** 2                                  # I - X̃Ỹ = diag(e) = N Mᵀ
+    ae = np.abs(e)
+    cond = ae.max() / ae.min() if ae.min() > 0 else np.inf
+    d1 = np.sqrt(ae)                                    # N = diag(d1), Mᵀ = diag(d2)
+    d2 = np.sign(e) * d1
+    Dk = Nh
+    Ck = (Mt - Dk @ Ct * sig[None, :]) / d2[None, :]
+    Bk = (Lt - sig[:, None] * (Bt @ Dk)) / d1[:, None]
+    Ak = (Kt - d1[:, None] * (Bk @ Ct) * sig[None, :] - sig[:, None] * (Bt @ Ck) * d2[None, :]
+          - sig[:, None] * (At + Bt @ Dk @ Ct) * sig[None, :]) / d1[:, None] / d2[None, :]
     return (Ak, Bk, Ck, Dk), cond
 
 
@@ -869,7 +913,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     base = dict(regions=regions, margin=margin, slack=slack, condition=condition, scale=scale,
                 max_norm=max_norm, solver=solver, options=options, verbose=verbose,
                 eliminate=eliminate, input_scales=a_base)
-    attempts, verified = [], []
+    attempts, verified, unverified = [], [], []
 
     def run(label, T, gsc, lyap=None, **over):
         kw = {**base, **over}
@@ -884,23 +928,40 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
                          "seconds": r.setup_time + r.solve_time})
         if r.success:
             verified.append(r)
+        elif r.status == UNVERIFIED:
+            unverified.append(r)
         return r
 
     def refine(cur, scale_used, tag):
-        """Re-solve anchored at the last certificate while the bound falls."""
+        """Re-solve anchored at the last certificate while the bound falls.
+
+        Where a step from a verified certificate ends with a controller that is not
+        verified (the LMI optimum far from it, where ``I - XY`` is nearly singular and ``X``
+        unbounded), the step is rejected and retried from the same certificate in a trust
+        region, corrections ``X̃, Ỹ ≼ ρ·I`` of it (``ρ = REFINE_TRUST``); the region stays
+        for the steps that follow, ten times wider after a step that ends on its boundary,
+        ten times smaller after another rejection (down to ``REFINE_TRUST_MIN``).
+        """
+        radius = None
         for k in range(max_refine):
             solved = cur.X is not None and np.isfinite(cur.bounds[0]) and cur.bounds[0] > 0
             if not solved or not use_anchor:
                 return
             ratio = cur.bounds[0] / scale_used
-            if k == 0 and cur.success and cur.status == OPTIMAL and 0.8 <= ratio <= 1.25:
+            if (k == 0 and cur.success and cur.status == OPTIMAL and 0.8 <= ratio <= 1.25
+                    and cur.xx_min > 1e3 * _margins(margin)[1]):
+                # on its scale, accurate, and the coupling [[Y, J], [J, X]] ≽ m·I not at
+                # its margin m (where it is, the margin bounds the objective)
                 return
             T2, gsc = _lmi_anchor(cur.X, cur.Y), [cur.bounds[0]] + bounds_c
-            # a verified certificate is trusted: solve for O(1) corrections of it; an
-            # unverified one (its controller unstable or above the bound) gives coordinates only
             a_k = cur.input_scales
-            nxt = run(f"{tag}-{k + 1}", T2, gsc, lyap=(cur.X, cur.Y) if cur.success else None,
-                      input_scales=a_k)
+            # a verified certificate is trusted: solve for O(1) corrections of it (lyap); an
+            # unverified one (its controller unstable or above the bound) gives coordinates only
+            anchored = {"lyap": (cur.X, cur.Y)} if cur.success else {}
+            trusted = cur.success and max_norm is None
+            if trusted and radius is not None:
+                anchored["max_norm"] = radius
+            nxt = run(f"{tag}-{k + 1}", T2, gsc, input_scales=a_k, **anchored)
             if nxt.X is None and cur.success:
                 # the solver failed at that anchor: the certificate of the controller it
                 # produced instead (consistent by construction), at that controller's value
@@ -912,15 +973,24 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
                     nxt = run(f"{tag}-coordinates-{k + 1}", T2, gsc, input_scales=a_k)
             if nxt.X is None or not np.isfinite(nxt.bounds[0]):
                 return
-            if not nxt.success and nxt.K is not None:
+            if not nxt.success and nxt.K is not None and radius is None:
                 # solved, but the controller misses its certificate (reconstruction at the
                 # boundary, I - XY nearly singular): the same solve within 1e-3 of its optimum,
                 # maximising β in [[Y, βJ], [βJ, X]] — an interior, reconstructable point
-                pol = run(f"{tag}-conditioned-{k + 1}", T2, gsc,
-                          lyap=(cur.X, cur.Y) if cur.success else None, condition=True,
-                          slack=max(slack, 1e-3), input_scales=a_k)
+                pol = run(f"{tag}-conditioned-{k + 1}", T2, gsc, condition=True,
+                          slack=max(slack, 1e-3), input_scales=a_k, **anchored)
                 if pol.success:
                     nxt = pol
+            if trusted and not nxt.success:
+                # rejected: a smaller step from the same certificate
+                if radius is not None and radius <= REFINE_TRUST_MIN:
+                    return
+                radius = REFINE_TRUST if radius is None else max(radius / 10, REFINE_TRUST_MIN)
+                continue
+            if radius is not None and nxt.success and nxt.xy_max >= 0.5 * radius:
+                radius *= 10.0                  # ended on the region's boundary: go on
+                scale_used, cur = cur.bounds[0], nxt
+                continue
             improved = nxt.bounds[0] < (1 - 1e-3) * cur.bounds[0]
             scale_used, cur = cur.bounds[0], nxt
             if not nxt.success and k > 0:
@@ -973,6 +1043,14 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             top = min(verified, key=lambda x: x.bounds[0])
             if top is not first and top is not lead and not top.route.startswith("lmi-anchor"):
                 refine(top, top.bounds[0] * 2.0, "refine")
+    if unverified:
+        # a controller that misses its LMI bound (reconstruction at the boundary, I - XY
+        # nearly singular) but is stable and meets every constraint is certified by
+        # analysis instead: its bound is its own recomputed value; kept where it beats the
+        # best LMI-certified one
+        top = min(unverified, key=lambda x: x.values[0])
+        if not verified or top.values[0] * (1 + ANALYSIS_RTOL) < min(r.bounds[0] for r in verified):
+            verified.append(_certify_by_analysis(top))
     if verified:
         best = min(verified, key=lambda x: x.bounds[0])
     else:
@@ -1039,7 +1117,7 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
         res.message = _failure_message(kinds, regions, status, raw)
         return res
     t_opt = float(lmi.t.value)
-    v = lmi.values()
+    v, solved = lmi.values(), lmi
     if condition and S.n:
         # conditioning solve: objective within slack, maximise β
         beta = cp.Variable(name="beta2")
@@ -1051,33 +1129,60 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
         cvx2 = cp.Problem(cp.Maximize(beta), cons2)
         st2, raw2, t2 = solve(cvx2, solver, options, verbose)
         res.solve_time += t2
+        if st2 not in (OPTIMAL, OPTIMAL_INACCURATE):
+            # the same within slack, maximising λ_min([[Y, J], [J, X]]) instead (β ≥ 1 and
+            # β ≤ 1e3 failed: Clarabel's numerical error at its first iterate)
+            beta = cp.Variable(name="lambda2")
+            cons2 = [c for c in lmi2.constraints[1:]] + [
+                _sym(lmi2.XX) >> beta * np.eye(2 * S.n), beta >= _margins(margin)[1],
+                lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0]]
+            st2, raw2, t2 = solve(cp.Problem(cp.Maximize(beta), cons2), solver, options, verbose)
+            res.solve_time += t2
         if st2 in (OPTIMAL, OPTIMAL_INACCURATE) and lmi2.X.value is not None:
-            v = lmi2.values()
+            v, solved = lmi2.values(), lmi2
             t_opt = max(float(lmi2.t.value), t_opt)
             res.beta = float(beta.value)
             if st2 == OPTIMAL_INACCURATE:
                 res.status = OPTIMAL_INACCURATE
         res.conditioning_status = raw2
     v["Nh"] = _project_feedthrough(S, kinds, v["Nh"])
-    Kt, cond = _reconstruct(S, v)
-    Ak, Bk, Ck, Dk = _undo_d22(*Kt, S.D22)
-    Ak, Bk, Ck, Dk = S.physical_controller(Ak, Bk, Ck, Dk)
     res.X, res.Y = S.physical_lyapunov(v["X"], v["Y"])
-    res.cond_I_minus_XY = cond
+    # the coupling block's smallest eigenvalue in the solve's coordinates: at its margin,
+    # the margin, not the problem, bounds the objective (refine: re-solve anchored)
+    res.xx_min = float(np.linalg.eigvalsh(_sym(solved.XX).value)[0]) if S.n else np.inf
+    res.xy_max = max(float(np.linalg.eigvalsh(_sym(M.value))[-1]) for M in (solved.X, solved.Y)) \
+        if S.n else 0.0
     bounds = [np.sqrt(max(t_opt, 0.0)) / S.goal_scale[0]] + [g.bound for g in problem.goals[1:]]
     res.bounds = bounds
-    if not all(np.all(np.isfinite(M)) for M in (Ak, Bk, Ck, Dk)):
+    # two reconstructions of one LMI solution: the better verified controller is kept
+    best = None
+    for how in ("svd", "balanced"):
+        Kt, cond = _reconstruct(S, v, how)
+        Km = S.physical_controller(*_undo_d22(*Kt, S.D22))
+        if not all(np.all(np.isfinite(M)) for M in Km):
+            cand = dict(K=None, cond=cond, rank=(3, np.inf), how=how)
+        else:
+            K = problem.plant.controller(*Km)
+            ev = problem.evaluate(K)
+            lam = np.linalg.eigvals(problem.closed_loop(K).A) if regions else None
+            outside = [r for r in regions if not r.contains(lam)]
+            within = all(val <= b for val, b in zip(ev["values"], bounds))
+            grade = (0 if within else 1) if ev["stable"] and not outside and not \
+                ev["violations"] else 2
+            cand = dict(K=K, ev=ev, outside=outside, within=within, cond=cond, how=how,
+                        rank=(grade, ev["values"][0] if grade < 2 else np.inf))
+        if best is None or cand["rank"] < best["rank"]:
+            best = cand
+    cond = best["cond"]
+    res.cond_I_minus_XY, res.reconstruction = cond, best["how"]
+    if best["K"] is None:
         res.status = UNSTABLE
         res.message = (f"LMI {raw} but the controller reconstruction overflowed "
                        f"(cond(I - XY) = {cond:.1e})")
         return res
-    res.K = problem.plant.controller(Ak, Bk, Ck, Dk)
-    ev = problem.evaluate(res.K)
+    res.K, ev, outside, within = best["K"], best["ev"], best["outside"], best["within"]
     res.values, res.stable = ev["values"], ev["stable"]
-    lam = np.linalg.eigvals(problem.closed_loop(res.K).A) if regions else None
-    outside = [r for r in regions if not r.contains(lam)]
     # a certificate: every achieved value at or below its bound, without tolerance
-    within = all(val <= b for val, b in zip(res.values, bounds))
     if not ev["stable"]:
         res.status = UNSTABLE
         res.message = (f"LMI {raw} but the reconstructed controller does not stabilise "
@@ -1094,16 +1199,49 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
         res.message = (f"LMI {raw} but the reconstructed controller violates {names} "
                        f"(reconstruction error; cond(I - XY) = {cond:.1e})")
     elif not within:
+        res.lmi_status = res.status                 # optimal or optimal_inaccurate
         res.status = UNVERIFIED
         worst = max(range(len(bounds)), key=lambda i: res.values[i] / bounds[i])
         res.message = (f"LMI {raw} but the controller does not achieve the certificate: "
                        f"{problem.goal_label(worst)} is {res.values[worst]:.6g} > bound "
                        f"{bounds[worst]:.6g} (reconstruction error; cond(I - XY) = {cond:.1e})")
     else:
-        res.success = True
+        res.success, res.certificate = True, "lmi"
         res.message = (f"LMI {raw}; controller verified: closed loop stable, every goal "
                        "at or below its certified bound")
     res.within_bounds = within
+    return res
+
+
+#: first and smallest trust radius of an anchored refinement step (:func:`synthesize`'s
+#: ``refine``: the corrections ``X̃, Ỹ`` of the last certificate, ``≈ I``, stay ``≼ ρ·I``)
+REFINE_TRUST, REFINE_TRUST_MIN = 10.0, 2.0
+
+#: relative margin of a bound certified by analysis over the recomputed value (the norms'
+#: own accuracy is 1e-10 relative: :func:`h2hinf.hinfnorm`'s level-set tolerance)
+ANALYSIS_RTOL = 1e-6
+
+
+def _certify_by_analysis(res):
+    """Turn an ``unverified`` attempt into a result certified by analysis.
+
+    Its closed loop is stable and every constraint is met (``res.values``, the library's
+    norms); only the objective is above the LMI's bound.  The objective's bound becomes
+    its recomputed value times ``1 + ANALYSIS_RTOL``, ``res.certificate = "analysis"``;
+    the LMI's own bound stays in ``res.lmi_bound``.
+    """
+    lmi_bound = res.bounds[0]
+    res.lmi_bound = lmi_bound
+    res.bounds = [res.values[0] * (1 + ANALYSIS_RTOL)] + list(res.bounds[1:])
+    res.certificate = "analysis"
+    res.within_bounds = True
+    res.success = True
+    res.status = res.lmi_status
+    res.message = (f"{res.message}; certified by analysis instead: closed loop stable, every "
+                   f"constraint met, the objective's bound is its recomputed value "
+                   f"{res.values[0]:.6g} (+{ANALYSIS_RTOL:g} relative), "
+                   f"{100 * (res.values[0] / lmi_bound - 1):.3g} % above the LMI's "
+                   f"{lmi_bound:.6g}")
     return res
 
 

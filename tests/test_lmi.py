@@ -66,8 +66,14 @@ def check_verified(prob, r):
                 ws = np.unique(np.r_[0.0, w_pk, np.logspace(-4, 8, 61)])
                 exact = max(_exact_sigma(A, B, C, D, w) for w in ws)
                 assert exact <= r.bounds[i]
-            else:
-                assert r.values[i] == pytest.approx(ref, rel=acc)
+            elif r.values[i] != pytest.approx(ref, rel=acc):
+                # AB13DD and ours disagree: the 60-digit σ_max at both peak frequencies
+                # decides (COMPleib ROC10's LMI loop, flat to 1e-7 from 0.02 to 25 rad/s:
+                # AB13DD 1.5e-4 above the exact value at its own frequency)
+                from h2hinf import hinfnorm
+                w_ours = hinfnorm(ch)[1]
+                assert r.values[i] == pytest.approx(_exact_sigma(A, B, C, D, w_ours), rel=acc)
+                assert _exact_sigma(A, B, C, D, w_pk) <= r.values[i] * (1 + acc)
         else:
             assert np.max(np.abs(D), initial=0.0) <= 1e-12   # strictly proper to rounding
             Pc = sla.solve_continuous_lyapunov(A, -B @ B.T)
@@ -242,6 +248,32 @@ def test_ill_conditioned_random_plants_match_sb10fd_bisection(seed):
     assert value <= r.bounds[0] * (1 + 1e-9)
     assert r.bounds[0] <= value * (1 + 1e-3)        # one goal: a tight certificate
     assert r.values[0] == pytest.approx(value, rel=1e-6)
+
+
+#: plants of the widened lmi-hard study (n ≤ 20, γ_opt up to ~1e7) whose LMI optimum lay
+#: where I - XY is nearly singular and whose verified controllers had ended 1-4 % above the
+#: SB10FD bisection (a margin-bound first solve, unstable and unverified reconstructions)
+HARD_WIDE = [2012929073, 980177294, 680473885, 2114292751, 1129700872, 1861316565, 1818791472,
+             418918790]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", HARD_WIDE + _ill_conditioned_seeds(4))
+def test_widened_ill_conditioned_plants_match_sb10fd_bisection(seed):
+    """The widened class (2-20 states, disturbance and performance blocks up to 10^3.5):
+    verified, within 1 % of the SB10FD bisection (AB13DD on python-control's lft), and the
+    bound, whichever its certificate, at or above that AB13DD value."""
+    from compare.problems import ill_conditioned_plant
+    from compare.lmi_hard import sb10fd_bisection, scored_hinf
+    P, ny, nu = ill_conditioned_plant(np.random.default_rng(seed), n_range=(2, 20),
+                                      gamma_decades=(0.0, 3.5))
+    gam, _ = sb10fd_bisection(P, ny, nu)
+    r = lmi.synthesize(Problem(P, ny, nu, objective=Hinf()))
+    assert r.success, r.message
+    value = scored_hinf(P, ny, nu, r.K)
+    assert value <= 1.01 * gam
+    assert value <= r.bounds[0]
+    assert r.certificate in ("lmi", "analysis")
 
 
 def test_mixed_third_order_problem_is_solved():
@@ -507,8 +539,8 @@ def test_a_bad_reconstruction_is_reported_not_returned_as_success(monkeypatch, d
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
     orig = syn._reconstruct
 
-    def bad(S, v):
-        (Ak, Bk, Ck, Dk), cond = orig(S, v)
+    def bad(S, v, how="svd"):
+        (Ak, Bk, Ck, Dk), cond = orig(S, v, how)
         Ak = Ak + 50.0 * np.eye(Ak.shape[0]) if damage == "destabilised" else Ak * np.inf
         return (Ak, Bk, Ck, Dk), cond
     monkeypatch.setattr(syn, "_reconstruct", bad)
@@ -816,3 +848,62 @@ def test_etlf_mixed_lmi_with_clarabel_is_verified_and_within_two_of_the_dual_bou
     lb, lam = h2_dual_lower_bound(prob)
     assert lb <= prob.evaluate(K0)["values"][0] * (1 + 1e-9)   # K0 meets the u constraints
     assert lb <= r.values[0] <= r.bounds[0] <= 2 * lb
+
+
+@pytest.mark.parametrize("how", ["svd", "balanced"])
+def test_both_reconstructions_invert_the_change_of_variables_on_spread_pairs(how):
+    """SGC97 eq. (27) forward from a known controller and a known (X, Y) (an oracle that does
+    not use the inverse formulas): both reconstructions return that controller's transfer
+    function, also with X, Y ten decades apart and I - XY far from a multiple of I."""
+    from lmi._synthesis import _reconstruct
+    rng = np.random.default_rng(7)
+    n, nu, ny = 6, 2, 2
+    for spread in (0.0, 5.0):
+        A = rng.standard_normal((n, n))
+        B, C = rng.standard_normal((n, nu)), rng.standard_normal((ny, n))
+        Ak, Bk = rng.standard_normal((n, n)), rng.standard_normal((n, ny))
+        Ck, Dk = rng.standard_normal((nu, n)), rng.standard_normal((nu, ny))
+        d = 10.0 ** rng.uniform(-spread, spread, n)
+        Q = np.linalg.qr(rng.standard_normal((n, n)))[0]
+        Y = (Q * d) @ Q.T
+        X = np.linalg.inv(Y) + np.diag(10.0 ** rng.uniform(-1, 1, n))   # X > Y⁻¹
+        N, Mt = np.eye(n), np.eye(n) - X @ Y                              # any N Mᵀ = I - XY
+        v = {"X": X, "Y": Y, "Nh": Dk,
+             "Kh": N @ Ak @ Mt + N @ Bk @ C @ Y + X @ B @ Ck @ Mt + X @ (A + B @ Dk @ C) @ Y,
+             "Lh": N @ Bk + X @ B @ Dk, "Mh": Ck @ Mt + Dk @ C @ Y}
+
+        class S:
+            pass
+        S.n, S.A, S.B2, S.C2 = n, A, B, C
+        (Ak2, Bk2, Ck2, Dk2), cond = _reconstruct(S, v, how)
+        assert np.isfinite(cond) and cond >= 1
+        for w in (0.01, 1.0, 100.0):
+            G = Ck @ np.linalg.solve(1j * w * np.eye(n) - Ak, Bk) + Dk
+            G2 = Ck2 @ np.linalg.solve(1j * w * np.eye(n) - Ak2, Bk2) + Dk2
+            assert np.abs(G2 - G).max() <= 1e-6 * max(1.0, np.abs(G).max())
+
+
+def test_unverified_controller_is_certified_by_analysis(monkeypatch):
+    """A reconstruction that misses the LMI's bound by 0.1 % (every attempt's) is not
+    returned as 'unverified' behind a worse route, nor as a success at the LMI's bound: its
+    own value is the bound (≥ AB13DD on python-control's lft), certificate 'analysis'."""
+    import lmi._synthesis as syn
+    from compare.lmi_hard import scored_hinf
+    orig = syn._reconstruct
+
+    def off(S, v, how="svd"):
+        (Ak, Bk, Ck, Dk), cond = orig(S, v, how)
+        return (Ak, Bk, 1.001 * Ck, 1.001 * Dk), cond     # 0.1 % more control effort
+    monkeypatch.setattr(syn, "_reconstruct", off)
+    P = ct.ss(ct.augw(ct.tf(1, [1, 0.2, 1]), ct.tf([1, 2], [1, 0.02]), ct.tf(0.1, 1)))
+    prob = Problem(P, 1, 1, objective=Hinf())
+    r = lmi.synthesize(prob)
+    assert r.success and r.certificate == "analysis", r.message
+    assert any(a["status"] == "unverified" for a in r.attempts)
+    assert r.bounds[0] == pytest.approx(r.values[0] * (1 + syn.ANALYSIS_RTOL), rel=1e-12)
+    assert r.lmi_bound < r.values[0]
+    assert scored_hinf(P, 1, 1, r.K) <= r.bounds[0]
+    assert "certified by analysis" in r.message
+    monkeypatch.undo()
+    r0 = lmi.synthesize(prob)
+    assert r0.certificate == "lmi" and r0.bounds[0] <= r.bounds[0]

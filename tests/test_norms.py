@@ -306,25 +306,29 @@ def test_generic_systems_against_ab13dd_and_a_40_digit_peak(seed):
     """Generic systems: our H∞ equals AB13DD to 1e-8 (a certification level loosened to
     (1 + 2e-3)·lb, or a Hamiltonian without D, leaves norms up to 1e-3 low here), and σ_max at
     the returned frequency, recomputed in 40-digit arithmetic, attains it."""
-    import mpmath
     A, B, C, D = _generic_system(np.random.default_rng([2026, seed]))
     ref, _ = ab13dd(A, B, C, D, tol=1e-12)
     g, w = hinfnorm((A, B, C, D), tol=1e-10)
     assert g == pytest.approx(ref, rel=1e-8)
     if np.isfinite(w):
-        ctx = mpmath.MPContext()
-        ctx.dps = 40
-        n = A.shape[0]
-        M = ctx.matrix((1j * w * np.eye(n) - A).tolist())
-        X = ctx.matrix(n, B.shape[1])
-        for j in range(B.shape[1]):            # (jωI - A)⁻¹ B, column by column
-            col = ctx.lu_solve(M, ctx.matrix(B[:, j].tolist()))
-            for i in range(n):
-                X[i, j] = col[i]
-        G = ctx.matrix(C.tolist()) * X + ctx.matrix(D.tolist())
-        H = G.H * G                            # σ_max² = λ_max(GᴴG)
-        lam = ctx.eighe(H, eigvals_only=True)
-        assert float(ctx.sqrt(max(ctx.re(x) for x in lam))) == pytest.approx(g, rel=1e-9)
+        assert sigma_max_exact(A, B, C, D, w) == pytest.approx(g, rel=1e-9)
+
+
+def sigma_max_exact(A, B, C, D, w, dps=40):
+    """σ_max G(jω) of the binary data in ``dps``-digit arithmetic (mpmath)."""
+    import mpmath
+    ctx = mpmath.MPContext()
+    ctx.dps = dps
+    n = A.shape[0]
+    M = ctx.matrix((1j * w * np.eye(n) - A).tolist())
+    X = ctx.matrix(n, B.shape[1])
+    for j in range(B.shape[1]):            # (jωI - A)⁻¹ B, column by column
+        col = ctx.lu_solve(M, ctx.matrix(B[:, j].tolist()))
+        for i in range(n):
+            X[i, j] = col[i]
+    G = ctx.matrix(C.tolist()) * X + ctx.matrix(D.tolist())
+    lam = ctx.eighe(G.H * G, eigvals_only=True)      # σ_max² = λ_max(GᴴG)
+    return float(ctx.sqrt(max(ctx.re(x) for x in lam)))
 
 
 def test_four_hundred_generic_systems_against_ab13dd():
@@ -597,27 +601,29 @@ def test_local_peaks_finds_every_maximum_of_an_interval(case):
         assert f == pytest.approx(fe, rel=1e-9) and w == pytest.approx(we, rel=1e-4)
 
 
-def _stiff_lmi_loop():
+def _stiff_lmi_loop(name="ROC4"):
     """COMPleib ROC4 closed by its full-order LMI controller (poles from −5.9e3 to −1.2e-2):
-    the Hamiltonian's crossings come out far off the imaginary axis (``_level_set``'s notes)."""
+    the Hamiltonian's crossings come out far off the imaginary axis (``_level_set``'s notes);
+    NN6's: σ_max within 2e-6 of its peak over two decades, crossings at Re/|λ| = 1.6e-2."""
     import lmi
     from conftest import data_file
     from h2hinf import Hinf, Problem
     from h2hinf.models import load_compleib
-    P, info = load_compleib("ROC4", path=data_file("compleib.json"))
+    P, info = load_compleib(name, path=data_file("compleib.json"))
     prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
     return prob.goal_channels(lmi.synthesize(prob).K)[0]
 
 
-@pytest.mark.parametrize("case", ["flat_peak_and_a_light_mode", "stiff_lmi_loop"])
+@pytest.mark.parametrize("case", ["flat_peak_and_a_light_mode", "stiff_lmi_loop",
+                                  "flat_band_lmi_loop"])
 def test_level_set_checks_nearly_imaginary_crossings(case):
     """Where no Hamiltonian eigenvalue passes the strict on-axis test, the level set evaluates
-    between the nearly imaginary ones (Re/|λ| ≤ 1e-2) before it certifies: a flat peak
+    between the nearly imaginary ones (Re/|λ| ≤ 0.1) before it certifies: a flat peak
     (ζ = 0.5) beside a lightly damped mode (ζ = 1e-3, small gain) gives four of them; on
     the stiff ROC4 loop a crossing sits at Re/|λ| ≈ 4e-4 and skipping the check certifies a
     value 0.4 % low.  Oracle: SLICOT AB13DD."""
-    if case == "stiff_lmi_loop":
-        S = _stiff_lmi_loop()
+    if case.endswith("lmi_loop"):
+        S = _stiff_lmi_loop("ROC4" if case == "stiff_lmi_loop" else "NN6")
     else:
         so = lambda wn, z, k: ct.tf([k * wn ** 2], [1, 2 * z * wn, wn ** 2])
         S = ct.ss(so(1.0, 0.5, 1.0) + so(10.0, 1e-3, 1e-4))
@@ -625,7 +631,8 @@ def test_level_set_checks_nearly_imaginary_crossings(case):
     g, w = hinfnorm((A, B, C, D), tol=1e-10)
     ref = ab13dd(A, B, C, D, tol=1e-12)[0]
     assert g == pytest.approx(ref, rel=1e-7)
-    assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=1e-9)   # attained at w
+    # attained at w: the 40-digit value (a double-precision solve of the stiff loop is 2e-9 off)
+    assert sigma_max_exact(A, B, C, D, w) == pytest.approx(g, rel=1e-9)
 
 
 def test_hinf_peaks_reusing_gives_what_hinf_peaks_and_hinfnorm_give():
