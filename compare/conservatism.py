@@ -64,12 +64,12 @@ def h2_dual_lower_bound(problem, maxiter=200):
     import control as ct
     g0 = problem.goals[0]
     iw0, iz0, wi0, wo0 = problem.channels[0]
-    if g0.kind != "H2":
+    if not isinstance(g0, H2):
         return None
     cons = []
     for j, g in enumerate(problem.goals[1:], start=1):
         iw, iz, wi, wo = problem.channels[j]
-        if g.kind != "H2":
+        if not isinstance(g, H2):
             continue
         if not (np.array_equal(iw, iw0) and np.array_equal(wi, wi0)):
             return None
@@ -133,7 +133,7 @@ def lower_bounds(problem):
                          "goal": problem.goal_label(i), "value": float(r.values[0]),
                          "bound": float(r.bounds[0]), "stable": True,
                          "seconds": time.perf_counter() - t0})
-        if i == 0 and g.kind == "H2":
+        if i == 0 and isinstance(g, H2):
             iw, iz, wi, wo = problem.channels[0]
             t0 = time.perf_counter()
             try:
@@ -165,8 +165,8 @@ def _riccati_start(problem):
     the objective alone has no control penalty); ``None`` where neither applies.
     """
     chans = [problem.channels[0]] + [c for g, c in zip(problem.goals, problem.channels)
-                                      if g.kind == "H2"]
-    if problem.goals[0].kind != "H2":
+                                      if isinstance(g, H2)]
+    if not isinstance(problem.goals[0], H2):
         return None
     iw_all = sorted({int(i) for c in chans for i in c[0]})
     iz_all = sorted({int(i) for c in chans for i in c[1]})

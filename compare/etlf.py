@@ -282,7 +282,7 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     progress(f"[balance] start's u_rms brought to 99 % of the bound: Ka "
              f"{np.array2string(Ka, precision=3)} N/V (alpha {np.array2string(alpha, precision=3)})")
     t0 = time.perf_counter()
-    decay = min_decay if min_decay > 0 else nonsmooth.DEFAULT_MIN_DECAY
+    decay = tuner_decay(min_decay)
 
     def polish(r):
         # the tuner stops before the flat direction of each actuator's scaling: taken exactly
@@ -514,6 +514,13 @@ def _delta_tustin(K, T, prewarp):
     return ct.ss(Mi_A * Tw / T, Mi_B * Tw / T, Cd, D + C @ Mi_B * Tw / 2)
 
 
+def tuner_decay(min_decay):
+    """The tuner's ``min_decay`` for a design floor ``min_decay`` [rad/s] (the sign stated
+    once: every movable closed-loop pole at Re λ ≤ −min_decay); a floor of 0, no requirement,
+    tunes at the tuner's own stability margin ``nonsmooth.DEFAULT_MIN_DECAY``."""
+    return min_decay if min_decay > 0 else nonsmooth.DEFAULT_MIN_DECAY
+
+
 def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
     """The ET-LF loop with ``K`` exported at ``fs`` [Hz]: Tustin prewarped at the highest
     gain crossover (:func:`h2hinf.export_controller`), the suspension sampled by a zero-order
@@ -589,7 +596,7 @@ def verify(E, K, Ka, f=None, data_path=None, min_decay=0.0):
     grid = []
     for j, g in enumerate(prob.goals):
         Sg = np.sum(np.abs(resp[j]) ** 2, axis=(1, 2))
-        if g.kind == "H2":
+        if isinstance(g, H2):
             grid.append(float(np.sqrt(2 * np.trapezoid(Sg, f))))
         else:
             grid.append(float(np.linalg.svd(resp[j], compute_uv=False)[:, 0].max()))

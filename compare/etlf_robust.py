@@ -35,7 +35,7 @@ import nonsmooth
 from h2hinf.models import ETLFParams, etlf_problem, fit_platform_filter
 
 from ._io import write_atomic
-from .etlf import balance_actuators, design, verify
+from .etlf import balance_actuators, design, tuner_decay, verify
 
 #: (label, factors on the masses (top, middle, mirror), factor on the modal damping ζ).
 #: Scaling every mass alike scales the stiffness with them (k_i = g Σm / l): the modes stay and
@@ -102,7 +102,7 @@ def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, 
              f"({time.perf_counter() - t0:.1f} s)")
     fit = fit_platform_filter(params, data_path)          # the same ground at every stage
     models = model_set(params, corners, data_path, five=five, platform_fit=fit)
-    decay = d.min_decay if d.min_decay > 0 else nonsmooth.DEFAULT_MIN_DECAY
+    decay = tuner_decay(d.min_decay)
     nominal = [_summary(verify(E, d.K, d.Ka, data_path=data_path, min_decay=d.min_decay))
                for _, E in models]
     progress(f"[nominal on the set] every requirement met on "

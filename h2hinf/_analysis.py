@@ -205,18 +205,7 @@ def plot_goals(problem, K, block_values=None, omega=None, axes=None):
     for j, g in enumerate(problem.goals):
         a, T, v = axes[j], resp[j], ev["values"][j]
         label = problem.goal_label(j)
-        if g.kind == "Hinf":
-            sv = np.array([np.linalg.svd(T[k], compute_uv=False)[0] for k in range(len(omega))])
-            a.loglog(omega, sv, label=r"$\bar\sigma(T(j\omega))$")
-            k = int(np.argmax(sv))
-            a.plot(omega[k], v, "o", label=f"‖·‖∞ = {v:.4g}")
-            if g.bound is not None:
-                a.axhline(g.bound, color="r", ls="--", label=f"bound {g.bound:.4g}")
-        else:
-            dens = np.sum(np.abs(T) ** 2, axis=(1, 2))
-            a.loglog(omega, dens, label=r"tr $T T^*(j\omega)$")
-            a.set_title(f"H2 = {v:.4g}" + (f" (bound {g.bound:.4g})" if g.bound else ""),
-                        fontsize=8)
+        g.plot_response(a, omega, T, v)
         a.set_xlabel("ω [rad/s]")
         a.set_ylabel(label, fontsize=7)
         a.legend(fontsize=7)

@@ -118,7 +118,28 @@ class Goal:
         Used in messages and tables.
     """
 
+    #: the goal's name in labels and reprs (``"H2"``, ``"Hinf"``); never compared: what a
+    #: goal type does is in its methods here and in the dispatch tables of the methods,
+    #: :mod:`lmi._goals` and :mod:`nonsmooth._goals`
     kind = None
+    #: the norm is finite only where the channel's feedthrough vanishes (H2)
+    needs_zero_feedthrough = False
+
+    def norm(self, sys, tol=1e-10):
+        """The goal's norm of the stable closed-loop channel ``sys`` (library norms)."""
+        raise NotImplementedError(f"{type(self).__name__} does not define norm()")
+
+    def grid_curve(self, T):
+        r"""``(curve, label)``: the quantity whose peak or integral over ω is the norm, from
+        responses ``T`` of shape ``(len(ω), p, m)`` (for plots and grid cross-checks)."""
+        raise NotImplementedError(f"{type(self).__name__} does not define grid_curve()")
+
+    def plot_response(self, ax, omega, T, value):
+        """Draw :meth:`grid_curve` of the responses ``T`` on ``ax`` (:func:`plot_goals`)."""
+        curve, label = self.grid_curve(T)
+        ax.loglog(omega, curve, label=label)
+        ax.set_title(f"{self.kind} = {value:.4g}"
+                     + (f" (bound {self.bound:.4g})" if self.bound else ""), fontsize=8)
 
     def __init__(self, inputs=None, outputs=None, bound=None, *, input_weight=None,
                  output_weight=None, name=None):
@@ -167,12 +188,38 @@ class H2(Goal):
     r"""H2 goal: :math:`\|W_o T_{zw} W_i\|_2 \le` ``bound`` (two-sided norm)."""
 
     kind = "H2"
+    needs_zero_feedthrough = True
+
+    def norm(self, sys, tol=1e-10):
+        from ._norms import h2norm
+        return h2norm(sys)
+
+    def grid_curve(self, T):
+        r""":math:`\operatorname{tr} T T^*(j\omega)`, whose integral over ω is π ‖T‖₂²."""
+        return np.sum(np.abs(T) ** 2, axis=(1, 2)), r"tr $T T^*(j\omega)$"
 
 
 class Hinf(Goal):
     r"""H∞ goal: :math:`\|W_o T_{zw} W_i\|_\infty \le` ``bound``."""
 
     kind = "Hinf"
+
+    def norm(self, sys, tol=1e-10):
+        from ._norms import hinfnorm
+        return hinfnorm(sys, tol=tol)[0]
+
+    def grid_curve(self, T):
+        r""":math:`\bar\sigma(T(j\omega))`, whose peak over ω is ‖T‖∞."""
+        return np.linalg.svd(T, compute_uv=False)[:, 0], r"$\bar\sigma(T(j\omega))$"
+
+    def plot_response(self, ax, omega, T, value):
+        """σ̄(T(jω)), its peak marked with the norm, and the bound."""
+        sv, label = self.grid_curve(T)
+        ax.loglog(omega, sv, label=label)
+        k = int(np.argmax(sv))
+        ax.plot(omega[k], value, "o", label=f"‖·‖∞ = {value:.4g}")
+        if self.bound is not None:
+            ax.axhline(self.bound, color="r", ls="--", label=f"bound {self.bound:.4g}")
 
 
 class Poles:

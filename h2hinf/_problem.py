@@ -9,7 +9,7 @@ from ._exceptions import DimensionError, GoalError
 from ._fixed import fixed_modes
 from ._blocks import TunableGain
 from ._goals import Goal, Hinf, Margins, Poles
-from ._norms import h2norm, hinfnorm, is_stable
+from ._norms import is_stable
 from ._lft import channel_matrices, check_well_posed, lft_matrices, static_lft
 from ._plant import Plant
 from ._statespace import as_abcd
@@ -380,12 +380,7 @@ class Problem:
         values = []
         for i, g in enumerate(self.goals):
             sysm = self.channel_matrices(i, cl)
-            if not stable:
-                values.append(np.inf)
-            elif g.kind == "H2":
-                values.append(h2norm(sysm))
-            else:
-                values.append(hinfnorm(sysm, tol=tol)[0])
+            values.append(g.norm(sysm, tol=tol) if stable else np.inf)
         viol = [i for i, g in enumerate(self.goals) if i > 0 and not values[i] <= g.bound]
         Am = self.fixed_modes.movable(cl[0])
         lam = np.linalg.eigvals(Am) if Am.size else np.zeros(0, complex)

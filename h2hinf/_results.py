@@ -73,6 +73,12 @@ class SynthesisResult(OptimizeResult):
         norms, never copied from a solver.
     bounds : list of float
         Per-goal bounds certified by the method (LMI), where it has them.
+    certificate : str
+        :func:`lmi.synthesize`: what certifies ``bounds[0]``: ``"lmi"`` (the LMI's own
+        optimum, its controller at or below it), or ``"analysis"`` (the LMI's controller
+        missed the LMI's bound — a reconstruction at ``I - XY`` nearly singular — but is
+        stable and meets every constraint: the bound is its value recomputed with the
+        library's norms, times ``1 + 1e-6``; the LMI's own bound is in ``lmi_bound``).
     success : bool
         True when a stabilising controller meeting every constraint was
         found and the method ended normally.

@@ -8,7 +8,7 @@ import cvxpy as cp
 from h2hinf import (INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR, OPTIMAL,
                     OPTIMAL_INACCURATE, SOLVER_ERROR, UNBOUNDED, ArgumentError)
 
-__all__ = ["SOLVER_STATUS", "solve"]
+__all__ = ["DENSE_DEFAULTS", "SOLVER_DEFAULTS", "SOLVER_STATUS", "solve"]
 
 #: CVXPY's solver statuses in the library's vocabulary (h2hinf's status constants);
 #: any other status (``solver_error``, ``user_limit``, …) is ``NUMERICAL_ERROR``
@@ -22,15 +22,29 @@ SOLVER_STATUS = {
 }
 
 
-def solve(prob, solver, options=None, verbose=False):
+#: options every SDP of the package is solved with, per solver, unless the caller sets them:
+#: Clarabel's KKT solver on one thread (faster at every size the cost-growth study measured,
+#: and no thread contention beside other work)
+SOLVER_DEFAULTS = {"CLARABEL": {"max_threads": 1}}
+#: and, for the synthesis LMIs, whose blocks are dense: no chordal decomposition (it splits
+#: them into overlapping cliques that cost more than they save; the sparse FI/FC bound
+#: SDPs keep it: without it, COMPleib CSE1's full-control bound ends optimal_inaccurate)
+DENSE_DEFAULTS = {"CLARABEL": {"chordal_decomposition_enable": False}}
+
+
+def solve(prob, solver, options=None, verbose=False, dense=False):
     """Solve the CVXPY problem ``prob``: ``(status, raw, seconds)``.
 
     ``status`` is one of h2hinf's constants (:data:`SOLVER_STATUS`; ``SOLVER_ERROR``
     when the solver raised), ``raw`` what the solver said (CVXPY's status, or the
     error's text).  CVXPY's "Solution may be inaccurate" warning is silenced: the
     status says it.  A solver option the solver does not know is an ``ArgumentError``.
+    ``options`` extend :data:`SOLVER_DEFAULTS` (and, ``dense``, :data:`DENSE_DEFAULTS`)
+    for that solver and take precedence.
     """
-    options = options or {}
+    key = str(solver).upper()
+    options = {**SOLVER_DEFAULTS.get(key, {}), **(DENSE_DEFAULTS.get(key, {}) if dense else {}),
+               **(options or {})}
     t0 = time.perf_counter()
     try:
         with warnings.catch_warnings():

@@ -72,6 +72,7 @@ from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUM
                     hinfnorm, lft_matrices, lyap)
 from h2hinf.kernels import check_float, check_int, h2_riccati_solutions
 
+from ._goals import goal_lmi, goal_lower_bound
 from ._regions import regions_of
 from ._solve import solve
 
@@ -402,7 +403,7 @@ def _objective_estimate(problem, reg=1e-8):
         return 1.0
     v = ev["values"][0]
     if not ev["stable"] or not np.isfinite(v) or v <= 0:
-        if ev["stable"] and problem.goals[0].kind == "H2":
+        if ev["stable"] and problem.goals[0].needs_zero_feedthrough:
             # an uncancelled feedthrough (Dk = 0): the H∞ norm of the channel instead
             ch = problem.goal_channels(ct.StateSpace(*K, remove_useless_states=False))[0]
             v = hinfnorm(ch, tol=1e-6)[0]
@@ -442,14 +443,14 @@ class _LMI:
     ``values`` returns the variables of the original LMI.
     """
 
-    def __init__(self, S, kinds, regions, margin, max_norm, active=None, eliminate=True,
+    def __init__(self, S, goals, regions, margin, max_norm, active=None, eliminate=True,
                  dx=None, dy=None):
         margin, m_xx = _margins(margin)
         n, nu, ny = S.n, S.nu, S.ny
         dx = np.ones(n) if dx is None else np.asarray(dx, float)
         dy = np.ones(n) if dy is None else np.asarray(dy, float)
         self.dx, self.dy = dx, dy
-        active = range(len(kinds)) if active is None else active
+        active = range(len(goals)) if active is None else active
         # K̂ occurs only in the (ξ2, ξ1) block of A(v) + A(v)ᵀ; when a single LMI
         # contains A(v) (one goal, no pole region) it is eliminated: that LMI splits
         # into its ξ1- and ξ2-halves and K̂ is recovered in closed form (_recover_Kh)
@@ -463,7 +464,7 @@ class _LMI:
         # N̂ = N0 + reshape(Z θ), so the feedthrough conditions are met exactly and the SDP
         # has no equality constraints (some interior-point codes split free variables of
         # equalities, which leaves the problem without an interior)
-        N0, Z = _feedthrough_subspace(S, kinds, active)
+        N0, Z = _feedthrough_subspace(S, goals, active)
         self.N0, self.Zn = N0, Z
         if Z.shape[1]:
             self.theta = cp.Variable(Z.shape[1], name="theta_N")
@@ -490,37 +491,27 @@ class _LMI:
         if max_norm is not None:
             cons += [X << max_norm * I, Y << max_norm * I]
         self.goal_cons = []
-        self.S, self.kinds, self.active = S, kinds, list(active)
+        self.S, self.goals, self.active = S, goals, list(active)
         for j in active:
-            ch, kind = S.channels[j], kinds[j]
+            ch = S.channels[j]
             Bj, Cj, Dj, Ej, Fj = ch["Bj"], ch["Cj"], ch["Dj"], ch["Ej"], ch["Fj"]
-            nwj, nzj = Bj.shape[1], Cj.shape[0]
             bound2 = self.t if j == 0 else 1.0
             # ξ1 and ξ2 parts of B_j(v) (rows) and C_j(v) (columns), each in its side's data
             Bjy, Bjx = Bj / dy[:, None], Bj * dx[:, None]
             Cjy, Cjx = Cj * dy[None, :], Cj / dx[None, :]
             B1h, B2h = Bjy + By @ Nh @ Fj, X @ Bjx + Lh @ Fj
             C1h, C2h = Cjy @ Y + Ej @ Mh, Cjx + Ej @ Nh @ Cx
-            # the goal LMI is [[A(v) + A(v)ᵀ, [M1r; M2r]], [·, Mrr]] ≺ 0 with r = (w, z) for
-            # H∞ and r = w for H2; the H2 goal adds [[X(v), C_j(v)ᵀ], [C_j(v), Q]] ≻ 0, tr Q < ν²
-            if kind == "Hinf":
-                DD = Dj + Ej @ Nh @ Fj
-                M1r, M2r = cp.hstack([B1h, C1h.T]), cp.hstack([B2h, C2h.T])
-                Mrr = cp.bmat([[-np.eye(nwj), DD.T], [DD, -bound2 * np.eye(nzj)]])
-                h2_extra = []
-            else:
-                M1r, M2r, Mrr = B1h, B2h, cp.Constant(-np.eye(nwj))
-                Q = cp.Variable((nzj, nzj), symmetric=True, name=f"Q{j}")
-                CC = cp.hstack([C1h, C2h])
-                h2_extra = [_sym(cp.bmat([[XX, CC.T], [CC, Q]])) >> margin * np.eye(2 * n + nzj),
-                            cp.trace(Q) <= bound2]
+            # the goal LMI is [[A(v) + A(v)ᵀ, [M1r; M2r]], [·, Mrr]] ≺ 0, its border the
+            # goal type's (lmi._goals.goal_lmi)
+            M1r, M2r, Mrr, extra = goal_lmi(goals[j], B1h, B2h, C1h, C2h, Dj + Ej @ Nh @ Fj,
+                                            XX, bound2, margin, j)
             if self.eliminate_K:
                 cj = self._split_goal(M1r, M2r, Mrr, margin)
             else:
                 Mr = cp.vstack([M1r, M2r])
                 M = cp.bmat([[AA + AA.T, Mr], [Mr.T, Mrr]])
                 cj = [_sym(M) << -margin * np.eye(M.shape[0])]
-            cj += h2_extra
+            cj += extra
             self.goal_cons.append(cj)
             cons += cj
         for reg in regions:
@@ -571,7 +562,7 @@ class _LMI:
         return M2r @ np.linalg.solve(Mrr, M1r.T) - ANC.T
 
 
-def _feedthrough_subspace(S, kinds, active=None):
+def _feedthrough_subspace(S, goals, active=None):
     """``N0, Z`` with ``{N : D_j + E_j N F_j = 0, H2 goals j} = {N0 + vec⁻¹(Z θ)}``.
 
     ``vec(E N F) = (Fᵀ ⊗ E) vec N``; ``N0`` is the least-squares solution and
@@ -580,11 +571,11 @@ def _feedthrough_subspace(S, kinds, active=None):
     feedthrough) leaves ``N0`` with a residual; the goal check reports it.
     """
     nu, ny = S.nu, S.ny
-    active = range(len(kinds)) if active is None else active
+    active = range(len(goals)) if active is None else active
     rows, rhs = [], []
     for j in active:
         ch = S.channels[j]
-        if kinds[j] == "H2" and (np.any(ch["Dj"]) or (np.any(ch["Ej"]) and np.any(ch["Fj"]))):
+        if goals[j].needs_zero_feedthrough and (np.any(ch["Dj"]) or (np.any(ch["Ej"]) and np.any(ch["Fj"]))):
             rows.append(np.kron(ch["Fj"].T, ch["Ej"]))
             rhs.append(-ch["Dj"].ravel(order="F"))
     if not rows:
@@ -604,16 +595,16 @@ def _margins(margin):
     return m_goal, m_xx
 
 
-def _project_feedthrough(S, kinds, Nh):
+def _project_feedthrough(S, goals, Nh):
     """Project ``N̂`` onto ``{N : D_j + E_j N F_j = 0}`` for every H2 goal.
 
     ``N̂`` is built on that set (:func:`_feedthrough_subspace`); the solver's
     ``θ`` and the affine map leave rounding the H2 norm must not see.
     Orthogonal projection onto ``{N0 + vec⁻¹(Z θ)}``, tiny entries zeroed.
     """
-    if "H2" not in kinds:
+    if not any(g.needs_zero_feedthrough for g in goals):
         return Nh
-    N0, Z = _feedthrough_subspace(S, kinds)
+    N0, Z = _feedthrough_subspace(S, goals)
     x0, x = N0.ravel(order="F"), Nh.ravel(order="F")
     x = x0 + Z @ (Z.T @ (x - x0))
     x[np.abs(x) <= 1e-13 * max(1.0, np.max(np.abs(x)))] = 0.0
@@ -756,9 +747,13 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         refine: re-solve anchored at the last certificate ``(X, Y)`` (states
         balancing it, variables O(1) corrections of it) and normalised at its
         bound, while the bound falls (at most ``max_refine`` times); where no
-        solve is verified, a conditioning solve, then other coordinates.  Every solve is
-        listed in ``result.attempts``; the verified one with the smallest
-        objective bound is returned.
+        solve is verified, a conditioning solve, then other coordinates.  A step whose
+        controller is not verified is retried from the same certificate in a trust region
+        (corrections ``X̃, Ỹ ≼ ρ·I``, ρ = 10 first).  Every solve is listed in
+        ``result.attempts``; the verified one with the smallest objective bound is
+        returned; where an unverified one (stable, every constraint met, the objective
+        above its LMI bound) does better, it is returned certified by analysis
+        (``result.certificate``).
     condition : bool
         Re-solve each attempt within ``1 + slack`` of its optimum maximising β
         in ``[[Y, βI], [βI, X]] ≽ 0`` (keeps ``I - XY`` well conditioned).
@@ -796,7 +791,8 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         ``K``, ``bounds``, ``values``, ``success``, ``status``, ``message``,
         ``stable``, ``solver_status``, ``solve_time``, ``X``, ``Y`` (the
         certificate in the plant's state coordinates), ``cond_I_minus_XY``,
-        ``beta``, ``attempts``.
+        ``beta``, ``attempts``, ``certificate`` (``"lmi"`` or ``"analysis"``), ``reconstruction``
+        (``"svd"`` or ``"balanced"``: :func:`_reconstruct`).
 
     Raises
     ------
@@ -817,6 +813,21 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     ``python -m compare lmi-hard``) every result is within 1 % of an SB10FD
     γ-bisection, in a median of 2 solves.
     """
+    problem, k_poles, regions, obj_scale, slack, max_norm, max_refine = _validated(
+        problem, regions, margin, obj_scale, slack, max_norm, max_refine, solver, solver_options)
+    _check_h2_feedthrough(problem, scale)
+    ladder = _Ladder(problem, regions=regions, margin=margin, scale=scale, anchor=anchor,
+                     obj_scale=obj_scale, condition=condition, slack=slack, max_norm=max_norm,
+                     solver=solver, solver_options=solver_options, verbose=verbose,
+                     eliminate=eliminate, max_refine=max_refine, input_scales=input_scales)
+    ladder.climb(retry)
+    return _assembled(ladder.best(), ladder.attempts, k_poles)
+
+
+def _validated(problem, regions, margin, obj_scale, slack, max_norm, max_refine, solver,
+               solver_options):
+    """:func:`synthesize`'s checks of its arguments and of the problem, before any solve;
+    returns ``(problem, k_poles, regions, obj_scale, slack, max_norm, max_refine)``."""
     if isinstance(problem, (list, tuple)) and problem and all(isinstance(p, Problem)
                                                               for p in problem):
         raise ArgumentError(
@@ -874,50 +885,66 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
                 "or unobservable from y, e.g. a disturbance or weight model's own poles), and the "
                 "LMI region constrains every closed-loop pole; relax the region, or use "
                 "nonsmooth.tune, whose pole constraints skip fixed modes")
-    kinds = [g.kind for g in problem.goals]
+    return problem, k_poles, regions, obj_scale, slack, max_norm, max_refine
+
+
+def _check_h2_feedthrough(problem, scale):
+    """Each goal that needs a zero feedthrough (H2) can have it, alone and with the others
+    (the controller's ``D_K`` is one for all), else a :class:`GoalError`."""
+    goals = list(problem.goals)
     bounds_c = [g.bound for g in problem.goals[1:]]
     S0 = _Scaled(problem, [1.0] + bounds_c, None, scale)
     for j, ch in enumerate(S0.channels):
-        if kinds[j] == "H2" and np.any(ch["Dj"]) and not (np.any(ch["Ej"]) and np.any(ch["Fj"])):
+        if goals[j].needs_zero_feedthrough and np.any(ch["Dj"]) and not (np.any(ch["Ej"]) and np.any(ch["Fj"])):
             raise GoalError(
                 f"{problem.goal_label(j)}: the channel has feedthrough D11 ≠ 0 that no controller "
                 "can cancel (D12 or D21 is zero on it), so its H2 norm is infinite for every K; "
                 "remove the direct term or use an Hinf goal")
-    N0, _ = _feedthrough_subspace(S0, kinds)
+    N0, _ = _feedthrough_subspace(S0, goals)
     for j, ch in enumerate(S0.channels):
-        if kinds[j] == "H2":
+        if goals[j].needs_zero_feedthrough:
             res = ch["Dj"] + ch["Ej"] @ N0 @ ch["Fj"]
             if np.max(np.abs(res), initial=0.0) > 1e-9 * max(1.0, np.max(np.abs(ch["Dj"]), initial=0.0)):
                 raise GoalError(
                     f"{problem.goal_label(j)}: no controller feedthrough D_K makes "
                     "D11 + D12 D_K D21 vanish on this channel (together with the other H2 goals), "
                     "so its H2 norm is infinite for every K; use an Hinf goal for it")
-    options = {} if solver_options is None else dict(solver_options)
-    if str(solver).upper() == "CLARABEL":
-        # Clarabel's chordal decomposition splits the dense LMI blocks into overlapping
-        # cliques that cost more than they save: one solve at n = 30 (seeded random
-        # plant, H∞) took 41 s with it and 8.4 s without
-        options.setdefault("chordal_decomposition_enable", False)
-        # Clarabel's faer KKT solver on one thread: its two-thread default was slower on every
-        # plant measured (seeded random, H∞: 0.094 vs 0.185 s at n = 10, 0.72 vs 0.93 s at
-        # n = 20, 3.5 vs 3.9 s at n = 30; same iterates)
-        options.setdefault("max_threads", 1)
-    use_anchor = bool(anchor) and not (isinstance(scale, (bool, np.bool_)) and not scale)
-    g0 = float(obj_scale) if obj_scale is not None else _objective_estimate(problem)
-    gs = [g0] + bounds_c
-    a_in = _input_scales(problem, input_scales)
-    # given factors are every solve's; "matched" ones are one more first solve beside the 1s
-    a_base = None if isinstance(input_scales, str) else a_in
-    a_extra = a_in if isinstance(input_scales, str) else None
-    T1 = _riccati_anchor(problem, gs) if use_anchor else None
-    base = dict(regions=regions, margin=margin, slack=slack, condition=condition, scale=scale,
-                max_norm=max_norm, solver=solver, options=options, verbose=verbose,
-                eliminate=eliminate, input_scales=a_base)
-    attempts, verified, unverified = [], [], []
 
-    def run(label, T, gsc, lyap=None, **over):
+
+class _Ladder:
+    """:func:`synthesize`'s solve strategy: named rungs of attempts (:meth:`climb`), each in
+    ``attempts``, and the choice among them (:meth:`best`)."""
+
+    def __init__(self, problem, *, regions, margin, scale, anchor, obj_scale, condition,
+                 slack, max_norm, solver, solver_options, verbose, eliminate, max_refine,
+                 input_scales):
+        self.problem, self.regions, self.margin, self.max_norm = problem, regions, margin, max_norm
+        self.obj_scale, self.slack, self.max_refine = obj_scale, slack, max_refine
+        self.goals = list(problem.goals)
+        self.bounds_c = bounds_c = [g.bound for g in problem.goals[1:]]
+        options = {} if solver_options is None else dict(solver_options)
+        use_anchor = bool(anchor) and not (isinstance(scale, (bool, np.bool_)) and not scale)
+        g0 = float(obj_scale) if obj_scale is not None else _objective_estimate(problem)
+        gs = [g0] + bounds_c
+        a_in = _input_scales(problem, input_scales)
+        # given factors are every solve's; "matched" ones are one more first solve beside the 1s
+        a_base = None if isinstance(input_scales, str) else a_in
+        a_extra = a_in if isinstance(input_scales, str) else None
+        T1 = _riccati_anchor(problem, gs) if use_anchor else None
+        base = dict(regions=regions, margin=margin, slack=slack, condition=condition, scale=scale,
+                    max_norm=max_norm, solver=solver, options=options, verbose=verbose,
+                    eliminate=eliminate, input_scales=a_base)
+        self.use_anchor, self.g0, self.gs, self.T1 = use_anchor, g0, gs, T1
+        self.a_extra, self.base = a_extra, base
+        self.attempts, self.verified, self.unverified = [], [], []
+
+    def run(self, label, T, gsc, lyap=None, **over):
+        """One attempt (:func:`_attempt`) with the ladder's settings, ``over`` changed;
+        recorded in ``attempts`` and, verified or not, kept for the selection."""
+        base, problem, goals = self.base, self.problem, self.goals
+        attempts, verified, unverified = self.attempts, self.verified, self.unverified
         kw = {**base, **over}
-        r = _attempt(problem, kinds, goal_scales=gsc, T=T, lyap=lyap, **kw)
+        r = _attempt(problem, goals, goal_scales=gsc, T=T, lyap=lyap, **kw)
         r.route = label
         a_used = kw["input_scales"]
         attempts.append({"route": label, "obj_scale": gsc[0], "margin": kw["margin"],
@@ -932,7 +959,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             unverified.append(r)
         return r
 
-    def refine(cur, scale_used, tag):
+    def refine(self, cur, scale_used, tag):
         """Re-solve anchored at the last certificate while the bound falls.
 
         Where a step from a verified certificate ends with a controller that is not
@@ -942,8 +969,10 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         for the steps that follow, ten times wider after a step that ends on its boundary,
         ten times smaller after another rejection (down to ``REFINE_TRUST_MIN``).
         """
+        run, problem, bounds_c, margin = self.run, self.problem, self.bounds_c, self.margin
+        max_norm, slack, use_anchor = self.max_norm, self.slack, self.use_anchor
         radius = None
-        for k in range(max_refine):
+        for k in range(self.max_refine):
             solved = cur.X is not None and np.isfinite(cur.bounds[0]) and cur.bounds[0] > 0
             if not solved or not use_anchor:
                 return
@@ -998,79 +1027,100 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
             if not improved and (nxt.success or k > 0):
                 return
 
-    first = run("riccati-anchor" if T1 is not None else "balanced", T1, gs)
-    # constraints whose inputs enter where the objective's do: the same solve with their inputs
-    # at the objective's size (matched_input_scales), another sufficient condition; the better
-    # verified one leads.  ET-LF's W_rob S: a solver error at 1, verified at the matched
-    # factor; 1/(s+1)³ with S and KS: optimal at 1, infeasible_inaccurate matched
-    matched = run("matched-inputs", T1, gs, input_scales=a_extra) if a_extra is not None else None
-    lead = first
-    if matched is not None and matched.success and (
-            not first.success or matched.bounds[0] < first.bounds[0]):
-        lead = matched
 
-    certain_infeasible = (first.solver_status == cp.INFEASIBLE and (len(kinds) > 1 or regions)
-                          and (matched is None or matched.solver_status == cp.INFEASIBLE))
-    if retry and not certain_infeasible:
-        # refinement: re-solve anchored at the last solve's own certificate — states that
-        # balance its (X, Y), variables that are O(1) corrections of it (lyap), the objective
-        # normalised at its bound — while the bound falls (robust_siso design 2: 421, 6.55,
-        # 2.20828 against the optimum 2.20827; one solve suffices on well-scaled plants)
-        refine(lead, g0, "lmi-anchor")
-        if not verified:
-            run("conditioned", T1, gs, condition=True, slack=max(slack, 1e-2))
-        if not verified and T1 is not None:
-            run("balanced", None, gs)
-        if not verified or all(r.status == OPTIMAL_INACCURATE for r in verified):
-            # every solve inaccurate: a singular problem (infimum approached with unbounded
-            # gains: COMPleib ROC4, D12 = D21 = 0) or an intrinsically ill-conditioned
-            # certificate (python-control's robust_siso design 2, λ(XY) ~ 1e15 at
-            # γ = 1.36 γ_opt).  The routes then give different, all inaccurate, answers (ROC4:
-            # 15.0 … 21.6): the output-side normalisation (split=False) at the default scale
-            # and at the best bound so far, with and without the anchor; keep the best
-            sc = min(r.bounds[0] for r in verified) if verified else g0
-            run("plain", None, [1.0 if obj_scale is None else float(obj_scale)] + bounds_c,
-                split=False)
-            run("plain-rescaled", None, [sc] + bounds_c, split=False)
-            if use_anchor:
-                Ts = _riccati_anchor(problem, [sc] + bounds_c)
-                if Ts is not None:
-                    run("plain-riccati-anchor", Ts, [sc] + bounds_c, split=False)
-        if not verified:
-            run("larger-margin", T1, gs, margin=tuple(max(m, 1e-4) for m in _margins(margin)))
+    def climb(self, retry):
+        """The rungs: the first solves, then (``retry``) the refinement and the fallback
+        routes where no solve is verified or every one is inaccurate."""
+        run, refine, problem, goals = self.run, self.refine, self.problem, self.goals
+        regions, T1, gs, g0, bounds_c = self.regions, self.T1, self.gs, self.g0, self.bounds_c
+        a_extra, verified, margin, slack = self.a_extra, self.verified, self.margin, self.slack
+        obj_scale, use_anchor = self.obj_scale, self.use_anchor
+        first = run("riccati-anchor" if T1 is not None else "balanced", T1, gs)
+        # constraints whose inputs enter where the objective's do: the same solve with their inputs
+        # at the objective's size (matched_input_scales), another sufficient condition; the better
+        # verified one leads.  ET-LF's W_rob S: a solver error at 1, verified at the matched
+        # factor; 1/(s+1)³ with S and KS: optimal at 1, infeasible_inaccurate matched
+        matched = run("matched-inputs", T1, gs, input_scales=a_extra) if a_extra is not None else None
+        lead = first
+        if matched is not None and matched.success and (
+                not first.success or matched.bounds[0] < first.bounds[0]):
+            lead = matched
+
+        certain_infeasible = (first.solver_status == cp.INFEASIBLE and (len(goals) > 1 or regions)
+                              and (matched is None or matched.solver_status == cp.INFEASIBLE))
+        if retry and not certain_infeasible:
+            # refinement: re-solve anchored at the last solve's own certificate — states that
+            # balance its (X, Y), variables that are O(1) corrections of it (lyap), the objective
+            # normalised at its bound — while the bound falls (robust_siso design 2: 421, 6.55,
+            # 2.20828 against the optimum 2.20827; one solve suffices on well-scaled plants)
+            refine(lead, g0, "lmi-anchor")
+            if not verified:
+                run("conditioned", T1, gs, condition=True, slack=max(slack, 1e-2))
+            if not verified and T1 is not None:
+                run("balanced", None, gs)
+            if not verified or all(r.status == OPTIMAL_INACCURATE for r in verified):
+                # every solve inaccurate: a singular problem (infimum approached with unbounded
+                # gains: COMPleib ROC4, D12 = D21 = 0) or an intrinsically ill-conditioned
+                # certificate (python-control's robust_siso design 2, λ(XY) ~ 1e15 at
+                # γ = 1.36 γ_opt).  The routes then give different, all inaccurate, answers (ROC4:
+                # 15.0 … 21.6): the output-side normalisation (split=False) at the default scale
+                # and at the best bound so far, with and without the anchor; keep the best
+                sc = min(r.bounds[0] for r in verified) if verified else g0
+                run("plain", None, [1.0 if obj_scale is None else float(obj_scale)] + bounds_c,
+                    split=False)
+                run("plain-rescaled", None, [sc] + bounds_c, split=False)
+                if use_anchor:
+                    Ts = _riccati_anchor(problem, [sc] + bounds_c)
+                    if Ts is not None:
+                        run("plain-riccati-anchor", Ts, [sc] + bounds_c, split=False)
+            if not verified:
+                run("larger-margin", T1, gs, margin=tuple(max(m, 1e-4) for m in _margins(margin)))
+            if verified:
+                # a fallback route did best: refine from it too
+                top = min(verified, key=lambda x: x.bounds[0])
+                if top is not first and top is not lead and not top.route.startswith("lmi-anchor"):
+                    refine(top, top.bounds[0] * 2.0, "refine")
+        self.first = first
+
+    def best(self):
+        """The verified attempt of the smallest objective bound (an unverified one
+        certified by analysis where it does better), or the first with its diagnosis."""
+        problem, goals, regions, margin = self.problem, self.goals, self.regions, self.margin
+        max_norm, base, first = self.max_norm, self.base, self.first
+        verified, unverified = self.verified, self.unverified
+        if unverified:
+            # a controller that misses its LMI bound (reconstruction at the boundary, I - XY
+            # nearly singular) but is stable and meets every constraint is certified by
+            # analysis instead: its bound is its own recomputed value; kept where it beats the
+            # best LMI-certified one
+            top = min(unverified, key=lambda x: x.values[0])
+            if not verified or top.values[0] * (1 + ANALYSIS_RTOL) < min(r.bounds[0] for r in verified):
+                verified.append(_certify_by_analysis(top))
         if verified:
-            # a fallback route did best: refine from it too
-            top = min(verified, key=lambda x: x.bounds[0])
-            if top is not first and top is not lead and not top.route.startswith("lmi-anchor"):
-                refine(top, top.bounds[0] * 2.0, "refine")
-    if unverified:
-        # a controller that misses its LMI bound (reconstruction at the boundary, I - XY
-        # nearly singular) but is stable and meets every constraint is certified by
-        # analysis instead: its bound is its own recomputed value; kept where it beats the
-        # best LMI-certified one
-        top = min(unverified, key=lambda x: x.values[0])
-        if not verified or top.values[0] * (1 + ANALYSIS_RTOL) < min(r.bounds[0] for r in verified):
-            verified.append(_certify_by_analysis(top))
-    if verified:
-        best = min(verified, key=lambda x: x.bounds[0])
-    else:
-        best = first
-        if (len(kinds) == 1 and not regions and max_norm is None and best.status == INFEASIBLE
-                and max(_margins(margin)) < 0.5):
-            # one goal, no pole region, no norm cap, margins below the unit blocks' 1: the LMI
-            # is feasible for every stabilisable, detectable plant (checked above; a large
-            # enough bound admits any stabilising controller),
-            # so a solver's infeasibility certificate here is a numerical failure, not a proof
-            # (ET-LF, pure H2 with a diagonal Riccati state scaling: Clarabel 'infeasible')
-            best.status = NUMERICAL_ERROR
-            best.message = (f"the solver reported '{best.solver_status}', but with one goal and "
-                            "no pole region the LMI is feasible for every stabilisable and "
-                            "detectable plant (checked): a numerical failure of the solver, "
-                            "not a property of the problem; try other coordinates (scale=, "
-                            "anchor=, obj_scale=) or another solver")
-        if len(kinds) > 1 and first.status in (INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
-                                                SOLVER_ERROR):
-            _explain_infeasibility(problem, best, base)
+            best = min(verified, key=lambda x: x.bounds[0])
+        else:
+            best = first
+            if (len(goals) == 1 and not regions and max_norm is None and best.status == INFEASIBLE
+                    and max(_margins(margin)) < 0.5):
+                # one goal, no pole region, no norm cap, margins below the unit blocks' 1: the LMI
+                # is feasible for every stabilisable, detectable plant (checked above; a large
+                # enough bound admits any stabilising controller),
+                # so a solver's infeasibility certificate here is a numerical failure, not a proof
+                # (ET-LF, pure H2 with a diagonal Riccati state scaling: Clarabel 'infeasible')
+                best.status = NUMERICAL_ERROR
+                best.message = (f"the solver reported '{best.solver_status}', but with one goal and "
+                                "no pole region the LMI is feasible for every stabilisable and "
+                                "detectable plant (checked): a numerical failure of the solver, "
+                                "not a property of the problem; try other coordinates (scale=, "
+                                "anchor=, obj_scale=) or another solver")
+            if len(goals) > 1 and first.status in (INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
+                                                    SOLVER_ERROR):
+                _explain_infeasibility(problem, best, base)
+        return best
+
+
+def _assembled(best, attempts, k_poles):
+    """The returned result: every attempt listed, and the controller-pole check."""
     best.attempts = attempts
     best.solve_time = sum(a["seconds"] for a in attempts)
     if len(attempts) > 1:
@@ -1087,7 +1137,9 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
     return best
 
 
-def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, condition, scale,
+
+
+def _attempt(problem, goals, *, goal_scales, T, regions, margin, slack, condition, scale,
              max_norm, solver, options, verbose, eliminate=True, split=True, lyap=None,
              input_scales=None):
     """One solve in synthesis coordinates, reconstruction and verification.
@@ -1105,29 +1157,29 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
         if np.all(np.isfinite(xs)) and np.all(np.isfinite(ys)) and xs.max() > 0 and ys.max() > 0:
             dx = np.sqrt(np.maximum(xs, 1e-12 * xs.max()))
             dy = np.sqrt(np.maximum(ys, 1e-12 * ys.max()))
-    lmi = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
+    lmi = _LMI(S, goals, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
     cvx = cp.Problem(cp.Minimize(lmi.t), lmi.constraints)
     setup_time = time.perf_counter() - t_setup
-    status, raw, solve_time = solve(cvx, solver, options, verbose)
-    res = SynthesisResult(K=None, bounds=[np.nan] * len(kinds), values=[np.inf] * len(kinds),
+    status, raw, solve_time = solve(cvx, solver, options, verbose, dense=True)
+    res = SynthesisResult(K=None, bounds=[np.nan] * len(goals), values=[np.inf] * len(goals),
                           success=False, status=status, solver_status=raw, setup_time=setup_time,
                           solve_time=solve_time, stable=False, beta=1.0, X=None, Y=None,
                           input_scales=input_scales)
     if status not in (OPTIMAL, OPTIMAL_INACCURATE) or lmi.X.value is None:
-        res.message = _failure_message(kinds, regions, status, raw)
+        res.message = _failure_message(goals, regions, status, raw)
         return res
     t_opt = float(lmi.t.value)
     v, solved = lmi.values(), lmi
     if condition and S.n:
         # conditioning solve: objective within slack, maximise β
         beta = cp.Variable(name="beta2")
-        lmi2 = _LMI(S, kinds, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
+        lmi2 = _LMI(S, goals, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
         cons2 = [c for c in lmi2.constraints[1:]] + [
             _sym(cp.bmat([[lmi2.Y, beta * lmi2.J], [beta * lmi2.J, lmi2.X]]))
             >> _margins(margin)[1] * np.eye(2 * S.n),
             lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0], beta >= 1, beta <= 1e3]
         cvx2 = cp.Problem(cp.Maximize(beta), cons2)
-        st2, raw2, t2 = solve(cvx2, solver, options, verbose)
+        st2, raw2, t2 = solve(cvx2, solver, options, verbose, dense=True)
         res.solve_time += t2
         if st2 not in (OPTIMAL, OPTIMAL_INACCURATE):
             # the same within slack, maximising λ_min([[Y, J], [J, X]]) instead (β ≥ 1 and
@@ -1136,7 +1188,8 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
             cons2 = [c for c in lmi2.constraints[1:]] + [
                 _sym(lmi2.XX) >> beta * np.eye(2 * S.n), beta >= _margins(margin)[1],
                 lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0]]
-            st2, raw2, t2 = solve(cp.Problem(cp.Maximize(beta), cons2), solver, options, verbose)
+            st2, raw2, t2 = solve(cp.Problem(cp.Maximize(beta), cons2), solver, options,
+                                  verbose, dense=True)
             res.solve_time += t2
         if st2 in (OPTIMAL, OPTIMAL_INACCURATE) and lmi2.X.value is not None:
             v, solved = lmi2.values(), lmi2
@@ -1145,7 +1198,7 @@ def _attempt(problem, kinds, *, goal_scales, T, regions, margin, slack, conditio
             if st2 == OPTIMAL_INACCURATE:
                 res.status = OPTIMAL_INACCURATE
         res.conditioning_status = raw2
-    v["Nh"] = _project_feedthrough(S, kinds, v["Nh"])
+    v["Nh"] = _project_feedthrough(S, goals, v["Nh"])
     res.X, res.Y = S.physical_lyapunov(v["X"], v["Y"])
     # the coupling block's smallest eigenvalue in the solve's coordinates: at its margin,
     # the margin, not the problem, bounds the objective (refine: re-solve anchored)
@@ -1245,28 +1298,16 @@ def _certify_by_analysis(res):
     return res
 
 
-def _failure_message(kinds, regions, status, raw):
+def _failure_message(goals, regions, status, raw):
     if status == INFEASIBLE:
         return ("infeasible (certified by the solver): no controller meets the LMI conditions"
                 + (" with these pole regions" if regions else "")
                 + ("; with several goals the LMI shares one Lyapunov matrix, which is "
-                   "conservative: relax the bounds, or use nonsmooth.tune" if len(kinds) > 1 else ""))
+                   "conservative: relax the bounds, or use nonsmooth.tune" if len(goals) > 1 else ""))
     if status == INFEASIBLE_INACCURATE:
         return (f"the solver ended '{raw}': infeasibility suspected, not proven"
                 + (" (pole regions in force)" if regions else ""))
     return f"the solver ended with {raw}"
-
-
-def _channel_plant(pl, channel):
-    """The generalized plant of one goal's weighted channel: ``[w_j; u] -> [z_j; y]`` with the
-    goal's input and output weights (an :class:`h2hinf.Plant`)."""
-    from h2hinf import Plant
-    iw, iz, wi, wo = channel
-    B = np.hstack([pl.B1[:, iw] * wi[None, :], pl.B2])
-    C = np.vstack([wo[:, None] * pl.C1[iz], pl.C2])
-    D = np.block([[wo[:, None] * pl.D11[np.ix_(iz, iw)] * wi[None, :], wo[:, None] * pl.D12[iz]],
-                  [pl.D21[:, iw] * wi[None, :], pl.D22]])
-    return Plant(ct.ss(pl.A, B, C, D), pl.ny, pl.nu)
 
 
 def _explain_infeasibility(problem, res, base):
@@ -1279,19 +1320,17 @@ def _explain_infeasibility(problem, res, base):
     full-control LMIs, :func:`hinf_lower_bound`) exceeds its bound, it is
     impossible for every controller.  Nothing else is claimed.
     """
-    from ._bounds import hinf_lower_bound
     notes, impossible = [], []
     for j, g in enumerate(problem.goals[1:], start=1):
         solo = problem.goal_alone(j)
-        if g.kind == "Hinf":
-            # the bound of this goal's own weighted channel w_j -> z_j (with every control and
-            # measurement), not of the whole plant's w -> z
-            lb = hinf_lower_bound(_channel_plant(solo.plant, solo.channels[0]))
-            if lb["reliable"] and lb["bound"] > g.bound * (1 + 1e-6):
-                impossible.append(j)
-                notes.append(f"{problem.goal_label(j)} is impossible: no controller gets it "
-                             f"below {lb['bound']:.6g} (proven lower bound) > bound {g.bound:.6g}")
-                continue
+        # the bound of this goal's own weighted channel w_j -> z_j (with every control and
+        # measurement), not of the whole plant's w -> z; None where the goal type has none
+        lb = goal_lower_bound(g, solo)
+        if lb is not None and lb["reliable"] and lb["bound"] > g.bound * (1 + 1e-6):
+            impossible.append(j)
+            notes.append(f"{problem.goal_label(j)} is impossible: no controller gets it "
+                         f"below {lb['bound']:.6g} (proven lower bound) > bound {g.bound:.6g}")
+            continue
         regions = base["regions"]
         r = synthesize(solo, retry=False, margin=base["margin"], solver=base["solver"],
                        solver_options=base["options"], regions=regions)

@@ -50,8 +50,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from h2hinf import ArgumentError, DimensionError
-from h2hinf.kernels import (augment, channel_matrices, h2_gramians, hinf_peaks_reusing,
-                            static_lft)
+from h2hinf.kernels import augment, channel_matrices, static_lft
 from h2hinf import Problem
 
 __all__ = ["Structure", "ClosedLoopMap", "Piece"]
@@ -240,65 +239,18 @@ class ClosedLoopMap:
     # -- goals ------------------------------------------------------------------------
     def goal_value(self, j, cl, tol=1e-8, level=None):
         """Value of goal j; for an H∞ goal, ``level`` (a dict) receives the level-set result
-        that :meth:`goal_pieces` can reuse on the same closed loop."""
-        A, B, C, D = self.channel(j, cl)
-        if self.prob.goals[j].kind == "H2":
-            return h2_gramians((A, B, C, D), gramians="", known_stable=True).value
-        info, known = hinf_peaks_reusing((A, B, C, D), tol, 0.0, value_only=True,
-                                        known_stable=True)
-        if level is not None:
-            level[j] = known
-        return info.gamma
+        that :meth:`goal_pieces` can reuse on the same closed loop (per goal type:
+        :func:`nonsmooth._goals.goal_value`)."""
+        from ._goals import goal_value
+        return goal_value(self.prob.goals[j], self, j, cl, tol, level)
 
     def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
-        """Value and the pieces (value, x-gradient) of goal j.
+        """Value and the pieces (value, x-gradient) of goal j (per goal type:
+        :func:`nonsmooth._goals.goal_pieces`).
 
         ``known``: the level-set result of :meth:`goal_value` on the same closed loop."""
-        A, B, C, D = self.channel(j, cl)
-        goal = self.prob.goals[j]
-        if goal.kind == "H2":
-            if np.any(D):
-                return np.inf, []
-            info = h2_gramians((A, B, C, D), gramians="PQ", known_stable=True)
-            nu_ = info.value
-            if not np.isfinite(nu_) or nu_ == 0:
-                return nu_, []
-            P, Q = info.P, info.Q
-            GA = Q @ P / nu_
-            GB = Q @ B / nu_
-            GC = C @ P / nu_
-            FB, FC, _ = self._lift(j, GB, GC, None, cl)
-            return nu_, [Piece(nu_, self.grad_x(GA, FB, FC, None, aux), j)]
-        info, _ = hinf_peaks_reusing((A, B, C, D), tol, active_rtol, known, known_stable=True)
-        if not np.isfinite(info.gamma):
-            return np.inf, []
-        pieces = []
-        n = A.shape[0]
-        for pk in info.peaks:
-            idx = np.nonzero(pk.sigma >= (1 - active_rtol) * info.gamma)[0]
-            if idx.size == 0:
-                continue
-            finite = np.isfinite(pk.omega)
-            if finite:
-                Mres = 1j * pk.omega * np.eye(n) - A
-                RBV = np.linalg.solve(Mres, B @ pk.V[:, idx])                 # R B v_a
-                UCR = np.linalg.solve(Mres.T, C.T @ pk.U[:, idx].conj())      # (u_a* C R)^T
-            for y, sval in _directions(pk.sigma[idx], max(active_rtol / 4, 1e-6)):
-                u = pk.U[:, idx] @ y
-                v = pk.V[:, idx] @ y
-                if finite:
-                    RBv, uCR = RBV @ y, UCR @ y.conj()
-                    GA = np.real(np.outer(uCR, RBv))
-                    GB = np.real(np.outer(uCR, v))
-                    GC = np.real(np.outer(u.conj(), RBv))
-                else:
-                    GA = np.zeros_like(A)
-                    GB = np.zeros_like(B)
-                    GC = np.zeros_like(C)
-                GD = np.real(np.outer(u.conj(), v))
-                FB, FC, FD = self._lift(j, GB, GC, GD, cl)
-                pieces.append(Piece(float(sval), self.grad_x(GA, FB, FC, FD, aux), j, pk.omega))
-        return info.gamma, pieces
+        from ._goals import goal_pieces
+        return goal_pieces(self.prob.goals[j], self, j, cl, aux, active_rtol, tol, known)
 
     def pole_pieces(self, cl, aux, phi, active_abs=0.0):
         r"""``max_i φ(λ_i)`` over the closed-loop poles and its pieces (x-gradients).

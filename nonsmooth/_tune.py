@@ -13,10 +13,10 @@ from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE,
                     Problem, SynthesisResult, UnsupportedSystemError, balred,
                     controller_matrices, freqresp, one_blas_thread)
 
-from h2hinf.kernels import (PreparedSystem, check_float, check_int, hinf_level_decision,
-                            stable_eigs)
+from h2hinf.kernels import check_float, check_int, stable_eigs
 
 from ._closedloop import ClosedLoopMap, Structure
+from ._goals import level_decision, proved_above
 from ._optimizer import Evaluation, progress_descent
 from ._pid import PIDF
 
@@ -116,13 +116,7 @@ class _GoalEvaluator:
         f_max, c_max = reject
         for j, g in enumerate(self.goals):
             om = self.omegas.get(j)
-            if g.kind != "Hinf" or not om:
-                continue
-            limit = _value_limit(j, g, f_max, c_max)
-            A, B, C, D = self.m.channel(j, cl)
-            if D.size == 0:
-                continue
-            if PreparedSystem(A, B, C, D).smax_many(om).max() > (1 + 1e-7) * limit:
+            if om and proved_above(g, self.m, j, cl, om, _value_limit(j, g, f_max, c_max)):
                 return True
         return False
 
@@ -139,18 +133,16 @@ class _GoalEvaluator:
         and the abscissa bound are computed and compared as in the full path."""
         f_max, c_max = reject
         m = self.m
+        valued = []                     # goals without a test cheaper than their value
         for j, g in enumerate(self.goals):
-            if g.kind != "Hinf":
-                continue
-            limit = _value_limit(j, g, f_max, c_max)
-            d = hinf_level_decision(PreparedSystem(*m.channel(j, cl)), limit, known_stable=True)
-            if d > 0:
+            d = level_decision(g, m, j, cl, _value_limit(j, g, f_max, c_max))
+            if d is None:
+                valued.append((j, g))
+            elif d > 0:
                 return False
-            if d == 0:
+            elif d == 0:
                 return None
-        for j, g in enumerate(self.goals):
-            if g.kind == "Hinf":
-                continue
+        for j, g in valued:
             v = m.goal_value(j, cl)
             if not np.isfinite(v):
                 return False
@@ -695,7 +687,7 @@ def _h2_feedthrough_mask(problem):
     pl = problem.plant
     free = np.ones((pl.nu, pl.ny), bool)
     for g, (iw, iz, wi, wo) in zip(problem.goals, problem.channels):
-        if g.kind != "H2":
+        if not g.needs_zero_feedthrough:
             continue
         E_ = np.abs(pl.D12[iz]).sum(axis=0) > 0          # controls reaching z_j directly
         F_ = np.abs(pl.D21[:, iw]).sum(axis=1) > 0       # measurements with w_j directly
@@ -947,7 +939,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         order = controller_matrices(start, nu, ny)[0].shape[0]
     for i, p in enumerate(models):
         for j, (g, (iw, iz, _, _)) in enumerate(zip(p.goals, p.channels)):
-            if g.kind == "H2" and np.any(p.plant.D11[np.ix_(iz, iw)]):
+            if g.needs_zero_feedthrough and np.any(p.plant.D11[np.ix_(iz, iw)]):
                 raise GoalError(
                     f"{_model_prefix(models, i)}{p.goal_label(j)}: the channel has a direct term "
                     "D11 ≠ 0; the tuner holds "

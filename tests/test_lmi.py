@@ -142,8 +142,8 @@ def test_split_lmi_matches_the_full_sgc_lmi(cid, kind):
     prob = Problem(P, c["nmeas"], c["ncon"], objective=kind())
     from lmi._synthesis import _LMI, _Scaled
     S = _Scaled(prob, [1.0])
-    assert _LMI(S, [kind.kind], (), 1e-6, None).Kh is None                 # the split form …
-    assert _LMI(S, [kind.kind], (), 1e-6, None, eliminate=False).Kh is not None   # … and not
+    assert _LMI(S, [kind()], (), 1e-6, None).Kh is None                 # the split form …
+    assert _LMI(S, [kind()], (), 1e-6, None, eliminate=False).Kh is not None   # … and not
     split = lmi.synthesize(prob)
     full = lmi.synthesize(prob, eliminate=False)
     check_verified(prob, split)
@@ -349,7 +349,7 @@ def test_a_solver_infeasibility_claim_on_one_goal_is_not_reported_as_infeasible(
     from h2hinf import NUMERICAL_ERROR
     calls = []
 
-    def claims_infeasible(prob, solver, options=None, verbose=False):
+    def claims_infeasible(prob, solver, options=None, verbose=False, dense=False):
         calls.append(solver)
         return INFEASIBLE, "infeasible", 0.0
 
@@ -907,3 +907,29 @@ def test_unverified_controller_is_certified_by_analysis(monkeypatch):
     monkeypatch.undo()
     r0 = lmi.synthesize(prob)
     assert r0.certificate == "lmi" and r0.bounds[0] <= r.bounds[0]
+
+
+def test_every_sdp_of_the_package_gets_the_solver_defaults(monkeypatch):
+    """Clarabel's settings are lmi._solve's: one thread for every SDP (synthesize and
+    hinf_lower_bound alike), no chordal decomposition for the dense synthesis LMIs only, and
+    a caller's option overrides one of them (the kwargs cvxpy's solve receives)."""
+    import cvxpy as cp
+    seen = []
+    orig = cp.Problem.solve
+
+    def spy(self, *a, **kw):
+        seen.append(kw)
+        return orig(self, *a, **kw)
+    monkeypatch.setattr(cp.Problem, "solve", spy)
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    lmi.synthesize(prob, retry=False)
+    assert seen and all(kw["chordal_decomposition_enable"] is False and kw["max_threads"] == 1
+                        for kw in seen)
+    seen.clear()
+    lmi.hinf_lower_bound(prob.plant)
+    assert seen and all(kw["max_threads"] == 1 and "chordal_decomposition_enable" not in kw
+                        for kw in seen)
+    seen.clear()
+    lmi.synthesize(prob, retry=False, solver_options={"max_threads": 2})
+    assert all(kw["max_threads"] == 2 for kw in seen)
