@@ -45,25 +45,16 @@ Derivatives of the goals (in closed-loop matrices):
   (:meth:`ClosedLoopMap.controller_pole_pieces`).
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from h2hinf import ArgumentError, DimensionError
 from h2hinf.kernels import augment, channel_matrices, static_lft
 from h2hinf import Problem
 
+from ._goals import goal_pieces, goal_value
+from ._pieces import Piece
+
 __all__ = ["Structure", "ClosedLoopMap", "Piece"]
-
-
-@dataclass
-class Piece:
-    """One smooth branch of a goal at the current point: value and gradient in x."""
-
-    value: float
-    grad: np.ndarray
-    goal: int
-    omega: float = np.nan
 
 
 class Structure:
@@ -241,7 +232,6 @@ class ClosedLoopMap:
         """Value of goal j; for an H∞ goal, ``level`` (a dict) receives the level-set result
         that :meth:`goal_pieces` can reuse on the same closed loop (per goal type:
         :func:`nonsmooth._goals.goal_value`)."""
-        from ._goals import goal_value
         return goal_value(self.prob.goals[j], self, j, cl, tol, level)
 
     def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
@@ -249,7 +239,6 @@ class ClosedLoopMap:
         :func:`nonsmooth._goals.goal_pieces`).
 
         ``known``: the level-set result of :meth:`goal_value` on the same closed loop."""
-        from ._goals import goal_pieces
         return goal_pieces(self.prob.goals[j], self, j, cl, aux, active_rtol, tol, known)
 
     def pole_pieces(self, cl, aux, phi, active_abs=0.0):
@@ -298,27 +287,6 @@ class ClosedLoopMap:
         """The spectral abscissa ``max Re λ`` and its pieces."""
         return self.pole_pieces(cl, aux, lambda lam: (lam.real, np.ones(lam.size),
                                                        np.zeros(lam.size)), active_abs)
-
-
-def _directions(sig, gap):
-    """Unit vectors y selecting elements Re(y* U* dG V y) of the subdifferential.
-
-    One per singular value; where two of them (nearly) coalesce, also the
-    combinations (e_a ± e_b)/√2 and (e_a ± i e_b)/√2 — the vertices of an
-    octahedron inscribed in the set of trace-one PSD 2×2 multipliers, a
-    polyhedral inner approximation of the Clarke subdifferential of σ_max at
-    a repeated singular value.  Returns ``[(y, value), ...]``.
-    """
-    r = sig.size
-    out = [(np.eye(r, dtype=complex)[:, a], sig[a]) for a in range(r)]
-    for a in range(r):
-        for b in range(a + 1, r):
-            if sig[a] - sig[b] <= gap * sig[0]:
-                for ph in (1, -1, 1j, -1j):
-                    y = np.zeros(r, complex)
-                    y[a], y[b] = 1 / np.sqrt(2), ph / np.sqrt(2)
-                    out.append((y, 0.5 * (sig[a] + sig[b])))
-    return out
 
 
 def _eig_function_gradients(M, phi, active_abs):

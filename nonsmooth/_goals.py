@@ -19,7 +19,7 @@ import numpy as np
 from h2hinf import H2, Goal, GoalError, Hinf
 from h2hinf.kernels import PreparedSystem, h2_gramians, hinf_level_decision, hinf_peaks_reusing
 
-from ._closedloop import Piece, _directions
+from ._pieces import Piece, _directions
 
 
 def _no_method(goal, what):

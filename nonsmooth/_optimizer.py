@@ -27,7 +27,7 @@ by an Armijo test on :math:`F` along :math:`d` with backtracking.  Deviation
 from ANR08: where singular values coalesce the Clarke subdifferential (a set
 of PSD multipliers) is approximated from inside by a polyhedron — one piece per
 singular value and, for each nearly coalescing pair, the four combinations
-``(e_a ± e_b)/√2``, ``(e_a ± i e_b)/√2`` (:func:`nonsmooth._closedloop._directions`)
+``(e_a ± e_b)/√2``, ``(e_a ± i e_b)/√2`` (:func:`nonsmooth._pieces._directions`)
 — instead of a semidefinite tangent program.
 """
 

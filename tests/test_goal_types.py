@@ -20,7 +20,7 @@ import lmi._goals as lmi_goals
 import nonsmooth
 import nonsmooth._goals as ns_goals
 from h2hinf import Goal, GoalError, Hinf, Problem, hinfnorm
-from nonsmooth._closedloop import Piece
+from nonsmooth._pieces import Piece
 
 
 class TwicePeak(Goal):

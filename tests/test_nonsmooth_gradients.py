@@ -411,7 +411,7 @@ def test_repeated_singular_value_directions_give_the_one_sided_derivative(block)
     """At a repeated σ_max the directions of ``_directions`` (the octahedron's vertices) reach
     the one-sided directional derivative λ_max(Herm(U₁* dG V₁)) for these perturbations, whose
     maximising multiplier is a vertex — against a forward difference of numpy's σ_max."""
-    from nonsmooth._closedloop import _directions
+    from nonsmooth._pieces import _directions
     rng = np.random.default_rng(3)
     U, _ = np.linalg.qr(rng.standard_normal((3, 3)) + 1j * rng.standard_normal((3, 3)))
     V, _ = np.linalg.qr(rng.standard_normal((3, 3)) + 1j * rng.standard_normal((3, 3)))
@@ -552,7 +552,7 @@ def test_a_repeated_peak_gives_the_octahedron_pieces_and_the_one_sided_derivativ
 def test_directions_use_a_gap_relative_to_the_largest_singular_value():
     """Two singular values coalesce when σ_a − σ_b ≤ gap·σ_1: the same relative spacing gives
     the same directions at any scale of G."""
-    from nonsmooth._closedloop import _directions
+    from nonsmooth._pieces import _directions
     for scale in (1e-3, 1.0, 1e3):
         assert len(_directions(scale * np.array([1.0, 1 - 5e-9]), 1e-8)) == 2 + 4
         assert len(_directions(scale * np.array([1.0, 1 - 2e-8]), 1e-8)) == 2
