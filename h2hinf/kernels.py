@@ -4,8 +4,8 @@ What :mod:`lmi`, :mod:`nonsmooth` and :mod:`compare` are built on, public for th
 a synthesis or tuning method of their own on :class:`h2hinf.Problem`; a user of the methods
 does not need them (the user API is :mod:`h2hinf`'s namespace).
 
-* norm internals: :class:`PreparedSystem` (a balanced, Hessenberg-reduced system for many
-  frequency responses and level sets), :func:`h2_gramians` and :class:`H2Info` (the H2 norm
+* norm internals: :class:`PreparedSystem` (a balanced system, Hessenberg-reduced above 24
+  states, for many frequency responses and level sets), :func:`h2_gramians` and :class:`H2Info` (the H2 norm
   with the Gramians its gradient needs), :func:`hinf_peaks_reusing` (the peaks of a level-set
   iteration, reusing the last call's), :func:`hinf_level_decision` (``‖G‖∞ ≤ γ``? without the
   norm);
