@@ -1,6 +1,7 @@
 """Study output: rows as JSON and CSV, and a text progress bar."""
 
 import csv
+import importlib
 import json
 import os
 import sys
@@ -86,3 +87,26 @@ class Progress:
         else:                                   # a log file: one line per item
             self.stream.write(status + (f"  {message}" if message else "") + "\n")
         self.stream.flush()
+
+
+def oracles():
+    """The tests' oracles, the studies' references (``tests/oracles.py``: SLICOT through
+    slycot, dense frequency grids), from the repository's ``tests/`` folder.
+
+    Raises
+    ------
+    h2hinf.BackendMissingError
+        Outside the repository (``tests/`` not importable) or without slycot.
+    """
+    from h2hinf import BackendMissingError
+    for name in ("tests.oracles", "oracles"):
+        try:
+            return importlib.import_module(name)
+        except ModuleNotFoundError as e:
+            if e.name not in (name, "tests", "slycot"):
+                raise
+            missing = e.name
+    raise BackendMissingError(
+        f"this study's references are the tests' oracles (tests/oracles.py), not found "
+        f"({missing!r} missing): run it from the repository's root with the test extra "
+        "installed (pip install '.[test]')")

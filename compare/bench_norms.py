@@ -23,7 +23,7 @@ import numpy as np
 from h2hinf import h2norm, hinfnorm
 
 from .plotting import loglog_axes, pyplot, save
-from .problems import random_stable
+from h2hinf.models import random_stable
 
 
 def _median_time(f, repeats):

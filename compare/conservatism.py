@@ -236,7 +236,7 @@ def problem_by_name(name):
     if name in ("etlf", "etlf-true-eps"):
         # the open-loop DAC channel (K-independent) and its states are left out of the LMI:
         # they are uncontrollable from u
-        from .etlf import lmi_problem, pipeline_lmi_problem
+        from h2hinf.models.etlf_design import lmi_problem, pipeline_lmi_problem
         if name == "etlf-true-eps":     # the true sensing noise, Ka at the neutral sizing
             E = etlf_problem()
             return lmi_problem(E, E.Ka.initial)

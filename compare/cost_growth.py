@@ -30,7 +30,7 @@ from h2hinf import Hinf, Problem
 
 from ._io import Progress, write_rows
 from .plotting import loglog_axes, pyplot, save
-from .problems import random_plant
+from h2hinf.models import random_plant
 
 
 def growth_exponent(n, t, n_min=8):

@@ -3,7 +3,7 @@
 ``python -m compare etlf-lmi --out DIR [--solver NAME]`` runs the SGC97 LMIs
 (:func:`lmi.synthesize`) on the pipeline's LMI problem (the loop-only plant of the
 start's synthesis model, ε = 1e-13, at the Riccati start's DAC-balanced Ka,
-:func:`compare.etlf.start_lmi_problem`; the open-loop DAC channel and its states
+:func:`h2hinf.models.etlf_design.start_lmi_problem`; the open-loop DAC channel and its states
 are uncontrollable from u and left out)
 along each route below and writes one row per route (status, bound, achieved
 value, the full-order Riccati reference, cond(I − XY), time; for a verified
@@ -43,7 +43,7 @@ from ._io import write_rows
 
 
 def _pure_h2_problem():
-    from .etlf import pipeline_lmi_problem
+    from h2hinf.models.etlf_design import pipeline_lmi_problem
     P, Ka = pipeline_lmi_problem()
     pl = P.plant
     wi, zi = ETLF.riccati_channel(pl)
@@ -85,11 +85,11 @@ def _physical(K, Ka):
 
     The loop-only plant has the same ``y`` and ``u`` as the full one (the open-loop DAC
     channel is uncontrollable from ``u``), so ``K`` closes the full loop as it is;
-    :func:`compare.etlf.verify` recomputes x_rms with ``x_m``, the margins and
+    :func:`h2hinf.models.etlf_design.verify` recomputes x_rms with ``x_m``, the margins and
     every requirement.
     """
     from h2hinf.models import etlf_problem
-    from .etlf import verify
+    from h2hinf.models.etlf_design import verify
     E = etlf_problem()
     v = verify(E, K, Ka)
     return {"x_rms_m": v["x_rms_m"], "gamma_dac": v["gamma_dac"], "gamma_rob": v["gamma_rob"],

@@ -10,8 +10,8 @@ platform's motion does not depend on what hangs from it), and so are the actuato
 (the nominal model's DAC-limited gains); each model's mirror disturbance x_m and
 requirements follow from its own pendulum.
 
-1. The nominal design (:func:`compare.etlf.design`, the pipeline's default: order, Ka).
-2. Its verification on every model (:func:`compare.etlf.verify`, against the data curves).
+1. The nominal design (:func:`h2hinf.models.etlf_design.design`, the pipeline's default: order, Ka).
+2. Its verification on every model (:func:`h2hinf.models.etlf_design.verify`, against the data curves).
 3. :func:`nonsmooth.tune` over the model set (``tune([P_1, ..., P_M])``: the worst model's
    x_rms is minimised, every model's constraints and the damping floor hold), Ka tuned with
    K, by continuation in the variations' size (``--sizes``, default 0.05, 0.2, 0.5, 1: each
@@ -26,51 +26,15 @@ Writes ``DIR/etlf_robust.json`` (every model's requirements and figures for both
 
 import json
 import time
-from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 
 import nonsmooth
-from h2hinf.models import ETLFParams, etlf_problem, fit_platform_filter
+from h2hinf.models import ETLFParams, fit_platform_filter
 
 from ._io import write_atomic
-from .etlf import balance_actuators, design, tuner_decay, verify
-
-#: (label, factors on the masses (top, middle, mirror), factor on the modal damping ζ).
-#: Scaling every mass alike scales the stiffness with them (k_i = g Σm / l): the modes stay and
-#: only the force-to-motion gain changes; the alternating sets move the modes too.
-MODEL_SET = [("nominal", (1.0, 1.0, 1.0), 1.0),
-             ("masses +5 %", (1.05, 1.05, 1.05), 1.0), ("masses -5 %", (0.95, 0.95, 0.95), 1.0),
-             ("masses +5/-5/+5 %", (1.05, 0.95, 1.05), 1.0),
-             ("masses -5/+5/-5 %", (0.95, 1.05, 0.95), 1.0),
-             ("damping +50 %", (1.0, 1.0, 1.0), 1.5), ("damping -50 %", (1.0, 1.0, 1.0), 0.5)]
-#: The issue's minimal set: the nominal model, the masses ±5 % alike, the damping ±50 %.
-FIVE = [m for m in MODEL_SET if "/" not in m[0]]
-CORNERS = [(f"masses {m} %, damping {z} %", (1 + int(m) / 100,) * 3, 1 + int(z) / 100)
-           for m in ("+5", "-5") for z in ("+50", "-50")]
-
-
-def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0, five=False,
-              platform_fit=None):
-    """``[(label, ETLF)]``: the model set, every model on the nominal platform filter.
-
-    ``size`` scales every variation (a factor f becomes 1 + size·(f − 1)): the stages of the
-    continuation in :func:`run`.  ``platform_fit``: the nominal platform filter's fit
-    (:func:`~h2hinf.models.fit_platform_filter` of ``params``; computed when not given)."""
-    fit = fit_platform_filter(params, data_path) if platform_fit is None else platform_fit
-    E0 = etlf_problem(params, path=data_path, platform_fit=fit)
-    bounds = (E0.Ka.lower, E0.Ka.upper)          # one actuator block for all models
-    out = []
-    for label, ms, zs in (FIVE if five else MODEL_SET) + (CORNERS if corners else []):
-        ms = 1 + size * (np.asarray(ms, float) - 1)
-        p = replace(params, mass_scale=tuple(float(x) for x in
-                                             ms * np.asarray(params.mass_scale, float)),
-                    zeta=params.zeta * (1 + size * (zs - 1)))
-        out.append((label, E0 if p == params else
-                    etlf_problem(p, path=data_path, platform_fit=fit, Ka_bounds=bounds)))
-    return out
-
+from h2hinf.models.etlf_design import balance_actuators, design, model_set, tuner_decay, verify
 
 def _summary(v):
     return {"requirements_met": bool(all(v["requirements"].values())),
@@ -91,7 +55,7 @@ def run(params=ETLFParams(), corners=False, maxiter=60, seed=0, data_path=None, 
     models of the full set: the last stage's design, or a full-set tune that ended short of
     every model (both are recorded).  ``u_margin``: the nominal design's u_rms are
     rebalanced to this fraction of their bound before the study (the loop unchanged,
-    :func:`compare.etlf.balance_actuators`; ``None``: as designed, 0.99)."""
+    :func:`h2hinf.models.etlf_design.balance_actuators`; ``None``: as designed, 0.99)."""
     t0 = time.perf_counter()
     d = design(params, seed=seed, data_path=data_path, progress=lambda *a: None)
     if u_margin is not None:

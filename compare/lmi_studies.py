@@ -20,13 +20,13 @@ import lmi
 from h2hinf import H2, AssumptionError, Hinf, Problem
 from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 
-from ._io import write_rows as _write
+from ._io import oracles, write_rows as _write
 from .plotting import loglog_axes, pyplot, save
-from .problems import random_plant
+from h2hinf.models import random_plant
 
 
 def compleib_table(max_nx=30, names=None, path=None, progress=print):
-    from .riccati import riccati_hinf_achieved
+    riccati_hinf_achieved = oracles().riccati_hinf_achieved
     rows = []
     names = names or compleib_names(path=path, max_nx=max_nx)
     for name in names:
@@ -69,7 +69,7 @@ def tradeoff(gammas=(10, 12, 15, 20, 30), progress=print):
 def scaling(orders=(5, 10, 20, 40, 60), seed=0, repeats=1, progress=print, riccati=True):
     import control as ct
 
-    from .riccati import riccati_hinf_bisection
+    riccati_hinf_bisection = oracles().riccati_hinf_bisection
     rows = []
     for n in orders:
         rng = np.random.default_rng([seed, n])

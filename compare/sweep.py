@@ -2,7 +2,7 @@
 
 ``python -m compare sweep --param modulus-margin --values 0.2 0.25 0.4 --out DIR --jobs 2``
 
-Each point runs the paper pipeline (:func:`compare.etlf.design` and
+Each point runs the paper pipeline (:func:`h2hinf.models.etlf_design.design` and
 ``verify``) with one parameter changed and writes
 ``DIR/points/<param>=<value>__<options hash>.json`` atomically; the key covers
 every option that changes a result (``--seed``, ``--maxiter``, the library
@@ -117,7 +117,7 @@ def run_point(param, value, seed, maxiter, out):
     if cached is not None:
         return cached | {"cached": True}
     from h2hinf.models import ETLFParams
-    from .etlf import design, riccati_bound, verify
+    from h2hinf.models.etlf_design import design, riccati_bound, verify
     field, typ = PARAMS[param]
     kw = {} if field is None else {field: value}
     t0 = time.perf_counter()

@@ -7,10 +7,10 @@ actuator on each stage must keep the mirror's residual motion below 1e-13 m
 RMS over 0.0116–100 Hz against ground motion, with DAC noise, modulus margin
 (``‖W_rob S‖∞ ≤ 1``, i.e. ``|1 + L| ≥ 0.25``) and actuator RMS (≤ 10 V) as
 constraints and the actuator gains Ka tuned with the controller
-(:func:`h2hinf.models.etlf_problem`).  :func:`compare.etlf.design` runs the
+(:func:`h2hinf.models.etlf_problem`).  :func:`h2hinf.models.etlf_design.design` runs the
 pipeline (a Riccati start whose movable poles are on the decay floor, weighted
 reduction, :func:`nonsmooth.tune` of K and Ka until x_rms reaches its target);
-:func:`compare.etlf.verify` re-checks every requirement against the data curves
+:func:`h2hinf.models.etlf_design.verify` re-checks every requirement against the data curves
 on a frequency grid.  Here the controller has 18 states, the order to which the
 start reduces with every goal met (a short run: no order search);
 ``python -m paper_figures`` searches the lowest order and writes the figures.
@@ -19,7 +19,7 @@ Run: ``python examples/etlf_design.py`` (under a minute; needs the project's
 data, ``../shared/data`` or ``$H2HINF_DATA``).
 """
 
-from compare.etlf import design, verify
+from h2hinf.models.etlf_design import design, verify
 
 
 def main(maxiter=40, order=18):

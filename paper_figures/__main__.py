@@ -128,7 +128,7 @@ def _run(args):
         import os
         os.environ["H2HINF_DATA"] = args.data
     from . import figures
-    from compare.etlf import PAPER, design, platform_filter_report, verify, verify_sampled
+    from h2hinf.models.etlf_design import PAPER, design, platform_filter_report, verify, verify_sampled
 
     t_all = time.perf_counter()
     params = ETLFParams(suspension=args.suspension, safety=args.safety, Wrob=args.modulus_margin,

@@ -176,7 +176,7 @@ def fig_bode(d, v, out):
 
 
 def table_sizing(v, out):
-    from compare.etlf import PAPER
+    from h2hinf.models.etlf_design import PAPER
     rows = [("top", 0), ("middle", 1), ("bottom", 2)]
     md = ["| actuator | Ka [N/V] | Ka·G(0) [m/V] | paper Ka·G(0) | u_rms [V] | paper u_rms |",
           "|---|---|---|---|---|---|"]

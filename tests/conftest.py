@@ -44,17 +44,4 @@ def reference_case(case_id):
     return c
 
 
-def ab13dd(sys):
-    """SLICOT AB13DD's H∞ norm of a continuous-time StateSpace (the oracle; slycot imported here)."""
-    import slycot
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    n = A.shape[0]
-    return slycot.ab13dd("C", "I", "S", "D", n, B.shape[1], C.shape[0], A, np.eye(n), B, C, D,
-                         1e-10)[0]
-
-
-def ab13bd(sys):
-    """SLICOT AB13BD's H2 norm of a continuous-time StateSpace."""
-    import slycot
-    A, B, C, D = (np.asarray(M, float) for M in (sys.A, sys.B, sys.C, sys.D))
-    return slycot.ab13bd("C", "H", A.shape[0], B.shape[1], C.shape[0], A, B, C, D)
+from oracles import ab13bd, ab13dd  # noqa: E402,F401  (the SLICOT norms, re-exported)

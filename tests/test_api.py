@@ -11,7 +11,7 @@ slycot = pytest.importorskip("slycot")
 import h2hinf  # noqa: E402
 import lmi  # noqa: E402
 import nonsmooth  # noqa: E402
-from compare.problems import random_plant  # noqa: E402
+from h2hinf.models import random_plant
 from h2hinf import H2, Hinf, Problem, TunableGain  # noqa: E402
 from h2hinf.models import scherer_ex7  # noqa: E402
 
@@ -499,13 +499,14 @@ def test_every_public_name_is_in_the_reference():
     import re
     from pathlib import Path
     import h2hinf.models
+    import h2hinf.models.etlf_design
     import lmi
     import nonsmooth
     txt = (Path(__file__).resolve().parents[1] / "docs" / "api.rst").read_text()
     entries = set(re.findall(r"^\s+([A-Za-z_][\w.]*)\s*$", txt, re.M))
     literals = set(re.findall(r"``(?:[\w.]*\.)?([A-Za-z_]\w*)``", txt))
     missing = [f"{m.__name__}.{n}" for m in (h2hinf, lmi, nonsmooth, h2hinf.models,
-                                              h2hinf.kernels)
+                                              h2hinf.kernels, h2hinf.models.etlf_design)
                for n in m.__all__ if n not in entries and n not in literals]
     assert not missing, missing
 
@@ -531,3 +532,31 @@ def test_the_user_namespace_holds_no_building_block_and_the_old_names_warn():
                 if isinstance(node, ast.ImportFrom) and node.module == "h2hinf":
                     bad = {a.name for a in node.names} & (set(kernels.__all__) | {"zpk"})
                     assert not bad, (str(f), bad)
+
+
+def _imported_modules(path):
+    """The top-level names of every module that ``path`` imports (at any depth of the file)."""
+    import ast
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            out |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            out.add(node.module.split(".")[0])
+    return out
+
+
+def test_the_import_graph_keeps_studies_oracles_and_gpl_code_out_of_the_library():
+    """issue 34: no library module imports the studies (compare) or slycot (GPL, a test
+    oracle); of the tests, only the studies' own test modules import compare, and the
+    oracles the tests use live in tests/oracles.py."""
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    for pkg in ("h2hinf", "lmi", "nonsmooth"):
+        for f in (root / pkg).rglob("*.py"):
+            bad = _imported_modules(f) & {"compare", "paper_figures", "slycot", "oracles", "tests"}
+            assert not bad, (str(f.relative_to(root)), bad)
+    assert not _imported_modules(root / "paper_figures" / "__main__.py") & {"slycot"}
+    studies_tests = {"test_compare.py", "test_reliability.py", "test_reliability_round3.py"}
+    users = {f.name for f in (root / "tests").glob("*.py") if "compare" in _imported_modules(f)}
+    assert users <= studies_tests, users - studies_tests

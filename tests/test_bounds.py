@@ -9,11 +9,11 @@ from h2hinf import Hinf, Plant, Problem
 from h2hinf.models import load_compleib
 
 from lmi import hinf_lower_bound
-from compare.problems import random_plant
+from h2hinf.models import random_plant
 from conftest import data_file, reference_case
 
 slycot = pytest.importorskip("slycot")
-from compare.riccati import riccati_hinf_bisection  # noqa: E402
+from oracles import riccati_hinf_bisection
 
 # published full-order optima (reference_cases.json gives the sources)
 CASES = [("sgc97_ex7_hinf", 9.5081), ("zdg_ex19_1_hinf_extra", 2 + np.sqrt(6)),

@@ -167,7 +167,7 @@ def test_compleib_study_rows_check_the_lower_bound():
 
 def _fake_pipeline(monkeypatch, calls):
     """Stand-ins for the ET-LF pipeline: deterministic records in microseconds."""
-    import compare.etlf as pp
+    import h2hinf.models.etlf_design as pp
 
     def design(params, order=None, seed=0, maxiter=40, progress=None, **kw):
         calls.append((params.Wrob, seed, maxiter))
@@ -222,13 +222,15 @@ def test_sweep_cache_is_keyed_atomic_and_survives_corruption(tmp_path, monkeypat
 def test_package_layers_have_no_cycle_and_nothing_imports_paper_figures():
     """DESIGN.md: lmi, nonsmooth and compare import h2hinf; compare and paper_figures import
     the others; nothing imports paper_figures (compare imported its pipeline, and
-    paper_figures compare's plotting: a cycle)."""
+    paper_figures compare's plotting: a cycle).  h2hinf.models.etlf_design, the seed
+    problem's chain, uses lmi and nonsmooth, and no other module of h2hinf imports it."""
     import ast
     from pathlib import Path
     root = Path(__file__).resolve().parents[1]
     allowed = {"h2hinf": set(), "lmi": {"h2hinf"}, "nonsmooth": {"h2hinf"},
                "compare": {"h2hinf", "lmi", "nonsmooth"},
                "paper_figures": {"h2hinf", "lmi", "nonsmooth", "compare"}}
+    chain = root / "h2hinf" / "models" / "etlf_design.py"
     bad = []
     for pkg, ok in allowed.items():
         for f in (root / pkg).rglob("*.py"):
@@ -238,8 +240,16 @@ def test_package_layers_have_no_cycle_and_nothing_imports_paper_figures():
                         and node.module else [])
                 for m in mods:
                     top = m.split(".")[0]
+                    # the seed problem's chain on the methods (issue 34) is the one module of
+                    # h2hinf above lmi and nonsmooth; no other h2hinf module imports it
+                    if f == chain and top in ("lmi", "nonsmooth"):
+                        continue
                     if top in allowed and top != pkg and top not in ok:
                         bad.append(f"{f.relative_to(root)} imports {m}")
+                    if m.endswith("etlf_design") and pkg == "h2hinf":
+                        bad.append(f"{f.relative_to(root)} imports {m}")
+            if pkg == "h2hinf" and f != chain and "etlf_design import" in f.read_text():
+                bad.append(f"{f.relative_to(root)} imports the ET-LF chain")
     assert not bad, bad
 
 
@@ -345,3 +355,32 @@ def test_h2_dual_lower_bound_meets_the_lmi_optimum_of_h2_constraints_on_the_same
     # an H∞ constraint, or H2 constraints on other inputs: no such bound
     assert h2_dual_lower_bound(Problem(S, 1, 1, objective=H2(0, part["h2_outputs"]),
                                        constraints=[Hinf(0, part["hinf_outputs"], bound=20)])) is None
+
+
+@pytest.mark.slow
+def test_etlf_mixed_lmi_with_clarabel_is_verified_and_within_two_of_the_dual_bound():
+    """ET-LF (x_rms s.t. ‖W_rob S‖∞ ≤ 1 and u_rms ≤ 10 V each), Clarabel: with the constraints'
+    inputs as given, every route ended in a solver error; W_rob S's d, matched to the sensing
+    noise (ε/√2), gives a verified controller.  Its constraints hold on a frequency grid
+    (no closed-loop state-space matrix), and its bound is within 2× of the Lagrangian lower
+    bound of the u constraints (the conservatism study's :func:`h2_dual_lower_bound`, a Riccati
+    problem: no controller meeting them does better)."""
+    from compare.conservatism import h2_dual_lower_bound
+    import lmi
+    from test_lmi import _etlf_start_problem
+    from h2hinf.models.etlf_design import verify
+    E, Ka, prob, K0 = _etlf_start_problem()
+    assert lmi.matched_input_scales(prob)[1] == pytest.approx(1e-13 / np.sqrt(2), rel=1e-12)
+    r = lmi.synthesize(prob)
+    assert r.success, r.message
+    assert any(a["route"] == "matched-inputs" and a["success"] for a in r.attempts)
+    assert all(v <= b for v, b in zip(r.values, r.bounds))
+    v = verify(E, r.K, Ka)
+    # the problem's goals [x_rms, W_rob S, u1..3] are E's goals [0, 2, 3, 4, 5]
+    grid = np.array(v["values_grid"])[[0, 2, 3, 4, 5]]
+    assert np.all(grid[1:] <= np.array(r.bounds[1:]) * (1 + 1e-3))
+    assert grid[0] == pytest.approx(r.values[0], rel=1e-2)
+    assert v["modulus_margin"] >= 0.25 * (1 - 1e-3)
+    lb, lam = h2_dual_lower_bound(prob)
+    assert lb <= prob.evaluate(K0)["values"][0] * (1 + 1e-9)   # K0 meets the u constraints
+    assert lb <= r.values[0] <= r.bounds[0] <= 2 * lb

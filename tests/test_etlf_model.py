@@ -127,12 +127,12 @@ def test_sensitivity_from_the_lft_on_a_grid():
 
 @pytest.mark.parametrize("size", [1.0, 0.4])
 def test_model_set_varies_masses_and_damping_on_one_platform(monkeypatch, size):
-    """compare.etlf_robust.model_set: each model's pendulum from its masses and damping
+    """h2hinf.models.etlf_design.model_set: each model's pendulum from its masses and damping
     (modes from the wire chain written out here, k_i = g Σ_{j≥i} m_j / l_i; every mode's
     damping ratio ζ by python-control's ``damp``), the platform filter the nominal one;
     ``size`` (the continuation's stages) scales every variation: f -> 1 + size (f - 1)."""
     monkeypatch.setenv("H2HINF_DATA", str(data_file("gwinc0.6.2_seismic_models.json").parent))
-    from compare.etlf_robust import MODEL_SET, model_set
+    from h2hinf.models.etlf_design import MODEL_SET, model_set
     from h2hinf.models import SUSPENSION_SETS
     models = model_set(size=size)
     assert len(models) == len(MODEL_SET) >= 5
@@ -160,7 +160,7 @@ def test_balance_actuators_keeps_the_loop_and_spends_each_dac_range():
     and 59×).  (python-control's H2 norm returns inf and its
     frequency response 1e-9 on these 40-state channels; the u_rms are checked by our
     Gramian h2norm, itself tested against SLICOT, and by a grid of our freqresp.)"""
-    from compare.etlf import U_GOALS, balance_actuators
+    from h2hinf.models.etlf_design import U_GOALS, balance_actuators
     from h2hinf import riccati_h2
     E = etlf_problem(path=data_file("gwinc0.6.2_seismic_models.json"))
     prob = E.problem

@@ -186,7 +186,7 @@ def test_etlf_fixed_modes_are_everything_but_the_suspension():
     # shapes x_m, the weights), with the suspension's own modes among them (the copy's)
     from conftest import data_file
 
-    from compare.etlf import _riccati_start
+    from h2hinf.models.etlf_design import _riccati_start
     from h2hinf.models import ETLFParams, etlf_problem
     p = ETLFParams()
     E = etlf_problem(p, path=data_file("gwinc0.6.2_seismic_models.json"))

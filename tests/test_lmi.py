@@ -15,8 +15,8 @@ from h2hinf.models import compleib_names, load_compleib, scherer_ex7
 from conftest import data_file, reference_case
 
 slycot = pytest.importorskip("slycot")
-from compare.riccati import (riccati_h2_achieved, riccati_hinf_achieved,  # noqa: E402
-                            riccati_hinf_bisection)
+from oracles import (riccati_h2_achieved, riccati_hinf_achieved,  # noqa: E402
+                     riccati_hinf_bisection)
 
 
 
@@ -235,8 +235,8 @@ def test_ill_conditioned_random_plants_match_sb10fd_bisection(seed):
     """Optimal γ from 1 to 1e6, stiff spectra, poor realisations: one verified controller within
     1 % of an SB10FD γ-bisection (scored by AB13DD on python-control's own lft), never
     'infeasible', and the bound a certificate of the AB13DD value."""
-    from compare.problems import ill_conditioned_plant
-    from compare.lmi_hard import sb10fd_bisection, scored_hinf
+    from h2hinf.models import ill_conditioned_plant
+    from oracles import sb10fd_bisection, scored_hinf
     P, ny, nu = ill_conditioned_plant(np.random.default_rng(seed))
     gam, _ = sb10fd_bisection(P, ny, nu)
     assert np.isfinite(gam)
@@ -263,8 +263,8 @@ def test_widened_ill_conditioned_plants_match_sb10fd_bisection(seed):
     """The widened class (2-20 states, disturbance and performance blocks up to 10^3.5):
     verified, within 1 % of the SB10FD bisection (AB13DD on python-control's lft), and the
     bound, whichever its certificate, at or above that AB13DD value."""
-    from compare.problems import ill_conditioned_plant
-    from compare.lmi_hard import sb10fd_bisection, scored_hinf
+    from h2hinf.models import ill_conditioned_plant
+    from oracles import sb10fd_bisection, scored_hinf
     P, ny, nu = ill_conditioned_plant(np.random.default_rng(seed), n_range=(2, 20),
                                       gamma_decades=(0.0, 3.5))
     gam, _ = sb10fd_bisection(P, ny, nu)
@@ -279,7 +279,8 @@ def test_widened_ill_conditioned_plants_match_sb10fd_bisection(seed):
 def test_mixed_third_order_problem_is_solved():
     """1/(s+1)³, H2 objective, ‖S‖∞ ≤ 1.5 and ‖KS‖∞ ≤ 5: SolverError on every attempt of the
     previous coordinates; now a verified controller meeting both constraints (AB13DD)."""
-    from compare.lmi_hard import scored_hinf, third_order_mixed
+    from h2hinf.models import third_order_mixed
+    from oracles import scored_hinf
     prob, P = third_order_mixed()
     r = lmi.synthesize(prob)
     check_verified(prob, r)
@@ -292,8 +293,8 @@ def test_robust_siso_design2_within_one_percent():
     makes λ(XY) of every certificate span ~1e15, so no state basis scales X and Y at once; the
     refinement (corrections of the last certificate, one congruence per side) reaches the
     optimum, control.hinfsyn's γ (SB10AD), within 1 %; scored by AB13DD and a dense LFT grid."""
-    from compare.problems import robust_siso_design2
-    from compare.lmi_hard import grid_hinf, scored_hinf
+    from h2hinf.models import robust_siso_design2
+    from oracles import grid_hinf, scored_hinf
     P = robust_siso_design2()
     _, _, gam, _ = ct.hinfsyn(P, 1, 1)
     prob = Problem(P, 1, 1, objective=Hinf())
@@ -633,7 +634,7 @@ def test_closed_loop_anchor_is_the_closed_loop_gramian_certificate():
     driven by the goals' normalised inputs — against SciPy's Lyapunov solver on
     python-control's LFT (states ordered plant, then controller)."""
     from lmi._synthesis import _closed_loop_anchor
-    from compare.problems import random_plant
+    from h2hinf.models import random_plant
     # two disturbances into a 3-state plant: a well-conditioned Gramian (the anchor
     # regularises a nearly singular one at 1e-12 of its largest eigenvalue)
     P = random_plant(np.random.default_rng(6), 3, nw=2, nu=1, nz=2, ny=1)
@@ -655,7 +656,7 @@ def test_objective_estimate_of_a_regular_h2_goal_is_the_riccati_optimum():
     i.e. the H2 optimum: python-control's h2syn (SB10HD) controller scored by SLICOT AB13BD,
     with measurement and control scales far from 1 (the estimate normalises both)."""
     from conftest import ab13bd
-    from compare.problems import random_plant
+    from h2hinf.models import random_plant
     from lmi._synthesis import _objective_estimate
     P = random_plant(np.random.default_rng(12), 4, nw=2, nu=1, nz=2, ny=1)
     B, C, D = np.array(P.B), np.array(P.C), np.array(P.D)
@@ -673,7 +674,7 @@ def test_riccati_state_scaling_balances_the_riccati_diagonals():
     equal within the rounding: X̃_ii / Ỹ_ii ∈ [1/4, 4] — X and Y from SciPy's CARE solver on
     a plant whose states span six decades (before: up to 38)."""
     from h2hinf import balance_states
-    from compare.problems import random_plant
+    from h2hinf.models import random_plant
     P = random_plant(np.random.default_rng(3), 5, nw=2, nu=1, nz=2, ny=1)
     t = np.logspace(-3, 3, 5)
     P = ct.ss(np.diag(1 / t) @ P.A @ np.diag(t), np.diag(1 / t) @ P.B, P.C @ np.diag(t), P.D)
@@ -772,7 +773,7 @@ def test_matched_input_scales_give_a_constraint_the_objectives_input_and_are_coo
     """1/(s+1)³ with S and KS from r: r enters the measurement as the noise n does, at 1 against
     −0.1 (the plant's data), so both H∞ constraints get 0.1; a state transformation leaves
     them; inputs in no objective direction keep 1."""
-    from compare.lmi_hard import third_order_mixed
+    from h2hinf.models import third_order_mixed
     prob, P = third_order_mixed()
     assert lmi.matched_input_scales(prob) == pytest.approx([1.0, 0.1, 0.1], rel=1e-12)
     T = np.random.default_rng(3).standard_normal((3, 3)) + 3 * np.eye(3)
@@ -810,10 +811,10 @@ def test_any_input_factor_gives_certificates_with_its_own_conservatism(a):
 
 
 def _etlf_start_problem():
-    """The pipeline's LMI problem (compare.etlf.start_lmi_problem): the start model (ε = 1e-13)
+    """The pipeline's LMI problem (h2hinf.models.etlf_design.start_lmi_problem): the start model (ε = 1e-13)
     at the Riccati start's DAC-balanced Ka; and that Riccati start, balanced."""
     from dataclasses import replace
-    from compare.etlf import _riccati_start, balance_actuators, sized_gains, start_lmi_problem
+    from h2hinf.models.etlf_design import _riccati_start, balance_actuators, sized_gains, start_lmi_problem
     from h2hinf.models import ETLFParams, etlf_problem
     path = data_file("gwinc0.6.2_seismic_models.json")
     E = etlf_problem(replace(ETLFParams(), eps=1e-13), path=path)
@@ -822,32 +823,6 @@ def _etlf_start_problem():
     prob, Ka_lmi = start_lmi_problem(E, Ka0)
     assert np.array_equal(Ka, Ka_lmi)
     return E, Ka, prob, K0
-
-
-@pytest.mark.slow
-def test_etlf_mixed_lmi_with_clarabel_is_verified_and_within_two_of_the_dual_bound():
-    """ET-LF (x_rms s.t. ‖W_rob S‖∞ ≤ 1 and u_rms ≤ 10 V each), Clarabel: with the constraints'
-    inputs as given, every route ended in a solver error; W_rob S's d, matched to the sensing
-    noise (ε/√2), gives a verified controller.  Its constraints hold on a frequency grid
-    (no closed-loop state-space matrix), and its bound is within 2× of the Lagrangian lower
-    bound of the u constraints (Riccati; no controller meeting them does better)."""
-    from compare.conservatism import h2_dual_lower_bound
-    from compare.etlf import verify
-    E, Ka, prob, K0 = _etlf_start_problem()
-    assert lmi.matched_input_scales(prob)[1] == pytest.approx(1e-13 / np.sqrt(2), rel=1e-12)
-    r = lmi.synthesize(prob)
-    assert r.success, r.message
-    assert any(a["route"] == "matched-inputs" and a["success"] for a in r.attempts)
-    assert all(v <= b for v, b in zip(r.values, r.bounds))
-    v = verify(E, r.K, Ka)
-    # the problem's goals [x_rms, W_rob S, u1..3] are E's goals [0, 2, 3, 4, 5]
-    grid = np.array(v["values_grid"])[[0, 2, 3, 4, 5]]
-    assert np.all(grid[1:] <= np.array(r.bounds[1:]) * (1 + 1e-3))
-    assert grid[0] == pytest.approx(r.values[0], rel=1e-2)
-    assert v["modulus_margin"] >= 0.25 * (1 - 1e-3)
-    lb, lam = h2_dual_lower_bound(prob)
-    assert lb <= prob.evaluate(K0)["values"][0] * (1 + 1e-9)   # K0 meets the u constraints
-    assert lb <= r.values[0] <= r.bounds[0] <= 2 * lb
 
 
 @pytest.mark.parametrize("how", ["svd", "balanced"])
@@ -888,7 +863,7 @@ def test_unverified_controller_is_certified_by_analysis(monkeypatch):
     returned as 'unverified' behind a worse route, nor as a success at the LMI's bound: its
     own value is the bound (≥ AB13DD on python-control's lft), certificate 'analysis'."""
     import lmi._synthesis as syn
-    from compare.lmi_hard import scored_hinf
+    from oracles import scored_hinf
     orig = syn._reconstruct
 
     def off(S, v, how="svd"):

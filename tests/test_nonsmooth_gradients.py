@@ -8,7 +8,7 @@ import lmi
 from h2hinf import H2, Hinf, Problem, TunableGain
 from nonsmooth._closedloop import ClosedLoopMap, Structure
 
-from compare.problems import random_plant
+from h2hinf.models import random_plant
 
 
 def fd(f, x, d, h=1e-6):
@@ -307,7 +307,7 @@ def test_h2_objective_gradient_on_the_etlf_loop_matches_finite_differences():
     against finite differences and against a dense frequency grid of the same channel."""
     from conftest import data_file
 
-    from compare.etlf import _riccati_start
+    from h2hinf.models.etlf_design import _riccati_start
     from h2hinf import balred, freqresp
     from h2hinf.models import ETLFParams, etlf_problem
     p = ETLFParams(eps=1e-15, platform_model="corners")

@@ -11,7 +11,9 @@ from h2hinf import (NonFiniteError, DimensionError, UnsupportedSystemError, h2no
                     hinfnorm)
 from h2hinf.kernels import h2_gramians
 
-from compare.problems import grid_max, random_stable, sigma_max_direct
+from h2hinf.models import random_stable
+
+from oracles import grid_max, sigma_max_direct
 from conftest import reference_case
 
 slycot = pytest.importorskip("slycot")
@@ -211,7 +213,7 @@ def test_active_peaks_are_the_grid_local_maxima(case):
     super-level interval starting at ω = 0 (as in COMPleib AC12 under static
     feedback, where the piece set held one of the two and the tuner stalled);
     cases 3-5 random."""
-    from compare.problems import sigma_max_direct
+    from oracles import sigma_max_direct
     if case < 3:
         a, wn = (4.0, 4.2, 3.8)[case], 10.0
         A = np.array([[-1.0, 0, 0], [0, 0, 1], [0, -wn ** 2, -0.2 * wn]])

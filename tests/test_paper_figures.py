@@ -113,7 +113,7 @@ def check_results(tmp_path):
     assert pf["fit_error_db"]["worst"] <= 1.5
     assert -1.5 <= pf["realised_vs_data_db"]["min"] and pf["realised_vs_data_db"]["max"] <= 1.5
     # Ka is a result: each actuator's gain and controller row rescaled together (the loop
-    # unchanged) so that every DAC's range is spent (compare.etlf.balance_actuators)
+    # unchanged) so that every DAC's range is spent (h2hinf.models.etlf_design.balance_actuators)
     assert res["start"]["balanced"]["alpha"][0] < 1
     assert res["start"]["source"] == "riccati"
     # every closed-loop pole at Re <= -0.01 rad/s

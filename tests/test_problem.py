@@ -8,7 +8,7 @@ from h2hinf import (H2, AssumptionError, DimensionError, GoalError, H2HinfError,
                     IllPosedError, NotDetectableError, NotStabilizableError, Plant, Problem,
                     hinfnorm, h2norm)
 
-from compare.problems import random_stable
+from h2hinf.models import random_stable
 
 
 def random_plant(seed, n=5, nw=2, nu=2, nz=3, ny=2, d22=True):

@@ -151,13 +151,13 @@ def test_a_sweep_value_cannot_write_outside_its_folder(tmp_path):
 
 
 def test_failures_that_are_not_a_design_outcome_are_never_cached(tmp_path, monkeypatch):
-    import compare.etlf
+    import h2hinf.models.etlf_design
     from compare.sweep import run_point
     from h2hinf import DataMissingError, SolverError
 
     def missing(*a, **k):
         raise DataMissingError("no data here")
-    monkeypatch.setattr(compare.etlf, "design", missing)
+    monkeypatch.setattr(h2hinf.models.etlf_design, "design", missing)
     rec = run_point("modulus-margin", 0.3, 0, 5, tmp_path)
     assert rec["failed"] and "DataMissingError" in rec["error"]
     assert not list((tmp_path / "points").glob("*.json")) if (tmp_path / "points").exists() \
@@ -165,20 +165,20 @@ def test_failures_that_are_not_a_design_outcome_are_never_cached(tmp_path, monke
 
     def impossible(*a, **k):
         raise SolverError("no design at this point")
-    monkeypatch.setattr(compare.etlf, "design", impossible)
+    monkeypatch.setattr(h2hinf.models.etlf_design, "design", impossible)
     rec = run_point("modulus-margin", 0.3, 0, 5, tmp_path)
     assert not rec.get("failed") and "SolverError" in rec["error"]
     assert len(list((tmp_path / "points").glob("*.json"))) == 1   # a design outcome is cached
 
 
 def test_the_sweep_exit_code_says_that_points_failed(tmp_path, monkeypatch, capsys):
-    import compare.etlf
+    import h2hinf.models.etlf_design
     from compare.__main__ import main
     from h2hinf import DataMissingError
 
     def missing(*a, **k):
         raise DataMissingError("no data here")
-    monkeypatch.setattr(compare.etlf, "design", missing)
+    monkeypatch.setattr(h2hinf.models.etlf_design, "design", missing)
     rc = main(["sweep", "--param", "modulus-margin", "--values", "0.3", "--out", str(tmp_path)])
     assert rc == 1
     assert "not their design's outcome" in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""The sampled loop's poles in the delta operator (compare.etlf): z = 1 + T·δ, formed without
+"""The sampled loop's poles in the delta operator (h2hinf.models.etlf_design): z = 1 + T·δ, formed without
 the e^{AT} − I cancellation, against python-control's z-domain discretisations where those
 are accurate, and against the continuous poles where they are not."""
 
@@ -6,7 +6,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from compare.etlf import _delta_tustin, _delta_zoh
+from h2hinf.models.etlf_design import _delta_tustin, _delta_zoh
 
 
 def _loop(G, K, T, wc):

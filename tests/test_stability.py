@@ -80,7 +80,7 @@ def test_integrator_and_marginal_modes_are_unstable():
 def test_ill_conditioned_loop_against_exact_routh_hurwitz():
     """python-control's hinfsyn controller for robust_siso design 2 (a pole at -1.9e9): double
     precision eig puts a closed-loop pole at +3.7; the exact Routh–Hurwitz test says stable."""
-    from compare.problems import robust_siso_design2
+    from h2hinf.models import robust_siso_design2
     P = robust_siso_design2()
     K, _, _, _ = ct.hinfsyn(P, 1, 1)
     Acl = np.asarray(Problem(P, 1, 1, objective=Hinf()).closed_loop(K).A)
@@ -105,7 +105,7 @@ def test_balred_keeps_stable_systems_stable_at_every_order(seed):
     """Orders above the minimal one kept rounding-level Hankel singular values and returned
     unstable models (the ET-LF Riccati controller, orders 21–40)."""
     rng = np.random.default_rng(seed)
-    from compare.problems import random_stable
+    from h2hinf.models import random_stable
     n = int(rng.integers(3, 10))
     A, B, C, D = random_stable(rng, n, 1, 2)
     # three uncontrollable modes make the realisation non-minimal

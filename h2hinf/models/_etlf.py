@@ -39,7 +39,7 @@ Model set (every choice a named parameter of :class:`ETLFParams`):
   ``Ka_max`` the largest gain each actuator's DAC noise alone allows
   (:func:`dac_limited_gains`), not the paper's result.  The block's ``initial`` is
   the neutral start (each actuator in proportion to its ``Ka_max``, combined DAC
-  bound with 5 % slack); the pipeline (``compare.etlf.design``) still starts from
+  bound with 5 % slack); the pipeline (``h2hinf.models.etlf_design.design``) still starts from
   the paper's sizing scaled into the DAC bound (``ETLFParams.Ka_start`` overrides).
 * **Weights**: :math:`W_p` (x_rms in units of 1e-13 m), :math:`W_{dac}` with
   :math:`W_{dac}^{-1} \approx h_{LF} L / 6` (fitted coefficients below),

@@ -1,7 +1,8 @@
 """The ET-LF design pipeline: sizing, a full-order start, reduction, refinement, verification.
 
-Imported by the studies (`compare sweep`, `etlf-lmi`, `conservatism`) and by
-`paper_figures`, which nothing imports.
+The ET-LF problem's own chain around the generic design search
+(:func:`nonsmooth.design_search`): its sizing, start, requirements and verification.  Used by
+``python -m paper_figures`` and by the ET-LF studies of ``compare``.
 
 Stages (each timed):
 
@@ -45,9 +46,16 @@ import nonsmooth
 from h2hinf import (H2, H2HinfError, Problem, SynthesisResult, export_controller, freqresp,
                     hinfnorm, riccati_h2)
 from h2hinf.kernels import check_float
-from h2hinf.models import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd,
-                           etlf_problem)
+from ._etlf import (ETLFParams, dac_requirement_asd, detailed_disturbance_asd, etlf_problem,
+                    fit_platform_filter)
 
+__all__ = ["design", "Design", "verify", "verify_sampled", "balance_actuators", "sized_gains",
+           "lmi_problem", "start_lmi_problem", "pipeline_lmi_problem", "riccati_bound",
+           "loop_spectra", "platform_filter_report", "frequency_grid", "tuner_decay", "model_set",
+           "MODEL_SET", "CORNERS", "FIVE", "PAPER", "BAND_EDGES", "U_GOALS", "START_DECAY_MARGIN"]
+
+#: The seed paper's published values (x_rms [m], the DAC and robustness H∞ levels, its Table A3
+#: sizing [N/V] and its actuators' u_rms [V]), shown beside ours, never used by the design.
 PAPER = {"x_rms_m": 9.88e-14, "gamma_dac": 1.07, "gamma_rob": 0.89,
          "sizing": [1.0e-7, 1.2e-9, 7.2e-11], "u_rms": [6.0, 1.5, 1.3]}
 
@@ -238,79 +246,19 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
     progress(f"[sizing] Ka start {np.array2string(Ka, precision=3)} N/V: {why} "
              f"(open-loop DAC peak {min(g_dac, 0.99):.3f} of W_dac^-1)")
 
-    t0 = t_start = time.perf_counter()
+    t_start = time.perf_counter()
     E_start = E if start_eps is None else etlf_problem(replace(params, eps=start_eps), path=data_path)
-    # the decay floor carried by the start (the α-shift on the movable modes, with 25 % for
-    # the reduction), so that the tunes start feasible
-    K_full, ric_info = _riccati_start(E_start, Ka, decay=START_DECAY_MARGIN * min_decay)[:2]
-    start = {"source": "riccati", "model": f"sensing noise ε = {E_start.params.eps:g} m/√Hz"
-             + (" (the start's synthesis model; the design is tuned and verified on the true "
-                f"ε = {params.eps:g})" if start_eps is not None else ""),
-             "reduction": "h2hinf.reduce_controller (stability-weighted balanced truncation)",
-             "why": "LMI not asked for (lmi_options=None; python -m paper_figures asks for it "
-                    "by default, --start riccati does not)"}
-    if lmi_options is not None:
-        import lmi
-        # the LMI at the gains the Riccati start's DAC balancing on the start model gives (Ka
-        # is not an LMI variable; at the sizing's own gains, or those balanced on the true
-        # model, Clarabel ended every route in a solver error)
-        P_lmi, Ka_lmi = start_lmi_problem(E_start, Ka, K_full)
-        r = lmi.synthesize(P_lmi, **lmi_options)
-        start["lmi"] = {"status": r.status, "message": r.message, "bounds": list(r.bounds),
-                        "values": list(r.values), "Ka": [float(x) for x in Ka_lmi],
-                        "synthesis_model": start["model"],
-                        "routes": [a["route"] for a in r.get("attempts", [])],
-                        "seconds": time.perf_counter() - t0}
-        if r.success:
-            K_full, Ka = r.K, Ka_lmi
-            # the loss against the full plant's Riccati optimum (same Ka, true model, every
-            # controller of any order, no constraint: a lower bound of the combined cost)
-            J, J_opt = riccati_bound(E, r.K, Ka_lmi)
-            start["lmi"].update(J_full_plant=J, J_riccati_optimum_full_plant=J_opt,
-                                loss_vs_riccati_optimum=J / J_opt)
-            start.update(source="lmi", why="verified full-order mixed LMI controller (SGC97, "
-                         f"{lmi_options.get('solver', 'CLARABEL')}) of the start's synthesis "
-                         "model; every constraint certified there")
-        else:
-            start["why"] = f"LMI failed ({r.status}): {r.message}; Riccati start instead"
-        progress(f"[lmi] {r.status}: bounds {np.round(r.bounds, 4)}, values "
-                 f"{np.round(r.values, 4)} -> start from {start['source']}")
-    Ka_sized = Ka
-    K_full, Ka, alpha = balance_actuators(E, K_full, Ka)
-    start["balanced"] = {"Ka_before": [float(x) for x in Ka_sized], "alpha": [float(a) for a in alpha],
-                         "Ka": [float(x) for x in Ka]}
-    progress(f"[balance] start's u_rms brought to 99 % of the bound: Ka "
-             f"{np.array2string(Ka, precision=3)} N/V (alpha {np.array2string(alpha, precision=3)})")
-    t0 = time.perf_counter()
-    decay = tuner_decay(min_decay)
-
-    def polish(r):
-        # the tuner stops before the flat direction of each actuator's scaling: taken exactly
-        Kb, Kab, _ = balance_actuators(E, r.K, r.blocks["Ka"])
-        evb = prob.evaluate(Kb, block_values=[Kab])
-        # the objective falls along it by the DAC noise's share, below the H2 norm's own
-        # accuracy on this plant: accepted unless it rises beyond that
-        if evb["feasible"] and evb["values"][0] <= r.values[0] * (1 + 1e-6):
-            r.K, r.blocks["Ka"], r["values"] = Kb, Kab, evb["values"]
-            r.balanced = True
-        return r
-
-    def accept(K, blocks):
-        v = verify(E, K, blocks[0], data_path=data_path, min_decay=min_decay)
-        if not all(v["requirements"].values()):
-            return False
-        if fs is None:
-            return True
-        sv = verify_sampled(E, K, blocks[0], fs=fs, data_path=data_path, min_decay=min_decay)
-        return all(sv["requirements"].values())
-
+    K_full, Ka, ric_info, start = _full_order_start(E, E_start, Ka, min_decay, lmi_options,
+                                                    progress)
+    reqs = _Requirements(E, data_path, min_decay, fs)
     t_pre = time.perf_counter() - t_start
+    target = None if x_rms_target is None else x_rms_target * params.Wp
     s = nonsmooth.design_search(
         prob, SynthesisResult(K=K_full, blocks={"Ka": Ka}), order=order, maxiter=maxiter,
-        search_maxiter=min(search_maxiter, maxiter),
-        ftol=ftol, retry=retry, seed=seed, accept=accept, polish=polish, progress=progress,
-        min_decay=decay, target=None if x_rms_target is None else x_rms_target * params.Wp,
-        margin=x_rms_target is not None, n_jobs=n_jobs)
+        search_maxiter=min(search_maxiter, maxiter), ftol=ftol, retry=retry, seed=seed,
+        accept=reqs.accept, polish=reqs.polish, progress=progress,
+        min_decay=tuner_decay(min_decay), target=target, margin=x_rms_target is not None,
+        n_jobs=n_jobs)
     times["start"] = t_pre + s.times["start"]
     times["tune"] = s.times["tune"]
     res = s.tune
@@ -321,6 +269,96 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
                   order=s.order, k_min=s.k_min, orders=s.orders, riccati=ric_info, times=times,
                   start=start, controller_source=source, start_values=ev0["values"],
                   min_decay=min_decay, search=s)
+
+
+def _full_order_start(E, E_start, Ka, min_decay, lmi_options, progress):
+    """Stage 3 of :func:`design`: the full-order start on ``E_start`` at the sized gains ``Ka``
+    — the H2 Riccati controller, or the mixed LMI controller where asked for and verified —
+    with every DAC's range spent (:func:`balance_actuators` on the true model ``E``).
+
+    Returns ``(K_full, Ka, riccati_info, start)``, ``start`` the record of where it came from.
+    """
+    t0 = time.perf_counter()
+    # the decay floor carried by the start (the α-shift on the movable modes, with 25 % for
+    # the reduction), so that the tunes start feasible
+    K_full, ric_info = _riccati_start(E_start, Ka, decay=START_DECAY_MARGIN * min_decay)[:2]
+    start = {"source": "riccati", "model": f"sensing noise ε = {E_start.params.eps:g} m/√Hz"
+             + (" (the start's synthesis model; the design is tuned and verified on the true "
+                f"ε = {E.params.eps:g})" if E_start is not E else ""),
+             "reduction": "h2hinf.reduce_controller (stability-weighted balanced truncation)",
+             "why": "LMI not asked for (lmi_options=None; python -m paper_figures asks for it "
+                    "by default, --start riccati does not)"}
+    if lmi_options is not None:
+        K_full, Ka = _lmi_start(E, E_start, Ka, K_full, lmi_options, start, progress, t0)
+    Ka_sized = Ka
+    K_full, Ka, alpha = balance_actuators(E, K_full, Ka)
+    start["balanced"] = {"Ka_before": [float(x) for x in Ka_sized], "alpha": [float(a) for a in alpha],
+                         "Ka": [float(x) for x in Ka]}
+    progress(f"[balance] start's u_rms brought to 99 % of the bound: Ka "
+             f"{np.array2string(Ka, precision=3)} N/V (alpha {np.array2string(alpha, precision=3)})")
+    return K_full, Ka, ric_info, start
+
+
+def _lmi_start(E, E_start, Ka, K_riccati, lmi_options, start, progress, t0):
+    """The full-order mixed LMI start (:func:`lmi.synthesize` on :func:`start_lmi_problem`),
+    recorded in ``start``; ``(K, Ka)`` of it where it succeeds, else the Riccati start's."""
+    import lmi
+    # the LMI at the gains the Riccati start's DAC balancing on the start model gives (Ka
+    # is not an LMI variable; at the sizing's own gains, or those balanced on the true
+    # model, Clarabel ended every route in a solver error)
+    P_lmi, Ka_lmi = start_lmi_problem(E_start, Ka, K_riccati)
+    r = lmi.synthesize(P_lmi, **lmi_options)
+    start["lmi"] = {"status": r.status, "message": r.message, "bounds": list(r.bounds),
+                    "values": list(r.values), "Ka": [float(x) for x in Ka_lmi],
+                    "synthesis_model": start["model"],
+                    "routes": [a["route"] for a in r.get("attempts", [])],
+                    "seconds": time.perf_counter() - t0}
+    K, Ka_out = K_riccati, Ka
+    if r.success:
+        K, Ka_out = r.K, Ka_lmi
+        # the loss against the full plant's Riccati optimum (same Ka, true model, every
+        # controller of any order, no constraint: a lower bound of the combined cost)
+        J, J_opt = riccati_bound(E, r.K, Ka_lmi)
+        start["lmi"].update(J_full_plant=J, J_riccati_optimum_full_plant=J_opt,
+                            loss_vs_riccati_optimum=J / J_opt)
+        start.update(source="lmi", why="verified full-order mixed LMI controller (SGC97, "
+                     f"{lmi_options.get('solver', 'CLARABEL')}) of the start's synthesis "
+                     "model; every constraint certified there")
+    else:
+        start["why"] = f"LMI failed ({r.status}): {r.message}; Riccati start instead"
+    progress(f"[lmi] {r.status}: bounds {np.round(r.bounds, 4)}, values "
+             f"{np.round(r.values, 4)} -> start from {start['source']}")
+    return K, Ka_out
+
+
+class _Requirements:
+    """The ET-LF requirements as :func:`nonsmooth.design_search` asks for them: ``accept``
+    (every requirement of :func:`verify`, and of :func:`verify_sampled` at ``fs``) and
+    ``polish`` (the closed-form actuator balance of :func:`balance_actuators`)."""
+
+    def __init__(self, E, data_path, min_decay, fs):
+        self.E, self.data_path, self.min_decay, self.fs = E, data_path, min_decay, fs
+
+    def polish(self, r):
+        # the tuner stops before the flat direction of each actuator's scaling: taken exactly
+        Kb, Kab, _ = balance_actuators(self.E, r.K, r.blocks["Ka"])
+        evb = self.E.problem.evaluate(Kb, block_values=[Kab])
+        # the objective falls along it by the DAC noise's share, below the H2 norm's own
+        # accuracy on this plant: accepted unless it rises beyond that
+        if evb["feasible"] and evb["values"][0] <= r.values[0] * (1 + 1e-6):
+            r.K, r.blocks["Ka"], r["values"] = Kb, Kab, evb["values"]
+            r.balanced = True
+        return r
+
+    def accept(self, K, blocks):
+        v = verify(self.E, K, blocks[0], data_path=self.data_path, min_decay=self.min_decay)
+        if not all(v["requirements"].values()):
+            return False
+        if self.fs is None:
+            return True
+        sv = verify_sampled(self.E, K, blocks[0], fs=self.fs, data_path=self.data_path,
+                            min_decay=self.min_decay)
+        return all(sv["requirements"].values())
 
 
 class Design(OptimizeResult):
@@ -686,3 +724,38 @@ def _margins(L, f):
                 else:
                     gm_low = min(gm_low, m)
     return float(gm), float(gm_low), float(pm), xover
+
+
+#: (label, factors on the masses (top, middle, mirror), factor on the modal damping ζ).
+#: Scaling every mass alike scales the stiffness with them (k_i = g Σm / l): the modes stay and
+#: only the force-to-motion gain changes; the alternating sets move the modes too.
+MODEL_SET = [("nominal", (1.0, 1.0, 1.0), 1.0),
+             ("masses +5 %", (1.05, 1.05, 1.05), 1.0), ("masses -5 %", (0.95, 0.95, 0.95), 1.0),
+             ("masses +5/-5/+5 %", (1.05, 0.95, 1.05), 1.0),
+             ("masses -5/+5/-5 %", (0.95, 1.05, 0.95), 1.0),
+             ("damping +50 %", (1.0, 1.0, 1.0), 1.5), ("damping -50 %", (1.0, 1.0, 1.0), 0.5)]
+#: The issue's minimal set: the nominal model, the masses ±5 % alike, the damping ±50 %.
+FIVE = [m for m in MODEL_SET if "/" not in m[0]]
+CORNERS = [(f"masses {m} %, damping {z} %", (1 + int(m) / 100,) * 3, 1 + int(z) / 100)
+           for m in ("+5", "-5") for z in ("+50", "-50")]
+
+
+def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0, five=False,
+              platform_fit=None):
+    """``[(label, ETLF)]``: the model set, every model on the nominal platform filter.
+
+    ``size`` scales every variation (a factor f becomes 1 + size·(f − 1)): the stages of the
+    continuation in ``compare.etlf_robust``.  ``platform_fit``: the nominal platform filter's fit
+    (:func:`~h2hinf.models.fit_platform_filter` of ``params``; computed when not given)."""
+    fit = fit_platform_filter(params, data_path) if platform_fit is None else platform_fit
+    E0 = etlf_problem(params, path=data_path, platform_fit=fit)
+    bounds = (E0.Ka.lower, E0.Ka.upper)          # one actuator block for all models
+    out = []
+    for label, ms, zs in (FIVE if five else MODEL_SET) + (CORNERS if corners else []):
+        ms = 1 + size * (np.asarray(ms, float) - 1)
+        p = replace(params, mass_scale=tuple(float(x) for x in
+                                             ms * np.asarray(params.mass_scale, float)),
+                    zeta=params.zeta * (1 + size * (zs - 1)))
+        out.append((label, E0 if p == params else
+                    etlf_problem(p, path=data_path, platform_fit=fit, Ka_bounds=bounds)))
+    return out

@@ -1,7 +1,7 @@
-"""Seeded problem generators for tests and comparison studies.
+"""Seeded benchmark plants and published examples, for tests, studies and users' own trials.
 
-They use ``numpy.random.Generator`` only (no global seed) and nothing of the
-code under test.
+The generators take a ``numpy.random.Generator`` (no global seed) and use nothing of the
+synthesis code, so that tests may check the methods on them.
 """
 
 import numpy as np
@@ -33,20 +33,6 @@ def random_stable(rng, n, m, p, zeta_min=1e-3, mag=1.0, feedthrough=False):
     C = sq * rng.standard_normal((p, n))
     D = mag * rng.standard_normal((p, m)) * 0.1 if feedthrough else np.zeros((p, m))
     return A, B, C, D
-
-
-def sigma_max_direct(A, B, C, D, w):
-    """σ_max(C (jωI - A)^{-1} B + D) by a dense complex solve."""
-    n = A.shape[0]
-    if not np.isfinite(w):
-        return np.linalg.norm(D, 2)
-    G = C @ np.linalg.solve(1j * w * np.eye(n) - A, B) + D
-    return np.linalg.norm(G, 2)
-
-
-def grid_max(A, B, C, D, wmin=1e-3, wmax=1e4, npts=20000, extra=()):
-    w = np.concatenate([np.logspace(np.log10(wmin), np.log10(wmax), npts), np.asarray(extra, float)])
-    return max(sigma_max_direct(A, B, C, D, x) for x in w)
 
 
 def random_plant(rng, n, nw=2, nu=1, nz=2, ny=1):
@@ -137,3 +123,21 @@ def robust_siso_design2():
     M, wb, A = 1.5, 10, 1e-4
     ws = (s / M ** 0.5 + wb) ** 2 / (s + wb * A) ** 2
     return ct.ss(ct.augw(g, ws, ct.tf(1, 1)))
+
+
+def third_order_mixed():
+    """``1/(s+1)³``: H2 of ``[d, n] → [y, 0.1 u]`` s.t. ``‖S‖∞ ≤ 1.5``, ``‖KS‖∞ ≤ 5`` (from r)."""
+    import control as ct
+    from h2hinf import H2, Hinf, Problem
+    G = ct.ss(ct.tf(1, [1, 3, 3, 1]))
+    A, B, C = np.asarray(G.A), np.asarray(G.B), np.asarray(G.C)
+    n = A.shape[0]
+    # inputs [d, n, r, u], outputs [y, 0.1u, e, u, e_meas]; e = r - y, measured e - 0.1 n
+    Bf = np.hstack([B, np.zeros((n, 2)), B])
+    Cf = np.vstack([C, np.zeros((1, n)), -C, np.zeros((1, n)), -C])
+    Df = np.array([[0, 0, 0, 0], [0, 0, 0, 0.1], [0, 0, 1, 0], [0, 0, 0, 1], [0, -0.1, 1, 0]], float)
+    P = ct.ss(A, Bf, Cf, Df, inputs=["d", "n", "r", "u"], outputs=["y", "zu", "e", "uks", "em"])
+    return Problem(P, 1, 1, objective=H2(["d", "n"], ["y", "zu"]),
+                   constraints=[Hinf("r", "e", bound=1.5, name="|S| <= 1.5"),
+                                Hinf("r", "uks", bound=5.0, name="|KS| <= 5")]), P
+
