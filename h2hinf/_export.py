@@ -43,8 +43,8 @@ def zpkdata(sys):
         raise ArgumentError(f"zpkdata takes a SISO system; got {C.shape[0]}×{B.shape[1]}")
     n = A.shape[0]
     # the zeros are invariant under state, input and output scaling; the pencil's eigenvalues
-    # are not accurate unless its blocks are of one size (ET-LF controller channels: gains of
-    # 1e8-1e13 m/V beside A ~ 1 gave zeros 2.7 % off in the response)
+    # are not accurate unless its blocks are of one size (gains decades away from A's scale
+    # move the computed zeros by percents), so the states are balanced first
     if n:
         d = balance_states(A, B, C)
         A, B, C = scale_states(d, A, B, C)

@@ -16,9 +16,9 @@ def lyap(F, M):
 
     Always in the non-transposed form ``T Y + Y T^T = -M̃ M̃^T`` (LAPACK dtrsyl with
     trana = 'N', tranb = 'T'): the observability Gramian is computed from the
-    Schur form of ``A^T``, not with trana = 'T' on that of ``A``, which lost every
-    digit on an observer-based ET-LF closed loop (cond(A) ~ 1e14) where this
-    form agrees with a frequency-domain LFT grid to 6 digits.
+    Schur form of ``A^T``, not with trana = 'T' on that of ``A``, which can lose every
+    digit on ill-conditioned closed loops (observer-based loops with cond(A) ~ 1e14) where
+    this form keeps them (checked against a frequency-domain grid in the tests).
     Returns ``(X, T)``.
     """
     T, Z = sla.schur(F, output="real", check_finite=False)
@@ -37,11 +37,11 @@ def lyap(F, M):
     X = (X + X.T) / 2
     # two steps of iterative refinement, the residual in extended precision, where the
     # diagonal of X spans more than eight decades (else skipped: ~3× the cost): the solve's
-    # backward error is eps·‖F‖‖X‖, and where X spans twenty decades (ET-LF loops: the
-    # mirror's variance 1e-20 of the upper stages') the small entries, and the norm and
-    # gradient that depend on them, jittered by 1e-4 relative between neighbouring points
-    # (a finite difference of the H2 objective changed sign with its step; refined, the
-    # gradient agrees with it to 1e-3, and the value with a dense grid to 1e-6)
+    # backward error is eps·‖F‖‖X‖, so where X spans many decades (one output's variance far
+    # below the others') its small entries, and the norm and gradient that depend on them,
+    # carry a relative error of eps·‖X‖/|x_ij| that differs between neighbouring points; the
+    # refinement restores them (tests/test_norms.py checks the value on a dense grid and
+    # the gradient by finite differences on such a system)
     dg = np.abs(np.diag(X))
     if not dg.size or dg.min() >= 1e-8 * dg.max():
         return X, T             # no entry near the rounding of the largest: nothing to regain

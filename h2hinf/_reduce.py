@@ -70,11 +70,11 @@ def _scaled_gramians(A, B, C, rounds=3):
     that makes ``diag P ≈ diag Q``, with its controllability and observability Gramians.
 
     The square-root method loses the Hankel singular values below ``eps·‖P‖·‖Q‖`` relative
-    to the Gramians' scale in the given coordinates, not to ``σ₁²``: on the ET-LF Riccati
-    controller ``diag P`` spans 1e-11 … 1e30, every σ below ~1e6 (of 5.5e14) was noise and no
-    truncation of it — not even the "similarity" keeping all 41 states — closed a stable loop.
-    Scaled so that ``P_ii = Q_ii`` (``d_i = (P_ii/Q_ii)^{1/4}``, after :func:`balance_states`),
-    the same σ are reproducible down to ~1e2 and the truncations keep the loop stable.
+    to the Gramians' scale in the given coordinates, not to ``σ₁²``: where ``diag P`` spans
+    tens of decades, the small σ are noise and a truncation (even one keeping every state)
+    may not close a stable loop.  Scaled so that ``P_ii = Q_ii``
+    (``d_i = (P_ii/Q_ii)^{1/4}``, after :func:`balance_states`), the σ are reproducible
+    down to ``eps·σ₁²``-level and the truncations keep the loop stable.
     """
     A, B, C = scale_states(balance_states(A, B, C), A, B, C)
     P, Q = lyap(A, B)[0], lyap(A.T, C.T)[0]
@@ -162,8 +162,7 @@ def balred(sys, order, method="truncate"):
     Lp, Lq, U, s, Vt = factors
     # Hankel singular values at rounding level are not states of the system: their balancing
     # directions are noise, and keeping them gave unstable models of stable systems whenever
-    # the order asked exceeded the minimal one (the ET-LF Riccati controller, 41 states,
-    # minimal 19: a pole at Re +1.5…+26 for every order 21–40)
+    # the order asked exceeded the minimal one, so the order is capped at the numerical one
     ks = min(ks, _numerical_order(s))
     Tl, Tr = _projection(*factors, ks)             # W^T, V with W^T V = I
     Ar, Br, Cr, Dr = Tl @ As @ Tr, Tl @ Bs, Cs @ Tr, D.copy()
@@ -240,9 +239,9 @@ def reduce_controller(problem, K, order, block_values=None):
 
     Notes
     -----
-    On the ET-LF seed (Riccati controller, 41 states, minimal 23) the lowest
-    truncation order meeting every requirement is 17 by :func:`balred` and 13
-    by this weighting.
+    The loop's weight keeps the states that the closed loop needs, not those of the
+    controller alone: the lowest order meeting a problem's goals is typically lower than
+    by :func:`balred` (compared in the ``conservatism`` study).
     """
     from ._plant import Plant
     from ._problem import controller_matrices
@@ -267,11 +266,10 @@ def reduce_controller(problem, K, order, block_values=None):
                             np.hstack([Cs_, Cu]), Dk)
 
     # the stable part in balanced coordinates first: its Gramians may span many decades in the
-    # given realisation (the ET-LF Riccati controller: 1e-44), and the weighted Gramians are then
-    # rounding.  Every state above rounding is kept — and more, while the loop closed with the
-    # pre-balanced controller is unstable: the ET-LF Riccati controller's Hankel singular values
-    # span 5e14 … 0.05 (16 decades, its tail at rounding), and dropping the states at 445 and 92
-    # (8e-13 and 2e-13 of the largest) left a pole at +19 rad/s in its 6e9-gain loop
+    # given realisation, and the weighted Gramians are then rounding.  Every state above
+    # rounding is kept — and more, while the loop closed with the pre-balanced controller is
+    # unstable: in a high-gain loop, states whose Hankel singular values are near rounding
+    # relative to the largest can still carry the loop's stability
     Acl = None
     if As.shape[0]:
         As, Bs, Cs, P, Q = _scaled_gramians(As, Bs, Cs)

@@ -36,7 +36,7 @@ __all__ = ["is_hurwitz", "stable_eigs"]
 _C = 10.0
 #: digits of the high-precision decision
 _DPS = 50
-#: largest order decided in high precision (mpmath's eig is pure Python: ~5 s at n = 40)
+#: largest order decided in high precision (mpmath's eig is pure Python, its cost grows as n³)
 _MP_MAX_N = 40
 #: margin of the last-resort decision, relative to each eigenvalue
 _REL = 1e-13
@@ -158,13 +158,13 @@ def is_hurwitz(A, balanced=False):
     if np.any(re > err):
         return False
     # undecided in double precision: a Lyapunov certificate (cheap, certain when found)
-    # before 50-digit eigenvalues (certain, ~0.5 s at n = 20, 5 s at n = 40)
+    # before 50-digit eigenvalues (certain, and far dearer)
     if _lyapunov_certificate(A):
         return True
     if n <= _MP_MAX_N:
         return _hurwitz_mp(A)
-    # too large for the 50-digit route (the ET-LF loops, n = 82: four-fold nearly coincident
-    # disturbance-filter poles with κ ~ 1e11 leave -28 ± 28j "undecided"): the computed signs,
+    # too large for the 50-digit route (e.g. nearly coincident poles of a cascade of equal
+    # filter sections, whose eigenvalue condition numbers reach 1e11): the computed signs,
     # said aloud
     # one text for all such systems, so that the warning is shown once per call site
     warnings.warn("stability decided from double-precision eigenvalues that rounding could move "

@@ -105,8 +105,8 @@ def as_abcd(sys, name="sys"):
 def tf_to_ss(sys):
     """A state-space realisation of a transfer function that does not depend on what is
     installed: SciPy's controllable canonical form for a SISO system (``ct.ss(tf)`` takes
-    SLICOT's TD04AD when slycot is installed and SciPy's otherwise — two realisations whose
-    different rounding moved the ET-LF design from order 10 to order 9), python-control's
+    SLICOT's TD04AD when slycot is installed and SciPy's otherwise — two realisations with
+    different rounding, so a result would depend on what is installed), python-control's
     conversion for MIMO."""
     if sys.ninputs == 1 and sys.noutputs == 1:
         return ct.tf2ss(sys, method="scipy")

@@ -23,8 +23,8 @@ SOLVER_STATUS = {
 
 
 #: options every SDP of the package is solved with, per solver, unless the caller sets them:
-#: Clarabel's KKT solver on one thread (faster at every size the cost-growth study measured,
-#: and no thread contention beside other work)
+#: Clarabel's KKT solver on one thread (no thread contention beside other work; the
+#: cost-growth study, docs/studies.rst, measures it against the default)
 SOLVER_DEFAULTS = {"CLARABEL": {"max_threads": 1}}
 #: and, for the synthesis LMIs, whose blocks are dense: no chordal decomposition (it splits
 #: them into overlapping cliques that cost more than they save; the sparse FI/FC bound

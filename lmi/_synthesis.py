@@ -137,8 +137,8 @@ class _Scaled:
         # goal j by g_j/√g_0.  One factor for all inputs keeps the goals' LMIs sharing the
         # same (X, Y): a per-goal input factor a_j (input_scales, times a_j in and 1/a_j out)
         # rescales the shared Lyapunov matrix by a_j² in goal j's LMI only — another
-        # sufficient condition, not the same problem (Scherer Ex. 7, H2 s.t. H∞ ≤ 15: 12.77
-        # instead of 11.4), so it is asked for (matched_input_scales), never implied
+        # sufficient condition, not the same problem (its bound may be higher or lower), so it
+        # is asked for (matched_input_scales), never implied
         r0 = np.sqrt(gs[0]) if split else 1.0
         a = np.ones(len(gs)) if input_scales is None else np.asarray(input_scales, float)
         for j, (iw, iz, wi, wo) in enumerate(problem.channels):
@@ -261,9 +261,8 @@ def _closed_loop_anchor(problem, K, goal_scales, input_scales=None):
     normalised inputs is the H2 certificate of that loop (SGC97, Sec. III):
     :math:`Y_0 = P_{11}`, :math:`X_0 = (P^{-1})_{11} = (P_{11} - P_{12}P_{22}^{-1}P_{21})^{-1}`
     (regularised at 1e-12 of its largest eigenvalue).  Where an inaccurate
-    solve's own ``(X, Y)`` is a poor anchor (ET-LF, pure H2: certificate 12.5,
-    its controller 0.946 against the optimum 0.840, and the refinement anchored
-    at that ``(X, Y)`` ended in a solver error), the certificate of the
+    solve's own ``(X, Y)`` is a poor anchor (a loose certificate far above its controller's
+    value, from which an anchored refinement may fail), the certificate of the
     controller it produced is consistent by construction.  Returns ``None``
     when the loop is unstable or a Lyapunov solve fails.
     """
@@ -313,9 +312,9 @@ def matched_input_scales(problem, tol=1e-9):
     parallel under any change of state coordinates, so the factor is
     coordinate-free.  ``a_j = 1`` elsewhere (and for the objective).
 
-    On ET-LF (``W_rob S`` from ``d`` [m] into ``y``, beside the sensing noise
-    ``ε/√2 = 7.07e-14`` m): ``a = 7.07e-14``; at ``a = 1`` every route of
-    :func:`synthesize` ends in a solver error.
+    For example a sensitivity constraint driven by an input ``d`` [m] that enters the
+    measurement beside a sensing noise of size ``ε`` gets ``a = ε``: its LMI block is then
+    of the objective's size, not decades away from it.
     """
     P = problem.plant
     cols = np.vstack([P.B1, P.D21])
@@ -367,9 +366,8 @@ def _objective_estimate(problem, reg=1e-8):
     """Cheap estimate of the objective's optimum: its value under an H2 controller.
 
     The controller is the (regularised) H2 Riccati design on the objective's
-    own channel — an upper bound of the full-order H∞ optimum, measured within
-    2.3× of it on seeded random plants — or ``1.0`` where that design fails
-    or does not stabilise.
+    own channel — an upper bound of the full-order H∞ optimum, used only to scale the
+    goals — or ``1.0`` where that design fails or does not stabilise.
     """
     P = problem.plant
     iw, iz, wi, wo = problem.channels[0]
@@ -779,7 +777,7 @@ def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj
         choice gives certificates, with another conservatism where goals share
         ``(X, Y)``.  ``"matched"`` (default, :func:`matched_input_scales`): a
         constraint whose inputs enter the plant where objective inputs enter
-        gets their size (ET-LF's ``W_rob S``: ``d`` scaled to the sensing noise);
+        gets their size (e.g. a disturbance scaled to the sensing noise beside it);
         ``"none"``: all ones; or one positive factor per goal (every solve's).
         ``"matched"`` adds one first solve with those factors beside the plain
         one; the better verified of the two leads the refinement, and the
@@ -1038,8 +1036,8 @@ class _Ladder:
         first = run("riccati-anchor" if T1 is not None else "balanced", T1, gs)
         # constraints whose inputs enter where the objective's do: the same solve with their inputs
         # at the objective's size (matched_input_scales), another sufficient condition; the better
-        # verified one leads.  ET-LF's W_rob S: a solver error at 1, verified at the matched
-        # factor; 1/(s+1)³ with S and KS: optimal at 1, infeasible_inaccurate matched
+        # verified one leads (either may fail where the other solves: the tests hold a case of
+        # each)
         matched = run("matched-inputs", T1, gs, input_scales=a_extra) if a_extra is not None else None
         lead = first
         if matched is not None and matched.success and (
@@ -1106,7 +1104,6 @@ class _Ladder:
                 # is feasible for every stabilisable, detectable plant (checked above; a large
                 # enough bound admits any stabilising controller),
                 # so a solver's infeasibility certificate here is a numerical failure, not a proof
-                # (ET-LF, pure H2 with a diagonal Riccati state scaling: Clarabel 'infeasible')
                 best.status = NUMERICAL_ERROR
                 best.message = (f"the solver reported '{best.solver_status}', but with one goal and "
                                 "no pole region the LMI is feasible for every stabilisable and "
@@ -1149,14 +1146,7 @@ def _attempt(problem, goals, *, goal_scales, T, regions, margin, slack, conditio
     """
     S = _Scaled(problem, goal_scales, T, scale, split, input_scales)
     t_setup = time.perf_counter()
-    dx = dy = None
-    if lyap is not None and S.n:
-        Wi = np.linalg.inv(S.W)
-        xs = np.abs(np.einsum("ij,jk,ki->i", S.W.T, lyap[0], S.W))
-        ys = np.abs(np.einsum("ij,jk,ki->i", Wi, lyap[1], Wi.T))
-        if np.all(np.isfinite(xs)) and np.all(np.isfinite(ys)) and xs.max() > 0 and ys.max() > 0:
-            dx = np.sqrt(np.maximum(xs, 1e-12 * xs.max()))
-            dy = np.sqrt(np.maximum(ys, 1e-12 * ys.max()))
+    dx, dy = _anchor_scales(S, lyap)
     lmi = _LMI(S, goals, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
     cvx = cp.Problem(cp.Minimize(lmi.t), lmi.constraints)
     setup_time = time.perf_counter() - t_setup
@@ -1171,33 +1161,10 @@ def _attempt(problem, goals, *, goal_scales, T, regions, margin, slack, conditio
     t_opt = float(lmi.t.value)
     v, solved = lmi.values(), lmi
     if condition and S.n:
-        # conditioning solve: objective within slack, maximise β
-        beta = cp.Variable(name="beta2")
         lmi2 = _LMI(S, goals, regions, margin, max_norm, eliminate=eliminate, dx=dx, dy=dy)
-        cons2 = [c for c in lmi2.constraints[1:]] + [
-            _sym(cp.bmat([[lmi2.Y, beta * lmi2.J], [beta * lmi2.J, lmi2.X]]))
-            >> _margins(margin)[1] * np.eye(2 * S.n),
-            lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0], beta >= 1, beta <= 1e3]
-        cvx2 = cp.Problem(cp.Maximize(beta), cons2)
-        st2, raw2, t2 = solve(cvx2, solver, options, verbose, dense=True)
-        res.solve_time += t2
-        if st2 not in (OPTIMAL, OPTIMAL_INACCURATE):
-            # the same within slack, maximising λ_min([[Y, J], [J, X]]) instead (β ≥ 1 and
-            # β ≤ 1e3 failed: Clarabel's numerical error at its first iterate)
-            beta = cp.Variable(name="lambda2")
-            cons2 = [c for c in lmi2.constraints[1:]] + [
-                _sym(lmi2.XX) >> beta * np.eye(2 * S.n), beta >= _margins(margin)[1],
-                lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0]]
-            st2, raw2, t2 = solve(cp.Problem(cp.Maximize(beta), cons2), solver, options,
-                                  verbose, dense=True)
-            res.solve_time += t2
-        if st2 in (OPTIMAL, OPTIMAL_INACCURATE) and lmi2.X.value is not None:
+        if _conditioning_solve(lmi2, S, margin, slack, t_opt, solver, options, verbose, res):
             v, solved = lmi2.values(), lmi2
             t_opt = max(float(lmi2.t.value), t_opt)
-            res.beta = float(beta.value)
-            if st2 == OPTIMAL_INACCURATE:
-                res.status = OPTIMAL_INACCURATE
-        res.conditioning_status = raw2
     v["Nh"] = _project_feedthrough(S, goals, v["Nh"])
     res.X, res.Y = S.physical_lyapunov(v["X"], v["Y"])
     # the coupling block's smallest eigenvalue in the solve's coordinates: at its margin,
@@ -1207,7 +1174,62 @@ def _attempt(problem, goals, *, goal_scales, T, regions, margin, slack, conditio
         if S.n else 0.0
     bounds = [np.sqrt(max(t_opt, 0.0)) / S.goal_scale[0]] + [g.bound for g in problem.goals[1:]]
     res.bounds = bounds
-    # two reconstructions of one LMI solution: the better verified controller is kept
+    best = _best_reconstruction(problem, S, v, regions, bounds)
+    res.cond_I_minus_XY, res.reconstruction = best["cond"], best["how"]
+    _verdict(res, problem, best, bounds, raw)
+    return res
+
+
+def _anchor_scales(S, lyap):
+    """``(dx, dy)`` of an anchored solve (:class:`_LMI`): the square roots of the diagonals of
+    the certificate ``lyap = (X0, Y0)`` in the solve's coordinates; ``(None, None)`` without
+    one (or where it is not finite and positive)."""
+    if lyap is None or not S.n:
+        return None, None
+    Wi = np.linalg.inv(S.W)
+    xs = np.abs(np.einsum("ij,jk,ki->i", S.W.T, lyap[0], S.W))
+    ys = np.abs(np.einsum("ij,jk,ki->i", Wi, lyap[1], Wi.T))
+    if np.all(np.isfinite(xs)) and np.all(np.isfinite(ys)) and xs.max() > 0 and ys.max() > 0:
+        return np.sqrt(np.maximum(xs, 1e-12 * xs.max())), np.sqrt(np.maximum(ys, 1e-12 * ys.max()))
+    return None, None
+
+
+def _conditioning_solve(lmi2, S, margin, slack, t_opt, solver, options, verbose, res):
+    """The conditioning solve on the fresh LMI ``lmi2``: the objective within ``slack`` of
+    ``t_opt``, β maximised in ``[[Y, βJ], [βJ, X]] ≻ 0`` (``I − XY`` away from singular), or
+    λ_min of the coupling block where that fails.  True where it solved (``res.beta`` and
+    the solve time and status updated)."""
+    beta = cp.Variable(name="beta2")
+    cons2 = [c for c in lmi2.constraints[1:]] + [
+        _sym(cp.bmat([[lmi2.Y, beta * lmi2.J], [beta * lmi2.J, lmi2.X]]))
+        >> _margins(margin)[1] * np.eye(2 * S.n),
+        lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0], beta >= 1, beta <= 1e3]
+    st2, raw2, t2 = solve(cp.Problem(cp.Maximize(beta), cons2), solver, options, verbose,
+                          dense=True)
+    res.solve_time += t2
+    if st2 not in (OPTIMAL, OPTIMAL_INACCURATE):
+        # the same within slack, maximising λ_min([[Y, J], [J, X]]) instead (β ≥ 1 and
+        # β ≤ 1e3 failed: Clarabel's numerical error at its first iterate)
+        beta = cp.Variable(name="lambda2")
+        cons2 = [c for c in lmi2.constraints[1:]] + [
+            _sym(lmi2.XX) >> beta * np.eye(2 * S.n), beta >= _margins(margin)[1],
+            lmi2.t <= (1 + slack) * t_opt + _margins(margin)[0]]
+        st2, raw2, t2 = solve(cp.Problem(cp.Maximize(beta), cons2), solver, options,
+                              verbose, dense=True)
+        res.solve_time += t2
+    res.conditioning_status = raw2
+    if st2 in (OPTIMAL, OPTIMAL_INACCURATE) and lmi2.X.value is not None:
+        res.beta = float(beta.value)
+        if st2 == OPTIMAL_INACCURATE:
+            res.status = OPTIMAL_INACCURATE
+        return True
+    return False
+
+
+def _best_reconstruction(problem, S, v, regions, bounds):
+    """Both reconstructions of one LMI solution (eq. (27) by SVD and balanced), each
+    evaluated on the plant; the better is kept: verified before unverified before failed,
+    then the lower objective."""
     best = None
     for how in ("svd", "balanced"):
         Kt, cond = _reconstruct(S, v, how)
@@ -1226,16 +1248,21 @@ def _attempt(problem, goals, *, goal_scales, T, regions, margin, slack, conditio
                         rank=(grade, ev["values"][0] if grade < 2 else np.inf))
         if best is None or cand["rank"] < best["rank"]:
             best = cand
+    return best
+
+
+def _verdict(res, problem, best, bounds, raw):
+    """The status and message of an attempt from its kept reconstruction ``best``: a
+    certificate only where every achieved value is at or below its bound, without
+    tolerance."""
     cond = best["cond"]
-    res.cond_I_minus_XY, res.reconstruction = cond, best["how"]
     if best["K"] is None:
         res.status = UNSTABLE
         res.message = (f"LMI {raw} but the controller reconstruction overflowed "
                        f"(cond(I - XY) = {cond:.1e})")
-        return res
+        return
     res.K, ev, outside, within = best["K"], best["ev"], best["outside"], best["within"]
     res.values, res.stable = ev["values"], ev["stable"]
-    # a certificate: every achieved value at or below its bound, without tolerance
     if not ev["stable"]:
         res.status = UNSTABLE
         res.message = (f"LMI {raw} but the reconstructed controller does not stabilise "
@@ -1263,7 +1290,6 @@ def _attempt(problem, goals, *, goal_scales, T, regions, margin, slack, conditio
         res.message = (f"LMI {raw}; controller verified: closed loop stable, every goal "
                        "at or below its certified bound")
     res.within_bounds = within
-    return res
 
 
 #: first and smallest trust radius of an anchored refinement step (:func:`synthesize`'s

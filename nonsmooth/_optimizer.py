@@ -86,11 +86,10 @@ def _simplex_qp(M, v, tol=1e-12):
         return np.ones(1)
     M = 0.5 * (M + M.T)
     s = np.sqrt(np.maximum(np.diag(M), 0.0))
-    # pieces whose gradient vanishes (‖g‖ ≤ 1e-12 of the largest; a constraint these
-    # variables do not move: 7e-26 against 9e3 on the ET-LF loop) keep the largest scale:
-    # scaled by their own, u = v/s and a = 1/s reached 1e24 and the active set never let
-    # the informative pieces in (λ on the constant piece alone, d = 0, "converged" at
-    # 1e3× the optimum)
+    # pieces whose gradient vanishes (‖g‖ ≤ 1e-12 of the largest: a constraint these
+    # variables do not move) keep the largest scale: scaled by their own, u = v/s and
+    # a = 1/s become huge and the active set never lets the informative pieces in (λ on the
+    # constant piece alone, d = 0, a false "converged")
     s = np.where(s > 1e-12 * s.max(), s, max(s.max(), 1.0))
     C = M / s[:, None] / s[None, :]
     ev, V = np.linalg.eigh(C)
@@ -156,8 +155,7 @@ def _tangent_qp(Hinv, G, v):
         Z = G / c
     else:
         try:
-            # B⁻¹ = R Rᵀ (Cholesky, a third of eigh's cost on the ~400 × 400 B⁻¹ of an
-            # order-18 ET-LF tune): Z = Rᵀ G
+            # B⁻¹ = R Rᵀ (Cholesky, cheaper than eigh): Z = Rᵀ G
             Z = np.linalg.cholesky(Hinv).T @ (G / c)
         except np.linalg.LinAlgError:
             w, U = np.linalg.eigh(Hinv)          # not numerically PD: clip its eigenvalues
@@ -234,6 +232,59 @@ def _better(Ea, Eb):
     if fa != fb:
         return fa
     return Ea.f < Eb.f if fa else Ea.cmax < Eb.cmax
+
+def _metric(Hinv, prev, G, v):
+    """The inverse Hessian of this step and the tangent program's multipliers under it.
+
+    On a (re)start (``prev`` None) the identity, scaled so that the first step moves x by
+    ~0.1; else the BFGS update of ``Hinv`` with the last step ``s`` and the change of the
+    aggregate gradient, where its curvature ``s·y`` is positive.
+    """
+    n = Hinv.shape[0]
+    if prev is None:
+        lam = _tangent_qp(None, G, v)
+        ga = G @ lam
+        ga_max = np.max(np.abs(ga)) if ga.size else 0.0
+        gn = ga_max * np.linalg.norm(ga / ga_max) if ga_max > 0 else 0.0   # no overflow
+        Hinv = np.eye(n) * (0.1 / gn if gn > 0 else 1.0)
+    lam = _tangent_qp(Hinv, G, v)
+    if prev is not None:                     # BFGS update of the inverse Hessian
+        s, g_old = prev
+        yk = G @ lam - g_old
+        sy = s @ yk
+        if sy > 1e-12 * np.linalg.norm(s) * np.linalg.norm(yk):
+            rho = 1.0 / sy
+            V = np.eye(n) - rho * np.outer(s, yk)
+            Hinv = V @ Hinv @ V.T + rho * np.outer(s, s)
+            Hinv = 0.5 * (Hinv + Hinv.T)
+            lam = _tangent_qp(Hinv, G, v)
+    return Hinv, lam
+
+
+def _armijo_search(evaluate, x, d, E, theta, f_ref, mu, lower, upper, max_backtracks):
+    r"""Backtracking along ``d`` from ``x`` until the Armijo test
+    :math:`F(y, x) \le 10^{-4} t \theta` holds on the full values of ``y``.
+
+    Returns ``(y, E_y, t, evaluations)``; ``y`` is None where ``max_backtracks`` halvings
+    found no such point.
+    """
+    t, nfev = 1.0, 0
+    cp_x = max(E.cmax, 0.0)
+    for _ in range(max_backtracks):
+        y = np.clip(x + t * d, lower, upper)
+        thr = 1e-4 * t * theta               # Armijo: F(y, x) <= thr, F as in _F
+        Ey = evaluate(y, False, reject=(E.f + f_ref * (thr + mu * cp_x), cp_x + thr))
+        nfev += 1
+        if Ey.accepted or _F(Ey, E, f_ref, mu) <= thr:
+            # the test again on the full values (with the pieces the next step needs):
+            # an early acceptance that the values do not confirm is a backtrack
+            Ey = evaluate(y, True)
+            nfev += 1
+            if Ey.ok and _F(Ey, E, f_ref, mu) <= thr:
+                return y, Ey, t, nfev
+        t *= 0.5
+    return None, None, t, nfev
+
 
 
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
@@ -325,26 +376,7 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
                 status, message, convergence = "converged", "no active pieces", "stationary"
                 stationarity = 0.0
             break
-        if prev is None:
-            # (re)start: scale the identity so that the first step moves x by ~0.1
-            lam = _tangent_qp(None, G, v)
-            ga = G @ lam
-            ga_max = np.max(np.abs(ga)) if ga.size else 0.0
-            gn = ga_max * np.linalg.norm(ga / ga_max) if ga_max > 0 else 0.0   # no overflow
-            Hinv = np.eye(n) * (0.1 / gn if gn > 0 else 1.0)
-        lam = _tangent_qp(Hinv, G, v)
-        g_agg = G @ lam
-        if prev is not None:                     # BFGS update of the inverse Hessian
-            s, g_old = prev
-            yk = g_agg - g_old
-            sy = s @ yk
-            if sy > 1e-12 * np.linalg.norm(s) * np.linalg.norm(yk):
-                rho = 1.0 / sy
-                V = np.eye(n) - rho * np.outer(s, yk)
-                Hinv = V @ Hinv @ V.T + rho * np.outer(s, s)
-                Hinv = 0.5 * (Hinv + Hinv.T)
-                lam = _tangent_qp(Hinv, G, v)
-                g_agg = G @ lam
+        Hinv, lam = _metric(Hinv, prev, G, v)
         d, lam = _box_direction(Hinv, G, v, lam, x, lower, upper)
         g_agg = G @ lam
         Gd = G.T @ d if G.size else np.zeros(0)
@@ -373,24 +405,10 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             status, message, convergence = "converged", (
                 f"stationary: predicted decrease {-theta:.2e} ≤ tol {tol:.1e}"), "stationary"
             break
-        t = 1.0
-        accepted = False
-        cp_x = max(E.cmax, 0.0)
-        for _ in range(max_backtracks):
-            y = np.clip(x + t * d, lower, upper)
-            thr = 1e-4 * t * theta               # Armijo: F(y, x) <= thr, F as in _F
-            Ey = evaluate(y, False, reject=(E.f + f_ref * (thr + mu * cp_x), cp_x + thr))
-            nfev += 1
-            if Ey.accepted or _F(Ey, E, f_ref, mu) <= thr:
-                # the test again on the full values (with the pieces the next step needs):
-                # an early acceptance that the values do not confirm is a backtrack
-                Ey = evaluate(y, True)
-                nfev += 1
-                if Ey.ok and _F(Ey, E, f_ref, mu) <= thr:
-                    accepted = True
-                    break
-            t *= 0.5
-        if not accepted:
+        y, Ey, t, evals = _armijo_search(evaluate, x, d, E, theta, f_ref, mu, lower, upper,
+                                         max_backtracks)
+        nfev += evals
+        if y is None:
             if prev is not None:
                 Hinv = np.eye(n)        # curvature model failed: retry steepest descent
                 prev = None

@@ -25,7 +25,7 @@ LMI full order → weighted reduction → fixed-order tune → order search, for
 
 A requirement beyond the problem's goals (a check against measured data, a sampled-loop
 test) is ``accept``; a closed-form step after each tune (a flat direction the tuner does not
-see, such as the actuator scaling of :func:`compare.etlf.balance_actuators`) is ``polish``.
+see, such as the actuator scaling of :func:`h2hinf.models.etlf_design.balance_actuators`) is ``polish``.
 """
 
 import time
@@ -157,242 +157,278 @@ def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40,
     """
     if not isinstance(problem, Problem):
         raise H2HinfError(f"design_search takes an h2hinf.Problem; got {type(problem).__name__}")
-    order = check_int(order, "order", low=1, allow_none=True)
-    maxiter = check_int(maxiter, "maxiter", low=1)
-    search_maxiter = check_int(search_maxiter, "search_maxiter", low=1)
-    retry = check_int(retry, "retry", low=0)
-    climb = check_int(climb, "climb", low=0)
-    skip = check_int(skip, "skip", low=0)
-    n_jobs = check_int(n_jobs, "n_jobs", low=1)
-    ftol = check_float(ftol, "ftol", low=0.0)
+    opts = dict(order=check_int(order, "order", low=1, allow_none=True),
+                maxiter=check_int(maxiter, "maxiter", low=1),
+                search_maxiter=check_int(search_maxiter, "search_maxiter", low=1),
+                retry=check_int(retry, "retry", low=0), climb=check_int(climb, "climb", low=0),
+                skip=check_int(skip, "skip", low=0), n_jobs=check_int(n_jobs, "n_jobs", low=1),
+                ftol=check_float(ftol, "ftol", low=0.0), seed=seed, accept=accept,
+                polish=polish, say=progress or (lambda s: None))
     if margin and tune_options.get("target") is None:
         raise H2HinfError("design_search(margin=True) holds the objective at its target: give "
                           "target=... (a tune option)")
-    say = progress or (lambda s: None)
-    times = {}
-    t0 = time.perf_counter()
-    source = "given"
     if start is None:
         raise H2HinfError("design_search needs a full-order start: pass start=lmi.synthesize("
                           "problem) (verified), a Riccati controller, or any stabilising "
                           "controller")
-    if isinstance(start, SynthesisResult) and "attempts" in start and start.get("success"):
-        source = "lmi"
-    if isinstance(start, SynthesisResult):
-        blocks0 = start.get("blocks") or {}
-        K_full = start.K
-    else:
-        blocks0, K_full = {}, start
-    blocks_full = [np.asarray(blocks0.get(b.name, b.initial), float) for b in problem.blocks]
-    bv = blocks_full or None
-    P0 = problem.with_blocks(blocks_full) if problem.blocks else problem
+    search = _Search(problem, start, tune_options, **opts)
+    t0 = time.perf_counter()
+    search.lowest_admissible_reduction()
+    search.times["start"] = time.perf_counter() - t0
+    search.say_reduction()
+    t0 = time.perf_counter()
+    k, rk, met = search.first_order()
+    search.descend(k, rk, met)
+    korder, res, good = search.chosen()
+    res = search.finished(korder, res, good, margin)
+    search.times["tune"] = time.perf_counter() - t0
+    return search.result(korder, res, bool(good))
 
-    def reduced(K, blocks, k):
+
+class _Search:
+    """The state and the steps of :func:`design_search` (stages 2–5 of the module's list):
+    the problem, the full-order start, the decay floor, the tunes' records and the chain of
+    ``(order, result, met)`` of the order search."""
+
+    def __init__(self, problem, start, tune_options, *, order, maxiter, search_maxiter, retry,
+                 climb, skip, n_jobs, ftol, seed, accept, polish, say):
+        self.problem, self.order, self.maxiter = problem, order, maxiter
+        self.search_maxiter, self.retry, self.climb, self.skip = search_maxiter, retry, climb, skip
+        self.n_jobs, self.ftol, self.seed, self.accept, self.polish = n_jobs, ftol, seed, accept, polish
+        self.say, self.times, self.records, self.chain = say, {}, [], []
+        self.source = "given"
+        if isinstance(start, SynthesisResult) and "attempts" in start and start.get("success"):
+            self.source = "lmi"
+        if isinstance(start, SynthesisResult):
+            blocks0, self.K_full = start.get("blocks") or {}, start.K
+        else:
+            blocks0, self.K_full = {}, start
+        blocks_full = [np.asarray(blocks0.get(b.name, b.initial), float) for b in problem.blocks]
+        self.bv = blocks_full or None
+        self.P0 = problem.with_blocks(blocks_full) if problem.blocks else problem
+        # the tune's decay floor (its min_decay and the problem's own region, the stricter);
+        # the deprecated max_abscissa is converted once, here
+        a = _decay_floor_of(tune_options.pop("min_decay", DEFAULT_MIN_DECAY),
+                            tune_options.pop("max_abscissa", _UNSET), "design_search")
+        tune_options["min_decay"] = None if a is None else -a
+        self.tune_options = tune_options
+        self.floor = _decay_floor(problem, a)
+        self.top = None                 # the order the downward search starts from
+
+    # -- stage 2: the reduction ------------------------------------------------------------
+    def reduced(self, K, blocks, k):
         try:
-            return reduce_controller(problem, K, k, block_values=blocks or None)
+            return reduce_controller(self.problem, K, k, block_values=blocks or None)
         except H2HinfError:
             return None
 
-    # the tune's decay floor (its min_decay and the problem's own region, the stricter); the
-    # deprecated max_abscissa is converted once, here
-    a = _decay_floor_of(tune_options.pop("min_decay", DEFAULT_MIN_DECAY),
-                        tune_options.pop("max_abscissa", _UNSET), "design_search")
-    tune_options["min_decay"] = None if a is None else -a
-    floor = _decay_floor(problem, a)
-
-    def admissible(ev):
+    def admissible(self, ev):
         # every goal met and every movable pole on the floor: a tune from it starts feasible
-        return ev["feasible"] and (floor is None or ev["abscissa"] <= floor)
+        return ev["feasible"] and (self.floor is None or ev["abscissa"] <= self.floor)
 
-    def near(ev):
+    def near(self, ev):
         # stable, each constraint within _JUMP_TOL of its bound and the poles within _JUMP_TOL
         # of the floor: a start a tune repairs in a few steps
         if not ev["stable"] or not np.isfinite(ev["values"][0]):
             return False
         ok = all(ev["values"][j] <= (1 + _JUMP_TOL) * g.bound
-                 for j, g in enumerate(problem.goals) if j > 0)
-        return ok and (floor is None or ev["abscissa"] <= (1 - _JUMP_TOL) * floor)
+                 for j, g in enumerate(self.problem.goals) if j > 0)
+        return ok and (self.floor is None or ev["abscissa"] <= (1 - _JUMP_TOL) * self.floor)
 
-    k_min = K_start = None
-    on_floor = False
-    first_goals = None               # the lowest order meeting the goals, the floor aside
-    for k in range(1, K_full.nstates + 1):
-        Kr = reduced(K_full, bv, k)
-        if Kr is None:
-            continue
-        ev = P0.evaluate(Kr)
-        if ev["feasible"] and first_goals is None:
-            first_goals = (k, Kr)
-        if admissible(ev):
-            k_min, K_start, on_floor = k, Kr, True
-            break
-    if k_min is None and first_goals is not None:
-        k_min, K_start = first_goals
-    if k_min is None:                       # no reduction meets every goal: the full order
-        k_min = K_full.nstates
-        K_start = reduced(K_full, bv, k_min)
-        if K_start is None:
-            K_start = balred(K_full, k_min)
-    times["start"] = time.perf_counter() - t0
-    say(f"[reduce] full-order start ({K_full.nstates} states) reduced to {k_min}: the lowest "
-        f"order whose weighted truncation meets every goal"
-        + (" and the decay floor" if on_floor else " (none meets the decay floor too)")
-        + f" ({times['start']:.1f} s)")
+    def lowest_admissible_reduction(self):
+        """``k_min`` and ``K_start``: the lowest order whose weighted truncation meets every
+        goal and the floor (every goal alone where none meets the floor; else full order)."""
+        K_full, bv = self.K_full, self.bv
+        k_min = K_start = None
+        self.on_floor = False
+        first_goals = None               # the lowest order meeting the goals, the floor aside
+        for k in range(1, K_full.nstates + 1):
+            Kr = self.reduced(K_full, bv, k)
+            if Kr is None:
+                continue
+            ev = self.P0.evaluate(Kr)
+            if ev["feasible"] and first_goals is None:
+                first_goals = (k, Kr)
+            if self.admissible(ev):
+                k_min, K_start, self.on_floor = k, Kr, True
+                break
+        if k_min is None and first_goals is not None:
+            k_min, K_start = first_goals
+        if k_min is None:                       # no reduction meets every goal: the full order
+            k_min = K_full.nstates
+            K_start = self.reduced(K_full, bv, k_min)
+            if K_start is None:
+                K_start = balred(K_full, k_min)
+        self.k_min, self.K_start, self.top = k_min, K_start, k_min
 
-    t0 = time.perf_counter()
-    records = []
+    def say_reduction(self):
+        self.say(f"[reduce] full-order start ({self.K_full.nstates} states) reduced to "
+                 f"{self.k_min}: the lowest order whose weighted truncation meets every goal"
+                 + (" and the decay floor" if self.on_floor
+                    else " (none meets the decay floor too)")
+                 + f" ({self.times['start']:.1f} s)")
 
-    def record(k, label, budget, out):
+    # -- stage 3: one tune, recorded -------------------------------------------------------
+    def record(self, k, label, budget, out):
         r, met, seconds = out
-        records.append({"order": k, "start": label, "status": r.status,
-                        "convergence": r.get("convergence"),
-                        "stationarity": float(r.get("stationarity", np.nan)),
-                        "values": [float(v) for v in r.values], "nit": int(r.nit),
-                        "maxiter": budget, "seconds": seconds,
-                        "requirements_met": met})
-        say(f"[tune] order {k} from {label}: {r.status}"
-            + (f" ({r.convergence})" if r.get("convergence") else "")
-            + f", {r.nit} iterations, objective {r.values[0]:.4g}, every requirement met: {met} "
-              f"({seconds:.1f} s)")
+        self.records.append({"order": k, "start": label, "status": r.status,
+                             "convergence": r.get("convergence"),
+                             "stationarity": float(r.get("stationarity", np.nan)),
+                             "values": [float(v) for v in r.values], "nit": int(r.nit),
+                             "maxiter": budget, "seconds": seconds,
+                             "requirements_met": met})
+        self.say(f"[tune] order {k} from {label}: {r.status}"
+                 + (f" ({r.convergence})" if r.get("convergence") else "")
+                 + f", {r.nit} iterations, objective {r.values[0]:.4g}, every requirement met: "
+                   f"{met} ({seconds:.1f} s)")
         return r, met
 
-    def task(k, K0, blocks, budget, realization, options=tune_options):
-        return (problem, k, K0, blocks, budget, realization, seed, ftol, options, polish,
-                accept)
+    def task(self, k, K0, blocks, budget, realization, options=None):
+        return (self.problem, k, K0, blocks, budget, realization, self.seed, self.ftol,
+                self.tune_options if options is None else options, self.polish, self.accept)
 
-    def run(k, K0, blocks, budget, label, realization="modal", options=tune_options):
-        return record(k, label, budget,
-                      _tune_task(*task(k, K0, blocks, budget, realization, options)))
+    def run(self, k, K0, blocks, budget, label, realization="modal", options=None):
+        return self.record(k, label, budget,
+                           _tune_task(*self.task(k, K0, blocks, budget, realization, options)))
 
-    chain = []                     # (order, result, met)
-    top = [k_min]                  # the order the downward search starts from
-
-    def alternatives(k, failed, K_k, bl_k):
+    # -- stage 4: the order search ---------------------------------------------------------
+    def alternatives(self, k, failed, K_k, bl_k):
         """Other starts of a failed order: the same start with a larger budget, the same start
         in its given coordinates, the higher orders' designs and the full-order start, each
         reduced to ``k`` (at most ``retry``)."""
-        out = []
+        out, budget = [], self.search_maxiter
         if failed.status != "unstable" and failed.get("convergence") is None:
             # (a tune that stopped on its stationarity test ends there again)
-            out.append((K_k, bl_k, 2 * search_maxiter, "the same start, a larger budget",
-                        "modal"))
-        out.append((K_k, bl_k, 2 * search_maxiter,
-                    "the same start in its given coordinates", "given"))
-        parents = [(r.K, _blocks_list(problem, r.blocks), kk) for kk, r, m in reversed(chain)
-                   if m][1:]
+            out.append((K_k, bl_k, 2 * budget, "the same start, a larger budget", "modal"))
+        out.append((K_k, bl_k, 2 * budget, "the same start in its given coordinates", "given"))
+        parents = [(r.K, _blocks_list(self.problem, r.blocks), kk)
+                   for kk, r, m in reversed(self.chain) if m][1:]
         for Kp, blp, kk in parents:
-            Kr = reduced(Kp, blp, k)
+            Kr = self.reduced(Kp, blp, k)
             if Kr is not None:
-                out.append((Kr, blp, search_maxiter, f"the order-{kk} design reduced", "modal"))
-        if k < top[0]:
-            Kr = reduced(K_full, bv, k)
+                out.append((Kr, blp, budget, f"the order-{kk} design reduced", "modal"))
+        if k < self.top:
+            Kr = self.reduced(self.K_full, self.bv, k)
             if Kr is not None:
-                out.append((Kr, bv, search_maxiter, "the full-order start reduced", "modal"))
-        return out[:retry]
+                out.append((Kr, self.bv, budget, "the full-order start reduced", "modal"))
+        return out[:self.retry]
 
-    def attempt(k, K_k, bl_k, label):
-        rk, met = run(k, K_k, bl_k, search_maxiter, label)
+    def attempt(self, k, K_k, bl_k, label):
+        """The tune of order ``k`` from ``K_k``, and where it fails the alternatives in list
+        order, ``n_jobs`` at a time: the first that meets every requirement is taken, as one
+        at a time would (the outcome does not depend on ``n_jobs``)."""
+        rk, met = self.run(k, K_k, bl_k, self.search_maxiter, label)
         if met:
             return rk, met
-        alts = alternatives(k, rk, K_k, bl_k)
-        # the alternatives in list order, n_jobs at a time: the first that meets every
-        # requirement is taken, as one at a time would (the outcome does not depend on n_jobs)
-        for i in range(0, len(alts), n_jobs):
-            batch = alts[i:i + n_jobs]
-            tasks = [task(k, K_alt, bl_alt, budget, real)
+        alts = self.alternatives(k, rk, K_k, bl_k)
+        for i in range(0, len(alts), self.n_jobs):
+            batch = alts[i:i + self.n_jobs]
+            tasks = [self.task(k, K_alt, bl_alt, budget, real)
                      for K_alt, bl_alt, budget, lab, real in batch]
             outs = _parallel(tasks) if len(tasks) > 1 else [_tune_task(*tasks[0])]
             for (K_alt, bl_alt, budget, lab, real), out in zip(batch, outs):
-                r2, m2 = record(k, lab, budget, out)
+                r2, m2 = self.record(k, lab, budget, out)
                 if m2:
                     return r2, m2
         return rk, met
 
-    # the first order: k_min, or up to `climb` orders above it (the full-order start reduced to
-    # each) where no start at k_min meets every requirement
-    k, K_k, label = k_min, K_start, "the reduced full-order start"
-    first = None                   # the k_min attempt: the result where nothing is met
-    while True:
-        rk, met = attempt(k, K_k, bv, label)
-        first = first or (k, rk)
-        if met or k >= min(K_full.nstates, k_min + climb):
-            break
-        k += 1
-        K_k = reduced(K_full, bv, k)
-        if K_k is None:
-            break
-        label, top[0] = "the full-order start reduced", k
-    chain.append((k, rk, met))
-    # the order search: the lowest met design, reduced, starts each lower order's tune; an order
-    # at which no start meets every requirement does not end the search while fewer than
-    # `skip` orders in a row have failed (an order below may still be met)
-    last, fails, jump = (k, rk), 0, True
-    floor_k = 1 if order is None else order
-    while met and k > floor_k:
-        kb, rb = last
-        bl = _blocks_list(problem, rb.blocks)
-        Pb = problem.with_blocks(bl) if problem.blocks else problem
-        # the next step: the lowest order to which the last met design reduces to a start
-        # near admissible (every constraint and the floor within _JUMP_TOL); else one order down
-        k_next, K_next, jumped = k - 1, None, False
-        if jump and fails == 0:
-            for kk in range(floor_k, k - 1):
-                Kr = reduced(rb.K, bl, kk)
-                if Kr is not None and near(Pb.evaluate(Kr)):
-                    k_next, K_next, jumped = kk, Kr, True
-                    break
-        if K_next is None:
-            K_next = reduced(rb.K, bl, k_next)
-        if K_next is None:
-            break
-        k = k_next
-        rk_, met_ = attempt(k, K_next, bl, f"the order-{kb} design reduced")
-        chain.append((k, rk_, met_))
-        if met_:
-            last, fails, jump = (k, rk_), 0, True
-        elif jumped:
-            # a jump that failed: the orders between are still open, one at a time from the
-            # last met design
-            k, jump = kb, False
-        else:
-            fails += 1
-            if fails > skip:
+    def first_order(self):
+        """The first order: ``k_min``, or up to ``climb`` orders above it (the full-order
+        start reduced to each) where no start at ``k_min`` meets every requirement."""
+        k, K_k, label = self.k_min, self.K_start, "the reduced full-order start"
+        self.first = None              # the k_min attempt: the result where nothing is met
+        while True:
+            rk, met = self.attempt(k, K_k, self.bv, label)
+            self.first = self.first or (k, rk)
+            if met or k >= min(self.K_full.nstates, self.k_min + self.climb):
                 break
-    if order is not None and order > top[0] and chain[0][2]:
-        r0_ = chain[0][1]
-        rk, met = run(order, r0_.K, _blocks_list(problem, r0_.blocks), search_maxiter,
-                      f"the order-{top[0]} design padded")
-        chain.append((order, rk, met))
-    good = [(kk, r) for kk, r, m in chain if m]
-    if good:
-        korder, res = min(good, key=lambda t: t[0]) if order is None else good[-1]
-    else:
-        korder, res = first
-    if good and margin:
-        # the centre of the requirements at the chosen order (tune(margin=True)), from the
-        # design the search found there
-        r2, m2 = run(korder, res.K, _blocks_list(problem, res.blocks), maxiter,
-                     f"the order-{korder} design (margins)",
-                     options={**tune_options, "margin": True})
-        if m2:
-            res = r2
-    # the chosen design converged: tuned again from itself, with the full safeguard, until a
-    # convergence test stops it (kept where it still meets every requirement and is no worse)
-    elif good and res.get("convergence") is None:
-        r2, m2 = run(korder, res.K, _blocks_list(problem, res.blocks), maxiter,
-                     f"the order-{korder} design (convergence)")
-        if m2 and r2.values[0] <= res.values[0]:
-            res = r2
-    times["tune"] = time.perf_counter() - t0
-    success = bool(good)
-    out = SynthesisResult(K=res.K, blocks=res.blocks, values=res.values, order=korder,
-                          success=success, status=res.status,
-                          message=(f"order {korder}: " + res.message) if success else
-                          (f"no order met every requirement (the order-{korder} design: "
-                           f"{res.message})"),
-                          convergence=res.get("convergence"),
-                          stationarity=res.get("stationarity", np.nan),
-                          k_min=k_min, K_start=K_start, orders=records, tune=res,
-                          K_full=K_full,
-                          start_source=source, times=times, stable=res.stable)
-    return out
+            k += 1
+            K_k = self.reduced(self.K_full, self.bv, k)
+            if K_k is None:
+                break
+            label, self.top = "the full-order start reduced", k
+        self.chain.append((k, rk, met))
+        return k, rk, met
+
+    def descend(self, k, rk, met):
+        """The order search: the lowest met design, reduced, starts each lower order's tune
+        (a jump to the lowest order it reduces to near admissible, else one order down); an
+        order at which no start meets every requirement does not end the search while fewer
+        than ``skip`` orders in a row have failed (an order below may still be met)."""
+        problem = self.problem
+        last, fails, jump = (k, rk), 0, True
+        floor_k = 1 if self.order is None else self.order
+        while met and k > floor_k:
+            kb, rb = last
+            bl = _blocks_list(problem, rb.blocks)
+            Pb = problem.with_blocks(bl) if problem.blocks else problem
+            k_next, K_next, jumped = k - 1, None, False
+            if jump and fails == 0:
+                for kk in range(floor_k, k - 1):
+                    Kr = self.reduced(rb.K, bl, kk)
+                    if Kr is not None and self.near(Pb.evaluate(Kr)):
+                        k_next, K_next, jumped = kk, Kr, True
+                        break
+            if K_next is None:
+                K_next = self.reduced(rb.K, bl, k_next)
+            if K_next is None:
+                break
+            k = k_next
+            rk_, met_ = self.attempt(k, K_next, bl, f"the order-{kb} design reduced")
+            self.chain.append((k, rk_, met_))
+            if met_:
+                last, fails, jump = (k, rk_), 0, True
+            elif jumped:
+                # a jump that failed: the orders between are still open, one at a time from
+                # the last met design
+                k, jump = kb, False
+            else:
+                fails += 1
+                if fails > self.skip:
+                    break
+        if self.order is not None and self.order > self.top and self.chain[0][2]:
+            r0_ = self.chain[0][1]
+            rk, met = self.run(self.order, r0_.K, _blocks_list(problem, r0_.blocks),
+                               self.search_maxiter, f"the order-{self.top} design padded")
+            self.chain.append((self.order, rk, met))
+
+    # -- stage 5: the chosen design, converged ---------------------------------------------
+    def chosen(self):
+        """``(order, result, good)``: the lowest met order (``order``'s where one is given),
+        else the ``k_min`` attempt; ``good`` the met ``(order, result)`` of the chain."""
+        good = [(kk, r) for kk, r, m in self.chain if m]
+        if good:
+            korder, res = min(good, key=lambda t: t[0]) if self.order is None else good[-1]
+        else:
+            korder, res = self.first
+        return korder, res, good
+
+    def finished(self, korder, res, good, margin):
+        """The chosen design tuned to convergence: the margin phase (``margin``), or from
+        itself where its tune ended on its budget; kept where it still meets every
+        requirement (and, without ``margin``, is no worse)."""
+        if not good:
+            return res
+        bl = _blocks_list(self.problem, res.blocks)
+        if margin:
+            r2, m2 = self.run(korder, res.K, bl, self.maxiter,
+                              f"the order-{korder} design (margins)",
+                              options={**self.tune_options, "margin": True})
+            return r2 if m2 else res
+        if res.get("convergence") is None:
+            r2, m2 = self.run(korder, res.K, bl, self.maxiter,
+                              f"the order-{korder} design (convergence)")
+            if m2 and r2.values[0] <= res.values[0]:
+                return r2
+        return res
+
+    def result(self, korder, res, success):
+        return SynthesisResult(
+            K=res.K, blocks=res.blocks, values=res.values, order=korder, success=success,
+            status=res.status,
+            message=(f"order {korder}: " + res.message) if success else
+                    (f"no order met every requirement (the order-{korder} design: "
+                     f"{res.message})"),
+            convergence=res.get("convergence"), stationarity=res.get("stationarity", np.nan),
+            k_min=self.k_min, K_start=self.K_start, orders=self.records, tune=res,
+            K_full=self.K_full, start_source=self.source, times=self.times, stable=res.stable)

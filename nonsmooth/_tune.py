@@ -881,8 +881,37 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     order = check_int(order, "order", low=0, allow_none=True, exc=DimensionError)
     starts = check_int(starts, "starts", low=0, allow_none=True)
     seed = check_int(seed, "seed", low=0, allow_none=True)
-    maxiter = check_int(maxiter, "maxiter", low=0)
     n_jobs = check_int(n_jobs, "n_jobs", low=1)
+    if realization not in ("given", "modal"):
+        raise ArgumentError(f"realization must be 'given' or 'modal'; got {realization!r}")
+    opts = _tune_options(maxiter, tol, eps, ftol, target, margin, verbose)
+    opts["max_abscissa"] = floors = [_decay_floor(p, _decay_floor_of(min_decay, max_abscissa))
+                                     for p in models]
+    _check_fixed_modes(models)
+    if block_start is not None:
+        if len(block_start) != len(problem.blocks):
+            raise DimensionError(f"block_start has {len(block_start)} entries; the problem has "
+                                 f"{len(problem.blocks)} blocks")
+        for b, v in zip(problem.blocks, block_start):
+            b._vec(v, "block_start")
+    t0 = time.perf_counter()
+    pid, structure, order, start, block_start = _the_start(problem, start, structure, order,
+                                                           strictly_proper, block_start)
+    _check_h2_channels(models)
+    st, held = _tuning_structure(models, order, structure, strictly_proper)
+    jobs = _start_jobs(models, st, held, start, order, starts, seed, realization, block_start)
+    jobs = [j + (opts,) for j in jobs]
+    if n_jobs and n_jobs > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=n_jobs) as ex:
+            runs = list(ex.map(_run_start_packed, jobs))
+    else:
+        runs = [_run_start(*j) for j in jobs]
+    return _tune_result(models, runs, floors, pid, order, t0)
+
+
+def _tune_options(maxiter, tol, eps, ftol, target, margin, verbose):
+    """The checked options of each start's run (:func:`_run_start`)."""
+    maxiter = check_int(maxiter, "maxiter", low=0)
     if not isinstance(verbose, (bool, int, np.integer)) or verbose < 0:
         raise ArgumentError(f"verbose must be a bool or a number of iterations >= 0; got "
                             f"{verbose!r}")
@@ -894,10 +923,14 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     if margin and target is None:
         raise ArgumentError("margin=True maximises the margins with the objective held at or "
                             "below its target: give target=...")
-    floors = [_decay_floor(p, _decay_floor_of(min_decay, max_abscissa)) for p in models]
+    return {"maxiter": maxiter, "tol": tol, "eps": eps, "ftol": ftol, "target": target,
+            "margin": bool(margin), "verbose": every}
+
+
+def _check_fixed_modes(models):
+    """A fixed mode (moved by no tunable element) is outside every pole constraint but must
+    be stable: otherwise no design exists."""
     for i, p in enumerate(models):
-        # a fixed mode (moved by no tunable element) is outside every pole constraint but
-        # must be stable: otherwise no design exists
         fixed = p.fixed_modes.poles
         if fixed.size and not stable_eigs(fixed):
             bad = ", ".join(f"{z:.4g}" for z in fixed if not stable_eigs(np.array([z])))
@@ -906,14 +939,12 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
                 "no controller and no block value reaches or sees them (uncontrollable from "
                 "the controls and blocks, or unobservable from the measurements and blocks); "
                 "stabilise the disturbance or weight model, or add actuators/sensors")
-    if block_start is not None:
-        if len(block_start) != len(problem.blocks):
-            raise DimensionError(f"block_start has {len(block_start)} entries; the problem has "
-                                 f"{len(problem.blocks)} blocks")
-        for b, v in zip(problem.blocks, block_start):
-            b._vec(v, "block_start")
-    t0 = time.perf_counter()
-    nu, ny = problem.ncon, problem.nmeas
+
+
+def _the_start(problem, start, structure, order, strictly_proper, block_start):
+    """The start as a controller: a PIDF sets the structure and the order, a result gives its
+    controller and blocks; the order from the start where not given.
+    Returns ``(pid, structure, order, start, block_start)``."""
     pid = None
     if isinstance(start, PIDF):
         if structure is not None:
@@ -936,7 +967,11 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     if order is None:
         if start is None:
             raise DimensionError("give order=... (or a start controller to take it from)")
-        order = controller_matrices(start, nu, ny)[0].shape[0]
+        order = controller_matrices(start, problem.ncon, problem.nmeas)[0].shape[0]
+    return pid, structure, order, start, block_start
+
+
+def _check_h2_channels(models):
     for i, p in enumerate(models):
         for j, (g, (iw, iz, _, _)) in enumerate(zip(p.goals, p.channels)):
             if g.needs_zero_feedthrough and np.any(p.plant.D11[np.ix_(iz, iw)]):
@@ -946,9 +981,14 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
                     "the controller feedthrough Dk at zero on H2 channels, so this H2 norm would be "
                     "infinite: remove the direct term, use an Hinf goal, or lmi.synthesize (which "
                     "can cancel D11 with Dk)")
+
+
+def _tuning_structure(models, order, structure, strictly_proper):
+    """The free entries and the entries of D_K held at zero in every start (False in
+    ``held["D"]``): all of them (strictly proper), and those that would give an H2 goal a
+    feedthrough.  Returns ``(Structure, held or None)``."""
+    nu, ny = models[0].ncon, models[0].nmeas
     st = Structure(order, nu, ny, free=structure)
-    # entries of D_K held at zero in every start (False in held["D"]): all of them (strictly
-    # proper), and those that would give an H2 goal a feedthrough
     held = {"D": np.zeros((nu, ny), bool)} if strictly_proper else None
     for p in models:
         m = _h2_feedthrough_mask(p)
@@ -956,11 +996,17 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             held = m if held is None else {"D": held["D"] & m["D"]}
     if held is not None:         # never free (always zero)
         st = Structure(order, nu, ny, free={**st.masks, "D": st.masks["D"] & held["D"]})
+    return st, held
+
+
+def _start_jobs(models, st, held, start, order, starts, seed, realization, block_start):
+    """``(models, structure, K0, block_start, label)`` of every start: the warm start (in its
+    modal coordinates with ``realization="modal"``), then the seeded random ones."""
+    problem = models[0]
+    nu, ny = problem.ncon, problem.nmeas
     rng = np.random.default_rng(seed)
     jobs = []
     K_warm = None
-    if realization not in ("given", "modal"):
-        raise ArgumentError(f"realization must be 'given' or 'modal'; got {realization!r}")
     if start is not None:
         K0 = _reduced_start(start, order, nu, ny)
         if realization == "modal" and all(st.masks[k].all() for k in "ABC"):
@@ -982,20 +1028,21 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             fixed = ~st.masks[key]
             M[fixed] = 0.0 if W is None else np.asarray(W, float)[fixed]
         jobs.append((models, st, K0, block_start, f"random{i}"))
-    opts = {"maxiter": maxiter, "tol": tol, "eps": eps, "max_abscissa": floors, "ftol": ftol,
-            "target": target, "margin": bool(margin), "verbose": every}
-    jobs = [j + (opts,) for j in jobs]
-    if n_jobs and n_jobs > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=n_jobs) as ex:
-            runs = list(ex.map(_run_start_packed, jobs))
-    else:
-        runs = [_run_start(*j) for j in jobs]
-    # best: feasible with the lowest objective, else the least violation
-    def key(r):
-        if "f" not in r:
-            return (2, np.inf)
-        return (0, r.get("worst_share", r["f"])) if r["cmax"] <= 0 else (1, r["cmax"])
-    best = min(runs, key=key)
+    return jobs
+
+
+def _best_run_key(r):
+    """The best start: feasible with the lowest objective (worst share in the margin phase),
+    else the least violation."""
+    if "f" not in r:
+        return (2, np.inf)
+    return (0, r.get("worst_share", r["f"])) if r["cmax"] <= 0 else (1, r["cmax"])
+
+
+def _tune_result(models, runs, floors, pid, order, t0):
+    """The result of the best start, every goal and pole constraint recomputed on each model."""
+    problem = models[0]
+    best = min(runs, key=_best_run_key)
     cmap = best["cmap"]
     K, blocks = cmap.unpack(best["x"])
     Kss = problem.plant.controller(K["A"], K["B"], K["C"], K["D"])
@@ -1013,7 +1060,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
     if pid is not None:
         res.gains = pid.gains(Kss)
     checks = []
-    for i, (p, e, a) in enumerate(zip(models, evs, floors)):
+    for e, a in zip(evs, floors):
         ab_ok = (a is None or e["abscissa"] <= a) and e["poles_ok"] and e["controller_poles_ok"]
         finite = bool(np.isfinite(e["values"][0]))
         checks.append({"values": e["values"], "stable": e["stable"], "violations": e["violations"],
@@ -1026,26 +1073,28 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         res.worst_objective = max(c["values"][0] for c in checks)
     res.goals_met = all(c["goals_met"] for c in checks)   # stable, f finite, constraints met
     res.success = res.goals_met and all(c["poles_met"] for c in checks)
+    res.status, res.message = _tune_status(models, checks, floors, best)
+    return res
+
+
+def _tune_status(models, checks, floors, best):
+    """``(status, message)`` of the best point: the first of unstable, infinite objective,
+    violated goals, violated pole constraint, else the best start's own."""
     bad = next((i for i, c in enumerate(checks) if not c["stable"]), None)
     if bad is not None:
-        res.status = UNSTABLE
-        res.message = f"{_model_prefix(models, bad)}no stabilising controller found: " + best["message"]
-        return res
+        return UNSTABLE, (f"{_model_prefix(models, bad)}no stabilising controller found: "
+                          + best["message"])
     bad = next((i for i, c in enumerate(checks) if not c["finite"]), None)
     if bad is not None:
-        res.status = UNSTABLE if "f" not in best else best["status"]
-        res.message = (f"{_model_prefix(models, bad)}the objective is infinite at the best point: "
-                       f"{best['message']}")
-        return res
+        return (UNSTABLE if "f" not in best else best["status"],
+                f"{_model_prefix(models, bad)}the objective is infinite at the best point: "
+                f"{best['message']}")
     viol = [(i, j) for i, c in enumerate(checks) for j in c["violations"]]
     if viol:
-        res.status = CONSTRAINTS_VIOLATED
         names = ", ".join(_model_prefix(models, i) + models[i].goal_label(j) for i, j in viol)
-        res.message = f"best point violates {names} ({best['message']})"
-        return res
+        return CONSTRAINTS_VIOLATED, f"best point violates {names} ({best['message']})"
     bad = next((i for i, c in enumerate(checks) if not c["poles_met"]), None)
     if bad is not None:
-        res.status = CONSTRAINTS_VIOLATED
         c, a = checks[bad], floors[bad]
         if a is not None and c["abscissa"] > a:
             region = (f"spectral abscissa {c['abscissa']:.3g} > {a:g} (decay floor "
@@ -1054,10 +1103,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
             region = f"controller poles outside {models[bad].controller_poles!r}"
         else:
             region = f"closed-loop poles outside {models[bad].poles!r}"
-        res.message = (f"best point violates the pole constraint: {_model_prefix(models, bad)}"
-                       f"{region} ({best['message']})")
-        return res
-    res.status = best["status"]
-    res.message = (f"{best['start']} start: {best['message']}; constraints met, loop stable"
-                   + (f" on all {len(models)} models" if len(models) > 1 else ""))
-    return res
+        return CONSTRAINTS_VIOLATED, (f"best point violates the pole constraint: "
+                                      f"{_model_prefix(models, bad)}{region} ({best['message']})")
+    return best["status"], (f"{best['start']} start: {best['message']}; constraints met, loop "
+                            "stable" + (f" on all {len(models)} models" if len(models) > 1 else ""))
