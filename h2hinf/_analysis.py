@@ -11,6 +11,13 @@ with :math:`P_{yu}` the plant from the controls to the measurements (tunable blo
 their values).  :math:`S = (I + L)^{-1}` is the sensitivity at that point.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike, System
+
 import control as ct
 import numpy as np
 
@@ -21,7 +28,8 @@ from ._problem import Problem, controller_matrices
 __all__ = ["loop_transfer", "loop_margins", "plot_goals"]
 
 
-def loop_transfer(problem, K, at="u", block_values=None):
+def loop_transfer(problem: Problem, K: System, at: str | int = "u",
+                  block_values: Sequence[ArrayLike] | None = None) -> System:
     r"""The open loop :math:`L` at the controls or the measurements (MATLAB's ``getLoopTransfer``).
 
     Parameters
@@ -81,7 +89,8 @@ def _loop_point(pl, at):
                         "point is a set of controls or a set of measurements)")
 
 
-def loop_margins(problem, K, at="u", block_values=None):
+def loop_margins(problem: Problem, K: System, at: str | int = "u",
+                 block_values: Sequence[ArrayLike] | None = None) -> dict[str, Any]:
     r"""Gain, phase, modulus and disk margins of a design (MATLAB's ``allmargin``/``diskmargin``).
 
     With :math:`L` from :func:`loop_transfer` and :math:`S = (I + L)^{-1}`,
@@ -146,7 +155,8 @@ def loop_margins(problem, K, at="u", block_values=None):
     return out
 
 
-def plot_goals(problem, K, block_values=None, omega=None, axes=None):
+def plot_goals(problem: Problem, K: System, block_values: Sequence[ArrayLike] | None = None,
+               omega: ArrayLike | None = None, axes: Any = None) -> Any:
     r"""Each goal of a design against its bound, and the poles against their region
     (MATLAB's ``viewGoal``).
 

@@ -14,6 +14,13 @@ In a :class:`~h2hinf.Problem` with blocks, the plant's inputs are ordered
 in the order the blocks are listed, each block's copies consecutively.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike
+
 import numpy as np
 
 from ._exceptions import ArgumentError, DimensionError, GoalError
@@ -40,7 +47,8 @@ class TunableGain:
         Tune ``log10(θ)`` (requires positive values and bounds).
     """
 
-    def __init__(self, name, size, initial, lower=None, upper=None, copies=1, log=True):
+    def __init__(self, name: str, size: int, initial: ArrayLike, lower: ArrayLike | None = None,
+                 upper: ArrayLike | None = None, copies: int = 1, log: bool = True) -> None:
         if not isinstance(name, str) or not name:
             raise ArgumentError(f"block name must be a non-empty string; got {name!r}")
         self.name = name

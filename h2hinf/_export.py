@@ -16,6 +16,13 @@ nearly coincide (a double pole at −1e-3 ± 5e-6j rad/s: 1.9 % at low frequency
 ``examples/export_controller.py``).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import System
+
 import control as ct
 import numpy as np
 import scipy.linalg as sla
@@ -29,7 +36,7 @@ from ._validate import check_float
 __all__ = ["zpkdata", "export_controller", "ExportResult"]
 
 
-def zpkdata(sys):
+def zpkdata(sys: System) -> tuple[Any, Any, Any]:
     """``(zeros, poles, gain)`` of a SISO continuous-time system, without polynomials
     (MATLAB's ``zpkdata``; the constructor ``zpk`` of MATLAB and python-control builds a
     system from them).
@@ -93,7 +100,7 @@ def _foton(zeros, poles, k):
             f"{k:.10g})")
 
 
-def export_controller(K, fs, prewarp):
+def export_controller(K: System, fs: float, prewarp: float | None) -> ExportResult:
     """Discretise ``K`` for a real-time system at ``fs`` [Hz] and write it as sections.
 
     Parameters

@@ -32,6 +32,13 @@ fixed is confirmed by the PBH rank test, else none is (the classification then
 errs on the side of constraining every pole).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,8 +68,8 @@ class FixedModes:
     """
 
     poles: np.ndarray
-    L: np.ndarray = None
-    R: np.ndarray = None
+    L: np.ndarray | None = None
+    R: np.ndarray | None = None
 
     def movable(self, Acl):
         """``L A_cl R`` on the plant's states, the controller's states (appended after
@@ -116,7 +123,7 @@ def _pbh_fails(A, B, lam, tol):
     return pbh_smin(A, B, lam) <= tol * scale
 
 
-def fixed_modes(A, B2, C2, tol=_RANK_TOL):
+def fixed_modes(A: ArrayLike, B2: ArrayLike, C2: ArrayLike, tol: float = 1e-10) -> FixedModes:
     r"""The modes of ``(A, B2, C2)`` that no feedback ``u = K̃ y`` moves.
 
     Parameters

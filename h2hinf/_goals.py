@@ -10,6 +10,13 @@ with optional diagonal weights :math:`W_o` (output side) and :math:`W_i`
 (or, in :mod:`lmi`, used as a start); as a constraint it is required.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike, Signals
+
 import numbers
 
 import control as ct
@@ -121,7 +128,7 @@ class Goal:
     #: the goal's name in labels and reprs (``"H2"``, ``"Hinf"``); never compared: what a
     #: goal type does is in its methods here and in the dispatch tables of the methods,
     #: :mod:`lmi._goals` and :mod:`nonsmooth._goals`
-    kind = None
+    kind: str | None = None
     #: the norm is finite only where the channel's feedthrough vanishes (H2)
     needs_zero_feedthrough = False
 
@@ -141,8 +148,9 @@ class Goal:
         ax.set_title(f"{self.kind} = {value:.4g}"
                      + (f" (bound {self.bound:.4g})" if self.bound else ""), fontsize=8)
 
-    def __init__(self, inputs=None, outputs=None, bound=None, *, input_weight=None,
-                 output_weight=None, name=None):
+    def __init__(self, inputs: Signals = None, outputs: Signals = None, bound: float | None = None,
+                 *, input_weight: ArrayLike | None = None, output_weight: ArrayLike | None = None,
+                 name: str | None = None) -> None:
         if bound is not None:
             if isinstance(bound, (bool, str, complex)) or not isinstance(bound, numbers.Real):
                 raise GoalError(f"{type(self).__name__} bound must be a positive real number; "
@@ -245,7 +253,8 @@ class Poles:
         ``ω_max > 0`` [rad/s] (``inf``: none).
     """
 
-    def __init__(self, min_decay=0.0, min_damping=0.0, max_frequency=np.inf):
+    def __init__(self, min_decay: float = 0.0, min_damping: float = 0.0,
+                 max_frequency: float = np.inf) -> None:
         from ._validate import check_float
         self.min_decay = check_float(min_decay, "min_decay", low=0.0)
         self.min_damping = check_float(min_damping, "min_damping", low=0.0, high=1.0,
@@ -315,7 +324,8 @@ class Margins:
     name : str, optional
     """
 
-    def __init__(self, at="u", modulus=None, disk=None, name=None):
+    def __init__(self, at: str | Sequence[str] = "u", modulus: float | None = None,
+                 disk: float | None = None, name: str | None = None) -> None:
         from ._validate import check_float
         if (modulus is None) == (disk is None):
             raise GoalError("Margins takes one of modulus=m or disk=alpha")
@@ -327,8 +337,8 @@ class Margins:
             self.kind, self.value = "disk", check_float(disk, "disk", low=0.0, low_open=True,
                                                         high=2.0, high_open=True)
             self.bound = 2.0 / self.value
-        if isinstance(at, str):
-            at = [at] if at not in ("u", "y") else at
+        if isinstance(at, str) and at not in ("u", "y"):
+            at = [at]
         elif not (isinstance(at, (list, tuple)) and at and all(isinstance(a, str) for a in at)):
             raise GoalError(f"Margins at= must be 'u', 'y' or signal names; got {at!r}")
         if name is not None and not isinstance(name, str):

@@ -12,6 +12,14 @@ on the plant augmented with the controller's states (:func:`augment`; Zhou,
 Doyle & Glover, Sec. 10.1 and Lemma 10.1; Skogestad & Postlethwaite, App. A.7).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf import Plant
+    from .typing import ArrayLike, FloatArray
+
 import numpy as np
 
 from ._exceptions import DimensionError, IllPosedError
@@ -27,7 +35,8 @@ FEEDTHROUGH_RTOL = 1e3 * np.finfo(float).eps
 _ILL_POSED_COND = 1e12
 
 
-def augment(A, B1, B2, C1, C2, D11, D12, D21, D22, k):
+def augment(A, B1, B2, C1, C2, D11, D12, D21, D22, k) -> tuple[Any, Any, Any, Any, Any, Any, Any,
+                                                               Any, Any]:
     r"""The plant with ``k`` controller states absorbed (inputs ``[w; ẋ_K, u]``, outputs
     ``[z; x_K, y]``), so that the controller becomes the static gain
     :math:`\hat K = [A_K\ B_K;\ C_K\ D_K]`.  Returns the nine augmented matrices.
@@ -131,7 +140,8 @@ def static_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, what="u = K y", gain_fi
     return (Acl, Bcl, Ccl, Dcl), (L, R, Kt)
 
 
-def lft_matrices(plant, Ak, Bk, Ck, Dk):
+def lft_matrices(plant: Plant, Ak: ArrayLike, Bk: ArrayLike, Ck: ArrayLike,
+                 Dk: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     r"""Closed-loop matrices of ``F_l(P, K)`` for ``u = K y``: states ``[x; x_K]``.
 
     :func:`static_lft` of the plant augmented with the controller's states

@@ -4,6 +4,13 @@ One solver for every Gramian and Lyapunov certificate: the H2 norm and its
 gradient, balanced truncation, the stability certificate and the LMI anchor.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike, FloatArray
+
 import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
@@ -11,7 +18,7 @@ from scipy.linalg import lapack
 __all__ = ["lyap"]
 
 
-def lyap(F, M):
+def lyap(F: ArrayLike, M: ArrayLike) -> tuple[FloatArray, FloatArray]:
     """Solve ``F X + X F^T + M M^T = 0`` by Bartels–Stewart on the real Schur form of ``F``.
 
     Always in the non-transposed form ``T Y + Y T^T = -M̃ M̃^T`` (LAPACK dtrsyl with

@@ -31,6 +31,13 @@ controllability-Gramian route is measurably less accurate on disturbance-
 rejection loops with large internal cancellation (SEED_MODEL.md).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike, ComplexArray, System
+
 import warnings
 from dataclasses import dataclass, field
 
@@ -110,8 +117,8 @@ class H2Info:
     """
 
     value: float
-    P: np.ndarray = None
-    Q: np.ndarray = None
+    P: np.ndarray | None = None
+    Q: np.ndarray | None = None
     stable: bool = True
 
 
@@ -502,7 +509,7 @@ def hinf_peaks_reusing(sys, tol, active_rtol, known=None, value_only=False, know
     return _hinf_info(prep, tol, active_rtol, known, known_stable), known
 
 
-def hinf_peaks(sys, tol=1e-10, active_rtol=1e-6):
+def hinf_peaks(sys: System, tol: float = 1e-10, active_rtol: float = 1e-6) -> HinfInfo:
     """H∞ norm with every active peak, for subgradient computations.
 
     Parameters
@@ -619,7 +626,7 @@ def _hinf_info(prep, tol, active_rtol, known=None, known_stable=False):
     return HinfInfo(float(gamma), float(omega), peaks, True, it)
 
 
-def hinfnorm(sys, tol=1e-10):
+def hinfnorm(sys: System, tol: float = 1e-10) -> tuple[float, float]:
     r"""H∞ norm of a continuous-time system and a frequency where it is attained.
 
     .. math:: \|G\|_\infty = \sup_{\omega} \sigma_{\max}(G(j\omega))
@@ -790,7 +797,7 @@ def _h2_quadrature(A, B, C, rtol=1e-9):
     return float(np.sqrt(max(total, 0.0) / np.pi))
 
 
-def h2norm(sys):
+def h2norm(sys: System) -> float:
     r"""H2 norm of a continuous-time system.
 
     .. math:: \|G\|_2 = \sqrt{\operatorname{tr}(B^T Q B)},\qquad
@@ -864,7 +871,7 @@ def _hessenberg_solve(mH, s, B):
     return np.moveaxis(X, 2, 0)
 
 
-def freqresp(sys, omega):
+def freqresp(sys: System, omega: ArrayLike) -> ComplexArray:
     """Frequency response ``G(jω)`` on a grid, shape ``(len(omega), p, m)``.
 
     Parameters
@@ -886,7 +893,7 @@ def freqresp(sys, omega):
     return prep.G_many(w).reshape(w.size, *D.shape)
 
 
-def is_stable(sys):
+def is_stable(sys: System | ArrayLike) -> bool:
     """True when every pole has a strictly negative real part.
 
     Each computed pole is compared with its own rounding-error bound; poles

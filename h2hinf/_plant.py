@@ -16,6 +16,13 @@ measurements y.  The closed loop is the lower LFT ``F_l(P, K)``
 (Skogestad & Postlethwaite, App. A.7; Zhou, Doyle & Glover, Sec. 10.1).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import System
+
 import numbers
 
 import control as ct
@@ -64,7 +71,7 @@ class Plant:
         Names of the exogenous inputs and performance outputs.
     """
 
-    def __init__(self, P, nmeas, ncon):
+    def __init__(self, P: System, nmeas: int, ncon: int) -> None:
         if _is_names(nmeas) or _is_names(ncon):
             P, nmeas, ncon = _partition_by_names(P, nmeas, ncon)
         A, B, C, D = as_abcd(P, "P")

@@ -1,5 +1,12 @@
 """The synthesis problem: a plant, an objective and constraints."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Sequence
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike, FloatArray, System
+
 import numbers
 
 import control as ct
@@ -67,7 +74,8 @@ def _with_loop_point(pl, m, nbl):
     return Plant(sys, pl.ny, pl.nu), goal
 
 
-def controller_matrices(K, ncon, nmeas):
+def controller_matrices(K: System | ArrayLike, ncon: int,
+                        nmeas: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """``(Ak, Bk, Ck, Dk)`` of a controller, checked against ``ncon × nmeas``."""
     Ak, Bk, Ck, Dk = as_abcd(K, "K")
     if Dk.shape != (ncon, nmeas):
@@ -132,8 +140,9 @@ class Problem:
     [0.5]
     """
 
-    def __init__(self, P, nmeas, ncon, objective, constraints=(), blocks=(), poles=None,
-                 controller_poles=None):
+    def __init__(self, P: System, nmeas: int, ncon: int, objective: Goal,
+                 constraints: Sequence[Goal] = (), blocks: Sequence[TunableGain] = (),
+                 poles: Poles | None = None, controller_poles: Poles | None = None) -> None:
         self.blocks = [blocks] if isinstance(blocks, TunableGain) else list(blocks)
         for b in self.blocks:
             if not isinstance(b, TunableGain):

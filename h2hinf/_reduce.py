@@ -6,6 +6,14 @@ Sylvester solve, then square-root balanced truncation of the stable part —
 Moore 1981; Tombs & Postlethwaite 1987).  No slycot.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf import Problem
+    from .typing import ArrayLike, FloatArray, System
+
 import numpy as np
 import scipy.linalg as sla
 
@@ -22,7 +30,8 @@ __all__ = ["balred", "reduce_controller", "stable_unstable_split", "hankel_singu
 _HSV_RTOL = 1e-12
 
 
-def stable_unstable_split(A, B=None, C=None):
+def stable_unstable_split(A: ArrayLike, B: ArrayLike | None = None,
+                          C: ArrayLike | None = None) -> tuple[Any, ...]:
     """``A = T diag(As, Au) T^{-1}``; returns ``(As, Bs, Cs), (Au, Bu, Cu)``.
 
     ``As`` holds the eigenvalues with negative real part (as LAPACK orders them), ``Au`` the rest.
@@ -90,7 +99,7 @@ def _scaled_gramians(A, B, C, rounds=3):
     return A, B, C, P, Q
 
 
-def _sqrt_balancing(P, Q):
+def _sqrt_balancing(P, Q) -> tuple[Any, Any, Any, Any, Any]:
     """Square-root balancing of a controllability-type ``P`` and observability-type ``Q``:
     ``(Lp, Lq, U, σ, Vᵀ)`` with ``Lq^T Lp = U diag(σ) Vᵀ`` (Tombs & Postlethwaite 1987)."""
     Lp, Lq = _psd_sqrt(P), _psd_sqrt(Q)
@@ -113,7 +122,7 @@ def _numerical_order(s):
     return int(np.sum(s > _HSV_RTOL * s[0])) if s.size and s[0] > 0 else 0
 
 
-def hankel_singular_values(sys):
+def hankel_singular_values(sys: System) -> tuple[FloatArray, int]:
     """Hankel singular values of the stable part, and the number of unstable poles."""
     A, B, C, D = as_abcd(sys, "sys")
     (As, Bs, Cs), (Au, _, _) = stable_unstable_split(A, B, C)
@@ -124,7 +133,7 @@ def hankel_singular_values(sys):
     return s, Au.shape[0]
 
 
-def balred(sys, order, method="truncate"):
+def balred(sys: System, order: int, method: str = "truncate") -> System:
     """Reduce ``sys`` to ``order`` states, keeping its unstable part exactly.
 
     Parameters
@@ -196,7 +205,8 @@ def balred(sys, order, method="truncate"):
     return as_statespace(A_out, B_out, C_out, Dr)
 
 
-def reduce_controller(problem, K, order, block_values=None):
+def reduce_controller(problem: Problem, K: System, order: int,
+                      block_values: Sequence[ArrayLike] | None = None) -> System:
     r"""Reduce a stabilising controller with the closed loop's stability weight.
 
     Frequency-weighted balanced truncation (Enns 1984) of the stable part of

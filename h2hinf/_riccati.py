@@ -27,6 +27,14 @@ block with the controller's states in the middle): all at :math:`\mathrm{Re} \le
 only be stable.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf import Plant
+    from .typing import Signals, System
+
 import numpy as np
 import scipy.linalg as sla
 
@@ -57,7 +65,8 @@ def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
     return X, Y, R1, R2
 
 
-def riccati_h2(plant, inputs=None, outputs=None, decay=0.0):
+def riccati_h2(plant: Plant | System, inputs: Signals = None, outputs: Signals = None,
+               decay: float = 0.0) -> Any:
     """H2-optimal controller for ``plant`` (an :class:`h2hinf.Plant`) on a w/z sub-channel.
 
     The state-space formulas of Zhou, Doyle & Glover, Thm. 14.7, with the controls

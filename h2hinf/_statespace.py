@@ -1,5 +1,12 @@
 """Front-door normalisation of linear systems to float (A, B, C, D) arrays."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from .typing import ArrayLike, FloatArray, System
+
 import numbers
 
 import control as ct
@@ -28,7 +35,8 @@ def _as_2d_float(M, name):
     return M
 
 
-def as_abcd(sys, name="sys"):
+def as_abcd(sys: System,
+            name: str = "sys") -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
     """Return ``(A, B, C, D)`` as 2-D float arrays of a continuous-time system.
 
     Parameters
@@ -118,7 +126,8 @@ def as_statespace(A, B, C, D):
     return ct.StateSpace(A, B, C, D, remove_useless_states=False)
 
 
-def scale_states(d, A, B=(), C=()):
+def scale_states(d: FloatArray, A: FloatArray | None, B: Any = (), C: Any = ()
+                 ) -> tuple[Any, Any, Any]:
     r"""The state similarity :math:`x = D\tilde x`, :math:`D = \operatorname{diag}(d)`.
 
     Returns ``(D⁻¹ A D, D⁻¹ B, C D)``; ``B`` and ``C`` may each be one array or a
@@ -135,7 +144,7 @@ def scale_states(d, A, B=(), C=()):
     return (None if A is None else A * d[None, :] / d[:, None]), Bs, Cs
 
 
-def balance_states(A, B, C, iters=40):
+def balance_states(A: ArrayLike, B: ArrayLike, C: ArrayLike, iters: int = 40) -> FloatArray:
     """Diagonal state scaling equalising row and column norms (SLICOT TB01ID-like).
 
     Returns ``d`` such that ``(A', B', C') = (D^-1 A D, D^-1 B, C D)`` with
@@ -143,12 +152,11 @@ def balance_states(A, B, C, iters=40):
     comparable 1-norm.  Powers of two, so the scaling itself is exact.  The
     input/output scaling (and so every norm) is unchanged.
     """
-    if not all(isinstance(M, np.ndarray) for M in (A, B, C)):
-        try:
-            A, B, C = (np.asarray(M, dtype=float) for M in (A, B, C))
-        except (TypeError, ValueError):
-            raise DimensionError("balance_states takes real arrays A (n, n), B (n, m), "
-                                 "C (p, n)") from None
+    try:
+        A, B, C = (np.asarray(M, dtype=float) for M in (A, B, C))
+    except (TypeError, ValueError):
+        raise DimensionError("balance_states takes real arrays A (n, n), B (n, m), "
+                             "C (p, n)") from None
     if A.ndim != 2 or B.ndim != 2 or C.ndim != 2 or A.shape[0] != A.shape[1] or \
             B.shape[0] != A.shape[0] or C.shape[1] != A.shape[0]:
         raise DimensionError(f"balance_states: shapes A {A.shape}, B {B.shape}, C {C.shape} do "

@@ -7,6 +7,10 @@ run their kernels under :func:`one_blas_thread`, which limits the BLAS to one th
 systems up to :data:`SMALL` states and leaves larger ones to the machine's setting.
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 import contextlib
 
 __all__ = ["one_blas_thread", "SMALL"]
@@ -29,7 +33,7 @@ def _get_controller():
     return _controller
 
 
-def one_blas_thread(n=None):
+def one_blas_thread(n: int | None = None) -> Any:
     """Context manager: one BLAS thread while working on an ``n``-state system.
 
     Parameters

@@ -32,6 +32,10 @@ accuracy (Clarabel's default relative gap 1e-8), which is how the comparison
 uses it (with a relative tolerance far above that).
 """
 
+from __future__ import annotations
+
+from typing import Any
+
 import cvxpy as cp
 import numpy as np
 import scipy.linalg as sla
@@ -95,7 +99,7 @@ def _side(A, B1, C1, D11, N, solver):
     return value, status
 
 
-def hinf_lower_bound(plant, solver="CLARABEL"):
+def hinf_lower_bound(plant: Plant | Problem, solver: str = "CLARABEL") -> Any:
     """``max(γ_FI, γ_FC)``: a lower bound of the full-order H∞ optimum of w → z.
 
     Parameters

@@ -13,6 +13,13 @@ conditions become linear in :math:`\mathbf{A}(v)` and :math:`\mathbf{X}(v)`:
   \cos\theta(\mathbf{A}^T - \mathbf{A}) & \sin\theta(\mathbf{A} + \mathbf{A}^T)\end{bmatrix} \prec 0`.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf import Poles
+
 from dataclasses import dataclass
 
 import cvxpy as cp
@@ -80,7 +87,7 @@ class Sector:
         return bool(np.all(np.abs(np.angle(-poles)) < self.theta))
 
 
-def regions_of(poles):
+def regions_of(poles: Poles | None) -> tuple[Any, ...]:
     """The LMI regions of an :class:`h2hinf.Poles` (empty for ``None``).
 
     ``min_decay`` → :class:`DecayRate`, ``min_damping`` → :class:`Sector` of half-angle
@@ -88,7 +95,7 @@ def regions_of(poles):
     """
     if poles is None:
         return ()
-    out = []
+    out: list[Any] = []
     if poles.min_decay > 0:
         out.append(DecayRate(poles.min_decay))
     if poles.min_damping > 0:

@@ -58,6 +58,13 @@ which bounds the eigenvalues of ``XY`` away from 1 and so keeps ``I - XY``
 — and the reconstruction — well conditioned.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf.typing import ArrayLike, FloatArray, Signals
+
 import copy
 import time
 
@@ -295,7 +302,7 @@ def _closed_loop_anchor(problem, K, goal_scales, input_scales=None):
     return X0, Y0
 
 
-def matched_input_scales(problem, tol=1e-9):
+def matched_input_scales(problem: Problem, tol: float = 1e-9) -> FloatArray | None:
     r"""Per-goal input factors ``a_j`` that give a constraint the objective's own inputs.
 
     Goal *j* enters the LMI as the channel :math:`(a_j B_j, C_j / a_j, D_j)`
@@ -324,7 +331,7 @@ def matched_input_scales(problem, tol=1e-9):
     a = np.ones(len(problem.channels))
     for j, (iw, _, wi, _) in enumerate(problem.channels[1:], start=1):
         cj = cols[:, iw] * wi[None, :]
-        ratios = []
+        ratios: list[float] = []
         for c in cj.T:
             cn = np.linalg.norm(c)
             if cn == 0:
@@ -672,7 +679,7 @@ def _reconstruct_balanced(A, B, C, X, Y, Kh, Lh, Mh, Nh):
     return (Ak, Bk, Ck, Dk), cond
 
 
-def riccati_state_scaling(problem, iw, iz):
+def riccati_state_scaling(problem: Problem, iw: Signals, iz: Signals) -> FloatArray | None:
     """Diagonal state factors that balance the H2 Riccati solutions' diagonals.
 
     With ``X`` the control and ``Y`` the filter Riccati solution of the H2
@@ -697,10 +704,13 @@ def riccati_state_scaling(problem, iw, iz):
     return np.exp2(np.round(np.log2((y / x) ** 0.25)))
 
 
-def synthesize(problem, *, regions=(), margin=1e-6, scale=True, anchor=True, obj_scale=None,
-               retry=True, condition=False, slack=1e-3, max_norm=None, solver="CLARABEL",
-               solver_options=None, verbose=False, eliminate=True, max_refine=8,
-               input_scales="matched"):
+def synthesize(problem: Problem, *, regions: Sequence[Any] = (), margin: float = 1e-6,
+               scale: bool = True, anchor: bool = True, obj_scale: float | None = None,
+               retry: bool = True, condition: bool = False, slack: float = 1e-3,
+               max_norm: float | None = None, solver: str = "CLARABEL",
+               solver_options: dict[str, Any] | None = None, verbose: bool = False,
+               eliminate: bool = True, max_refine: int = 8,
+               input_scales: str | ArrayLike = "matched") -> SynthesisResult:
     r"""Full-order multi-objective controller by the SGC97 LMIs.
 
     Minimises the objective's norm subject to every constraint, all goals

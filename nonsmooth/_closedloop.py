@@ -45,6 +45,13 @@ Derivatives of the goals (in closed-loop matrices):
   (:meth:`ClosedLoopMap.controller_pole_pieces`).
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf.typing import ArrayLike
+
 import numpy as np
 
 from h2hinf import ArgumentError, DimensionError
@@ -72,7 +79,8 @@ class Structure:
         tuned).  Default: all free.
     """
 
-    def __init__(self, order, nu, ny, free=None):
+    def __init__(self, order: int, nu: int, ny: int,
+                 free: dict[str, ArrayLike] | None = None) -> None:
         if int(order) != order or order < 0:
             raise DimensionError(f"controller order must be a non-negative integer; got {order!r}")
         self.k, self.nu, self.ny = int(order), nu, ny

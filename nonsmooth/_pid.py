@@ -20,6 +20,8 @@ term (``Kd=None``) the state is left out (PD, PI, P).  The library's feedback is
 ``u = K y``: for the usual ``u = -C e`` loop the gains come out with the opposite sign.
 """
 
+from __future__ import annotations
+
 import control as ct
 import numpy as np
 
@@ -50,7 +52,8 @@ class PIDF:
     {'Kp': -2.61, 'Ki': -3.05, 'Kd': -3.58, 'Tf': 0.1}
     """
 
-    def __init__(self, Kp=0.0, Ki=0.0, Kd=0.0, Tf=0.1, tune_Tf=False):
+    def __init__(self, Kp: float = 0.0, Ki: float = 0.0, Kd: float = 0.0, Tf: float = 0.1,
+                 tune_Tf: bool = False) -> None:
         self.Kp = check_float(Kp, "Kp")
         self.Ki = None if Ki is None else check_float(Ki, "Ki")
         self.Kd = None if Kd is None else check_float(Kd, "Kd")

@@ -28,6 +28,13 @@ test) is ``accept``; a closed-form step after each tune (a flat direction the tu
 see, such as the actuator scaling of :func:`h2hinf.models.etlf_design.balance_actuators`) is ``polish``.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Callable
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf.typing import System
+
 import time
 
 import numpy as np
@@ -74,10 +81,13 @@ def _parallel(tasks):
     return Parallel(n_jobs=len(tasks), backend="loky")(delayed(_one_thread_task)(t) for t in tasks)
 
 
-def design_search(problem, start, *, order=None, maxiter=200, search_maxiter=40, ftol=1e-3,
-                  retry=3, climb=3, skip=1, margin=False,
-                  seed=0, accept=None, polish=None, progress=None, n_jobs=1,
-                  **tune_options):
+def design_search(problem: Problem, start: System | SynthesisResult, *, order: int | None = None,
+                  maxiter: int = 200, search_maxiter: int = 40, ftol: float = 1e-3, retry: int = 3,
+                  climb: int = 3, skip: int = 1, margin: bool = False, seed: int = 0,
+                  accept: Callable[[System, Any], bool] | None = None,
+                  polish: Callable[[SynthesisResult], SynthesisResult] | None = None,
+                  progress: Callable[[str], Any] | None = None, n_jobs: int = 1,
+                  **tune_options: Any) -> SynthesisResult:
     r"""The lowest-order controller meeting every requirement, from a full-order start.
 
     Parameters

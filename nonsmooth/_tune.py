@@ -1,5 +1,12 @@
 """``nonsmooth.tune``: fixed-order / structured controllers and tunable blocks."""
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Sequence
+
+if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
+    from h2hinf.typing import ArrayLike, System
+
 import time
 import warnings
 from concurrent.futures import ProcessPoolExecutor
@@ -760,10 +767,14 @@ def _decay_floor_of(min_decay=DEFAULT_MIN_DECAY, max_abscissa=_UNSET, caller="tu
     return None if d is None else -d
 
 
-def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=None,
-         min_decay=DEFAULT_MIN_DECAY, max_abscissa=_UNSET, maxiter=500, tol=1e-7, eps=0.1, n_jobs=1, block_start=None,
-         ftol=0.0, target=None, margin=False, strictly_proper=False, realization="given",
-         verbose=False):
+def tune(problem: Problem | Sequence[Problem], order: int | None = None,
+         start: System | SynthesisResult | PIDF | None = None, *, starts: int | None = None,
+         seed: int | None = None, structure: dict[str, ArrayLike] | None = None,
+         min_decay: float | None = DEFAULT_MIN_DECAY, max_abscissa: Any = _UNSET,
+         maxiter: int = 500, tol: float = 1e-7, eps: float = 0.1, n_jobs: int = 1,
+         block_start: Sequence[ArrayLike] | None = None, ftol: float = 0.0,
+         target: float | None = None, margin: bool = False, strictly_proper: bool = False,
+         realization: str = "given", verbose: bool | int = False) -> SynthesisResult:
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
     Minimises the objective's norm subject to every constraint as a hard
@@ -873,7 +884,7 @@ def tune(problem, order=None, start=None, *, starts=None, seed=None, structure=N
         ``abscissa``, ``goals_met``, ``poles_met``; ``worst_objective`` is
         :math:`\max_m f_m`.
     """
-    models = _model_set(problem)
+    models: list[Problem] = _model_set(problem)
     problem = models[0]
     if isinstance(order, (ct.StateSpace, ct.TransferFunction, SynthesisResult, tuple)):
         raise DimensionError(f"order must be an integer; got a {type(order).__name__}: pass a "

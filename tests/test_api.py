@@ -500,13 +500,15 @@ def test_every_public_name_is_in_the_reference():
     from pathlib import Path
     import h2hinf.models
     import h2hinf.models.etlf_design
+    import h2hinf.typing
     import lmi
     import nonsmooth
     txt = (Path(__file__).resolve().parents[1] / "docs" / "api.rst").read_text()
     entries = set(re.findall(r"^\s+([A-Za-z_][\w.]*)\s*$", txt, re.M))
     literals = set(re.findall(r"``(?:[\w.]*\.)?([A-Za-z_]\w*)``", txt))
     missing = [f"{m.__name__}.{n}" for m in (h2hinf, lmi, nonsmooth, h2hinf.models,
-                                              h2hinf.kernels, h2hinf.models.etlf_design)
+                                              h2hinf.kernels, h2hinf.models.etlf_design,
+                                              h2hinf.typing)
                for n in m.__all__ if n not in entries and n not in literals]
     assert not missing, missing
 
@@ -560,3 +562,30 @@ def test_the_import_graph_keeps_studies_oracles_and_gpl_code_out_of_the_library(
     studies_tests = {"test_compare.py", "test_reliability.py", "test_reliability_round3.py"}
     users = {f.name for f in (root / "tests").glob("*.py") if "compare" in _imported_modules(f)}
     assert users <= studies_tests, users - studies_tests
+
+
+def test_the_public_api_is_annotated():
+    """issue 34: every parameter and the return of each public function (and class
+    constructor) of h2hinf, lmi and nonsmooth carries a type annotation; `python -m mypy`
+    (in .ci/run) checks them against the bodies."""
+    import inspect
+    import lmi
+    import nonsmooth
+    missing = []
+    for m in (h2hinf, lmi, nonsmooth):
+        for n in m.__all__:
+            o = getattr(m, n)
+            if inspect.isclass(o):
+                if issubclass(o, (Exception, Warning)) or "__init__" not in vars(o):
+                    continue        # exceptions, dict-based results: no constructor of their own
+                f, label = o.__init__, f"{m.__name__}.{n}.__init__"
+            elif inspect.isfunction(o):
+                f, label = o, f"{m.__name__}.{n}"
+            else:
+                continue
+            sig = inspect.signature(f)
+            missing += [f"{label}({p})" for p in sig.parameters
+                        if p != "self" and sig.parameters[p].annotation is inspect.Parameter.empty]
+            if sig.return_annotation is inspect.Signature.empty:
+                missing.append(f"{label} -> ?")
+    assert not missing, missing

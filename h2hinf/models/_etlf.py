@@ -100,7 +100,7 @@ class ETLFParams:
     mass_scale: tuple = (1.0, 1.0, 1.0)   # factors on the suspension set's masses (model sets)
     Ka_nominal: tuple = (5.2e-4, 2.3e-6, 4.9e-8)   # N/V, the paper's result (Table A3 / G(0)):
     #                                       compared with, never used as a start or a bound
-    Ka_start: tuple = None                # N/V; None: the neutral start of dac_limited_gains
+    Ka_start: tuple | None = None                # N/V; None: the neutral start of dac_limited_gains
     Ka_range: float = 1000.0              # bounds: Ka_max / range … Ka_max (dac_limited_gains)
     Vu: float = 1.0e-8                    # V/√Hz per DAC channel
     eps: float = 1.0e-18                  # m/√Hz sensing noise (module notes: why this value)
@@ -272,7 +272,7 @@ def _rms(asd, f):
     return float(np.sqrt(np.trapezoid(asd ** 2, f)))
 
 
-_FIT_CACHE = {}
+_FIT_CACHE: dict = {}
 
 
 def _section_response(s, f0, zeta):
