@@ -122,6 +122,16 @@ def loop_margins(problem: Problem, K: System, at: str | int = "u",
         per channel (lists): ``gain_margin`` (a factor; ``inf`` where the phase never
         crosses −180°), ``phase_margin`` [deg], ``phase_crossover`` and ``gain_crossover``
         [rad/s].
+
+    Examples
+    --------
+    >>> import lmi
+    >>> from h2hinf import loop_margins
+    >>> from h2hinf.models import third_order_mixed
+    >>> problem, P = third_order_mixed()          # |S| <= 1.5: a modulus margin >= 1/1.5
+    >>> m = loop_margins(problem, lmi.synthesize(problem).K, at="u")
+    >>> m["stable"], bool(m["modulus_margin"] >= 1 / 1.5)
+    (True, True)
     """
     L = loop_transfer(problem, K, at, block_values)
     m = L.ninputs

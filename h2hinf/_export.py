@@ -44,6 +44,18 @@ def zpkdata(sys: System) -> tuple[Any, Any, Any]:
     Poles: eigenvalues of ``A``; zeros: the finite generalised eigenvalues of
     ``([[A, B], [C, D]], [[I, 0], [0, 0]])``; gain: matched at one frequency, so that
     ``G(s) = k Π(s − z_i) / Π(s − p_i)``.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        A SISO continuous-time system.
+
+    Returns
+    -------
+    zeros, poles : ndarray, complex
+        The finite zeros and the poles.
+    gain : float
+        The gain ``k``.
     """
     A, B, C, D = as_abcd(sys, "sys")
     if B.shape[1] != 1 or C.shape[0] != 1:

@@ -193,7 +193,34 @@ def _short(sel):
 
 
 class H2(Goal):
-    r"""H2 goal: :math:`\|W_o T_{zw} W_i\|_2 \le` ``bound`` (two-sided norm)."""
+    r"""H2 goal: :math:`\|W_o T_{zw} W_i\|_2 \le` ``bound`` (two-sided norm).
+
+    Parameters
+    ----------
+    inputs : int, str, sequence of int/str or None
+        Exogenous inputs ``w`` of the channel: indices into ``w`` or signal names
+        (``None``: all of ``w``).
+    outputs : int, str, sequence of int/str or None
+        Performance outputs ``z``: indices into ``z`` or signal names (``None``: all).
+    bound : float, optional
+        Required upper bound of the norm (needed for a constraint; ignored on the objective).
+    input_weight, output_weight : float or array_like, optional
+        Diagonal weights ``W_i`` and ``W_o`` (scalar, vector or diagonal matrix).
+    name : str, optional
+        Used in messages and tables (default: the kind and the channel).
+
+    Notes
+    -----
+    The norm is :math:`\|T\|_2^2 = \frac{1}{2\pi}\int \operatorname{tr} T T^*(j\omega)\,d\omega`,
+    finite only without a direct term: the tuner holds the controller's feedthrough where it
+    would give this channel one, and the LMI requires it to vanish.
+
+    Examples
+    --------
+    >>> from h2hinf import H2
+    >>> H2(["d", "n"], "y", bound=2.0).bound
+    2.0
+    """
 
     kind = "H2"
     needs_zero_feedthrough = True
@@ -208,7 +235,28 @@ class H2(Goal):
 
 
 class Hinf(Goal):
-    r"""H∞ goal: :math:`\|W_o T_{zw} W_i\|_\infty \le` ``bound``."""
+    r"""H∞ goal: :math:`\|W_o T_{zw} W_i\|_\infty \le` ``bound``.
+
+    Parameters
+    ----------
+    inputs : int, str, sequence of int/str or None
+        Exogenous inputs ``w`` of the channel: indices into ``w`` or signal names
+        (``None``: all of ``w``).
+    outputs : int, str, sequence of int/str or None
+        Performance outputs ``z``: indices into ``z`` or signal names (``None``: all).
+    bound : float, optional
+        Required upper bound of the norm (needed for a constraint; ignored on the objective).
+    input_weight, output_weight : float or array_like, optional
+        Diagonal weights ``W_i`` and ``W_o`` (scalar, vector or diagonal matrix).
+    name : str, optional
+        Used in messages and tables (default: the kind and the channel).
+
+    Examples
+    --------
+    >>> from h2hinf import Hinf
+    >>> Hinf("r", "e", bound=1.5, name="|S| <= 1.5").name
+    '|S| <= 1.5'
+    """
 
     kind = "Hinf"
 

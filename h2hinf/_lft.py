@@ -40,6 +40,18 @@ def augment(A, B1, B2, C1, C2, D11, D12, D21, D22, k) -> tuple[Any, Any, Any, An
     r"""The plant with ``k`` controller states absorbed (inputs ``[w; ẋ_K, u]``, outputs
     ``[z; x_K, y]``), so that the controller becomes the static gain
     :math:`\hat K = [A_K\ B_K;\ C_K\ D_K]`.  Returns the nine augmented matrices.
+
+    Parameters
+    ----------
+    A, B1, B2, C1, C2, D11, D12, D21, D22 : ndarray
+        The plant's matrices.
+    k : int
+        The controller's order.
+
+    Returns
+    -------
+    tuple of 9 ndarray
+        The augmented plant's matrices, in the order given.
     """
     n, nw, nz = A.shape[0], B1.shape[1], C1.shape[0]
     nu, ny = B2.shape[1], C2.shape[0]
@@ -95,6 +107,18 @@ def static_lft(A, B1, B2, C1, C2, D11, D12, D21, D22, K, what="u = K y", gain_fi
     (``(D22 K)² = 0``, e.g. a gain block in series with the controller) is inverted
     exactly, ``R = I + D22 K``.
 
+    Parameters
+    ----------
+    A, B1, B2, C1, C2, D11, D12, D21, D22 : ndarray
+        The plant's matrices (inputs ``[w; u]``, outputs ``[z; y]``).
+    K : ndarray, shape (nu, ny)
+        The static gain.
+    what : str
+        How the feedback is called in the :class:`h2hinf.IllPosedError` message.
+    gain_first : bool
+        Apply the gain to the plant's outputs first, :math:`B_2 (L K C_2)` (the same
+        matrix as :math:`K R`; fewer operations for a gain with few channels).
+
     Returns
     -------
     (Acl, Bcl, Ccl, Dcl), (L, R, Kt)
@@ -147,6 +171,18 @@ def lft_matrices(plant: Plant, Ak: ArrayLike, Bk: ArrayLike, Ck: ArrayLike,
     :func:`static_lft` of the plant augmented with the controller's states
     (:func:`augment`) and :math:`\hat K = [A_K\ B_K;\ C_K\ D_K]`.
 
+    Parameters
+    ----------
+    plant : h2hinf.Plant
+        The generalized plant.
+    Ak, Bk, Ck, Dk : array_like
+        The controller's matrices (``u = K y``).
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        The closed loop from ``w`` to ``z``, states ``[x; x_K]``.
+
     Raises
     ------
     IllPosedError
@@ -169,6 +205,18 @@ def channel_matrices(cl, channel):
     """``(A, B, C, D)`` of one goal's weighted channel ``W_o T[iz, iw] W_i`` of a closed loop.
 
     ``channel = (iw, iz, wi, wo)`` as :meth:`Goal.resolve` gives it.
+
+    Parameters
+    ----------
+    cl : tuple of ndarray
+        The closed loop ``(A, B, C, D)`` from ``w`` to ``z``.
+    channel : tuple
+        ``(iw, iz, wi, wo)``: input and output indices and their weights.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        The weighted channel.
     """
     Acl, Bcl, Ccl, Dcl = cl
     iw, iz, wi, wo = channel

@@ -27,6 +27,20 @@ def lyap(F: ArrayLike, M: ArrayLike) -> tuple[FloatArray, FloatArray]:
     digit on ill-conditioned closed loops (observer-based loops with cond(A) ~ 1e14) where
     this form keeps them (checked against a frequency-domain grid in the tests).
     Returns ``(X, T)``.
+
+    Parameters
+    ----------
+    F : (n, n) array_like
+        A stable matrix.
+    M : (n, m) array_like
+        The factor of the constant term ``M Mᵀ``.
+
+    Returns
+    -------
+    X : ndarray, shape (n, n)
+        The symmetric solution.
+    T : ndarray, shape (n, n)
+        The real Schur form of ``F`` (reused by callers that solve again with it).
     """
     T, Z = sla.schur(F, output="real", check_finite=False)
     Mt = Z.T @ M

@@ -114,6 +114,15 @@ class H2Info:
     ``P`` solves ``A P + P A^T + B B^T = 0`` and ``Q`` solves
     ``A^T Q + Q A + C^T C = 0`` (``None`` unless requested); ``value`` is
     ``sqrt(tr(B^T Q B))``.
+
+    Attributes
+    ----------
+    value : float
+        The H2 norm.
+    P, Q : ndarray or None
+        The controllability and observability Gramians.
+    stable : bool
+        The system is stable (else ``value`` is ``inf``).
     """
 
     value: float
@@ -132,6 +141,11 @@ class PreparedSystem:
     triangular solve is cheaper still but measurably less accurate on highly non-normal
     closed loops: 5e-5 relative error on an LMI closed loop of COMPleib AC12,
     cond(A) ≈ 3e11.)
+
+    Parameters
+    ----------
+    A, B, C, D : array_like
+        The state-space matrices.
     """
 
     #: built on first use (the line search's level decision needs only the balanced A, B, C, D)
@@ -496,6 +510,26 @@ def hinf_peaks_reusing(sys, tol, active_rtol, known=None, value_only=False, know
     level-set iteration.  ``value_only``: the level-set value alone (``γ``
     certified to ``tol``, no peak list) — what :func:`hinfnorm` returns.
     ``known_stable``: the caller has decided stability (the tuner).
+
+    Parameters
+    ----------
+    sys : control.StateSpace, (A, B, C, D) or PreparedSystem
+        The system.
+    tol, active_rtol : float
+        As in :func:`h2hinf.hinf_peaks`.
+    known : tuple, optional
+        ``(γ, ω, its)`` of an earlier call on the same matrices.
+    value_only : bool
+        Return the certified value without the peak list.
+    known_stable : bool
+        The caller has decided stability.
+
+    Returns
+    -------
+    info : h2hinf.HinfInfo or float
+        The peaks (or, with ``value_only``, the value ``γ``).
+    known : tuple
+        ``(γ, ω, its)`` to pass back.
     """
     A, B, C, D = as_abcd(sys)
     prep = PreparedSystem(A, B, C, D)
@@ -550,6 +584,22 @@ def hinf_level_decision(prep, level, margin=1e-7, known_stable=False):
     ``known_stable``: the caller has checked the poles (saves an eigenproblem).
     A line search that only needs ``f(y) ≤ f_max`` thus pays one eigenproblem
     per rejected point instead of a level-set iteration.
+
+    Parameters
+    ----------
+    prep : PreparedSystem
+        The system, prepared once for its repeated evaluations.
+    level : float
+        The level ``f_max`` tested (``> 0``).
+    margin : float
+        Relative margin of a "+1" decision.
+    known_stable : bool
+        The caller has checked the poles.
+
+    Returns
+    -------
+    int
+        ``-1``, ``+1`` or ``0`` as above.
     """
     if prep.m == 0 or prep.p == 0:
         return -1 if level > 0 else 0
@@ -880,6 +930,11 @@ def freqresp(sys: System, omega: ArrayLike) -> ComplexArray:
     omega : float or 1-D array_like
         Frequencies [rad/s]; ``inf`` gives ``D``.
 
+    Returns
+    -------
+    ndarray, complex, shape (len(omega), p, m)
+        ``G(jω_k)`` for each frequency.
+
     Examples
     --------
     >>> import control as ct
@@ -900,6 +955,16 @@ def is_stable(sys: System | ArrayLike) -> bool:
     that double precision cannot place are decided in 50-digit arithmetic
     (:func:`h2hinf._stability.is_hurwitz`): right on stiff spectra
     (``diag(-1e-10, -1e6)``) and on ill-conditioned loops alike.
+
+    Parameters
+    ----------
+    sys : control.StateSpace, control.TransferFunction, (A, B, C, D) or array_like
+        The system (its poles are the eigenvalues of ``A``; an array is a static gain).
+
+    Returns
+    -------
+    bool
+        True when the system is (strictly) stable.
 
     Examples
     --------

@@ -76,7 +76,26 @@ def _with_loop_point(pl, m, nbl):
 
 def controller_matrices(K: System | ArrayLike, ncon: int,
                         nmeas: int) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
-    """``(Ak, Bk, Ck, Dk)`` of a controller, checked against ``ncon × nmeas``."""
+    """``(Ak, Bk, Ck, Dk)`` of a controller, checked against ``ncon × nmeas``.
+
+    Parameters
+    ----------
+    K : control.StateSpace, control.TransferFunction, (Ak, Bk, Ck, Dk) or array_like
+        The controller, ``u = K y`` (an array is a static gain).
+    ncon, nmeas : int
+        The plant's numbers of controls ``u`` (the controller's outputs) and measurements
+        ``y`` (its inputs).
+
+    Returns
+    -------
+    Ak, Bk, Ck, Dk : ndarray
+        Float arrays; ``Dk`` has shape ``(ncon, nmeas)``.
+
+    Raises
+    ------
+    DimensionError
+        When the controller's inputs or outputs do not fit the plant.
+    """
     Ak, Bk, Ck, Dk = as_abcd(K, "K")
     if Dk.shape != (ncon, nmeas):
         raise DimensionError(

@@ -35,6 +35,18 @@ def stable_unstable_split(A: ArrayLike, B: ArrayLike | None = None,
     """``A = T diag(As, Au) T^{-1}``; returns ``(As, Bs, Cs), (Au, Bu, Cu)``.
 
     ``As`` holds the eigenvalues with negative real part (as LAPACK orders them), ``Au`` the rest.
+
+    Parameters
+    ----------
+    A : (n, n) array_like
+        The state matrix.
+    B, C : array_like, optional
+        Input and output matrices, transformed alike (``None``: not given).
+
+    Returns
+    -------
+    (As, Bs, Cs), (Au, Bu, Cu) : tuple of tuple
+        The stable and the unstable part (``Bs``... ``None`` where ``B``/``C`` were not given).
     """
     if B is None:
         B = np.zeros((np.shape(A)[0], 0))
@@ -123,7 +135,28 @@ def _numerical_order(s):
 
 
 def hankel_singular_values(sys: System) -> tuple[FloatArray, int]:
-    """Hankel singular values of the stable part, and the number of unstable poles."""
+    """Hankel singular values of the stable part, and the number of unstable poles.
+
+    Parameters
+    ----------
+    sys : control.StateSpace or control.TransferFunction
+        The system.
+
+    Returns
+    -------
+    s : ndarray
+        The Hankel singular values of the stable part, descending.
+    n_unstable : int
+        The number of poles with non-negative real part (not reduced).
+
+    Examples
+    --------
+    >>> import control as ct
+    >>> from h2hinf import hankel_singular_values
+    >>> s, nu = hankel_singular_values(ct.tf([1], [1, 1]))
+    >>> round(float(s[0]), 12), nu
+    (0.5, 0)
+    """
     A, B, C, D = as_abcd(sys, "sys")
     (As, Bs, Cs), (Au, _, _) = stable_unstable_split(A, B, C)
     if As.shape[0] == 0:

@@ -54,6 +54,18 @@ def h2_riccati_solutions(A, B1, B2, C1, C2, D12, D21, reg=0.0):
     (``reg > 0`` regularises singular problems, as the LMI's anchor does;
     ``0`` is the regular problem of :func:`riccati_h2`).  Raises ``LinAlgError`` or
     ``ValueError`` where a Riccati equation has no stabilising solution.
+
+    Parameters
+    ----------
+    A, B1, B2, C1, C2, D12, D21 : ndarray
+        The plant's matrices.
+    reg : float
+        Relative regularisation of ``R1`` and ``R2``.
+
+    Returns
+    -------
+    X, Y, R1, R2 : ndarray
+        The control and filter Riccati solutions and the (regularised) weights.
     """
     R1, R2 = D12.T @ D12, D21 @ D21.T
     if reg:

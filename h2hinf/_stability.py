@@ -107,6 +107,18 @@ def stable_eigs(ev, norm_a=0.0):
     high-gain loop with poles from 1e-2 to 1e14 rad/s has slow poles that a
     radius-relative margin would call unstable), plus a floor at rounding level
     of the (balanced) matrix for poles at the origin.
+
+    Parameters
+    ----------
+    ev : array_like, complex
+        The eigenvalues.
+    norm_a : float
+        A norm of the (balanced) matrix, for the absolute floor.
+
+    Returns
+    -------
+    bool
+        True when every eigenvalue is inside the margin.
     """
     if ev.size == 0:
         return True
@@ -138,6 +150,11 @@ def is_hurwitz(A, balanced=False):
     A : (n, n) array_like
     balanced : bool
         ``A`` is already diagonally balanced (skip the scaling).
+
+    Returns
+    -------
+    bool
+        The decision.
     """
     A = _square(A)
     n = A.shape[0]

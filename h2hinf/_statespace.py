@@ -46,6 +46,11 @@ def as_abcd(sys: System,
     name : str
         How the system is called in error messages.
 
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Float arrays of shapes ``(n, n)``, ``(n, m)``, ``(p, n)``, ``(p, m)``.
+
     Raises
     ------
     UnsupportedSystemError
@@ -133,6 +138,20 @@ def scale_states(d: FloatArray, A: FloatArray | None, B: Any = (), C: Any = ()
     Returns ``(D⁻¹ A D, D⁻¹ B, C D)``; ``B`` and ``C`` may each be one array or a
     tuple of arrays (returned as a tuple); ``A=None`` gives ``None`` in its place.  With ``d`` from :func:`balance_states`
     (powers of two) the scaling is exact.
+
+    Parameters
+    ----------
+    d : ndarray, shape (n,)
+        The diagonal of ``D`` (e.g. from :func:`balance_states`).
+    A : ndarray or None
+        The state matrix.
+    B, C : ndarray or tuple of ndarray
+        Input and output matrices (one array or several).
+
+    Returns
+    -------
+    A, B, C
+        The transformed matrices, each as given (an array, a tuple of arrays or ``None``).
     """
     def rows(M):
         return M / d[:, None]
@@ -151,6 +170,18 @@ def balance_states(A: ArrayLike, B: ArrayLike, C: ArrayLike, iters: int = 40) ->
     ``D = diag(d)`` has rows of ``[A' B']`` and columns of ``[A'; C']`` of
     comparable 1-norm.  Powers of two, so the scaling itself is exact.  The
     input/output scaling (and so every norm) is unchanged.
+
+    Parameters
+    ----------
+    A, B, C : array_like
+        The state-space matrices, ``(n, n)``, ``(n, m)``, ``(p, n)``.
+    iters : int
+        Passes of the row/column equilibration.
+
+    Returns
+    -------
+    d : ndarray, shape (n,)
+        The scaling, powers of two (apply it with :func:`scale_states`).
     """
     try:
         A, B, C = (np.asarray(M, dtype=float) for M in (A, B, C))

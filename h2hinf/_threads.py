@@ -42,6 +42,11 @@ def one_blas_thread(n: int | None = None) -> Any:
         The system's order: a no-op for ``n > SMALL`` (200), where the BLAS's threads pay;
         ``None``: always one thread.  Also a no-op where threadpoolctl cannot act.
 
+    Returns
+    -------
+    contextlib.AbstractContextManager
+        Use as ``with one_blas_thread(n): ...``.
+
     Examples
     --------
     >>> import control as ct

@@ -17,6 +17,24 @@ def check_int(value, name, low=None, high=None, allow_none=False, exc=ArgumentEr
     """An integer (not a bool, not 1.7) within ``[low, high]``; returns ``int``.
 
     ``exc``: the exception class (a dimension, say, raises ``DimensionError``).
+
+    Parameters
+    ----------
+    value : object
+        The value given.
+    name : str
+        The parameter's name in the error message.
+    low, high : int, optional
+        Bounds (``None``: none).
+    allow_none : bool
+        Accept ``None`` (returned as is).
+    exc : type
+        The exception class raised.
+
+    Returns
+    -------
+    int or None
+        The value.
     """
     if value is None and allow_none:
         return None
@@ -31,7 +49,33 @@ def check_int(value, name, low=None, high=None, allow_none=False, exc=ArgumentEr
 
 def check_float(value, name, low=None, high=None, low_open=False, high_open=False,
                 allow_none=False, allow_inf=False):
-    """A real number (no NaN; inf only with ``allow_inf``) within the given bounds."""
+    """A real number (no NaN; inf only with ``allow_inf``) within the given bounds.
+
+    Parameters
+    ----------
+    value : object
+        The value given.
+    name : str
+        The parameter's name in the error message.
+    low, high : float, optional
+        Bounds (``None``: none).
+    low_open, high_open : bool
+        Exclude the bound itself.
+    allow_none : bool
+        Accept ``None`` (returned as is).
+    allow_inf : bool
+        Accept ``±inf``.
+
+    Returns
+    -------
+    float or None
+        The value as a float.
+
+    Raises
+    ------
+    h2hinf.ArgumentError
+        Naming the parameter, the value and what is expected.
+    """
     if value is None and allow_none:
         return None
     if isinstance(value, (bool, np.bool_)) or isinstance(value, complex) or \

@@ -1,7 +1,10 @@
 """Convex baseline: Scherer–Gahinet–Chilali multi-objective LMI synthesis.
 
 >>> import lmi
->>> r = lmi.synthesize(problem)          # doctest: +SKIP
+>>> from h2hinf.models import third_order_mixed
+>>> problem, P = third_order_mixed()
+>>> lmi.synthesize(problem).success
+True
 """
 
 from ._bounds import hinf_lower_bound

@@ -33,7 +33,13 @@ __all__ = ["DecayRate", "Disk", "Sector", "regions_of"]
 
 @dataclass(frozen=True)
 class DecayRate:
-    """All closed-loop poles with Re λ < -alpha."""
+    r"""All closed-loop poles with Re λ < -alpha.
+
+    Parameters
+    ----------
+    alpha : float
+        The decay rate [rad/s] (``alpha > 0``; :math:`\mathrm{Re}\,\lambda < -\alpha`).
+    """
 
     alpha: float
 
@@ -49,7 +55,15 @@ class DecayRate:
 
 @dataclass(frozen=True)
 class Disk:
-    """All closed-loop poles in the disk ``|λ + center| < radius``."""
+    """All closed-loop poles in the disk ``|λ + center| < radius``.
+
+    Parameters
+    ----------
+    center : float
+        ``-center`` is the disk's centre on the real axis.
+    radius : float
+        The radius (``> 0``).
+    """
 
     center: float
     radius: float
@@ -70,7 +84,13 @@ class Disk:
 
 @dataclass(frozen=True)
 class Sector:
-    """All closed-loop poles in the sector ``|arg(-λ)| < theta`` (damping ≥ cos theta)."""
+    """All closed-loop poles in the sector ``|arg(-λ)| < theta`` (damping ≥ cos theta).
+
+    Parameters
+    ----------
+    theta : float
+        The half-angle [rad] about the negative real axis, in ``(0, π/2]``.
+    """
 
     theta: float
 
@@ -92,6 +112,16 @@ def regions_of(poles: Poles | None) -> tuple[Any, ...]:
 
     ``min_decay`` → :class:`DecayRate`, ``min_damping`` → :class:`Sector` of half-angle
     ``arccos ζ_min``, ``max_frequency`` → :class:`Disk` of that radius at the origin.
+
+    Parameters
+    ----------
+    poles : h2hinf.Poles or None
+        The pole constraint.
+
+    Returns
+    -------
+    tuple
+        Its :class:`DecayRate`, :class:`Sector` and :class:`Disk` regions (those it sets).
     """
     if poles is None:
         return ()

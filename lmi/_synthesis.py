@@ -302,7 +302,7 @@ def _closed_loop_anchor(problem, K, goal_scales, input_scales=None):
     return X0, Y0
 
 
-def matched_input_scales(problem: Problem, tol: float = 1e-9) -> FloatArray | None:
+def matched_input_scales(problem: Problem, tol: float = 1e-9) -> FloatArray:
     r"""Per-goal input factors ``a_j`` that give a constraint the objective's own inputs.
 
     Goal *j* enters the LMI as the channel :math:`(a_j B_j, C_j / a_j, D_j)`
@@ -322,6 +322,18 @@ def matched_input_scales(problem: Problem, tol: float = 1e-9) -> FloatArray | No
     For example a sensitivity constraint driven by an input ``d`` [m] that enters the
     measurement beside a sensing noise of size ``ε`` gets ``a = ε``: its LMI block is then
     of the objective's size, not decades away from it.
+
+    Parameters
+    ----------
+    problem : h2hinf.Problem
+        The problem.
+    tol : float
+        Relative tolerance of "parallel" (columns) and of "one ratio" (all of a goal's columns).
+
+    Returns
+    -------
+    ndarray, shape (len(problem.goals),)
+        The factors ``a_j`` (``synthesize(..., input_scales=a)``).
     """
     P = problem.plant
     cols = np.vstack([P.B1, P.D21])
@@ -679,7 +691,7 @@ def _reconstruct_balanced(A, B, C, X, Y, Kh, Lh, Mh, Nh):
     return (Ak, Bk, Ck, Dk), cond
 
 
-def riccati_state_scaling(problem: Problem, iw: Signals, iz: Signals) -> FloatArray | None:
+def riccati_state_scaling(problem: Problem, iw: Signals, iz: Signals) -> FloatArray:
     """Diagonal state factors that balance the H2 Riccati solutions' diagonals.
 
     With ``X`` the control and ``Y`` the filter Riccati solution of the H2
@@ -688,6 +700,23 @@ def riccati_state_scaling(problem: Problem, iw: Signals, iz: Signals) -> FloatAr
     two) makes ``X̃_ii = Ỹ_ii = sqrt(X_ii Y_ii)``: the diagonal part of the
     Riccati-based congruence scaling, exact (no eigenvalue clipping).
     Returns the factors for ``synthesize(..., scale=s)``.
+
+    Parameters
+    ----------
+    problem : h2hinf.Problem
+        The problem (its plant and, for the channel's weights, its goals).
+    iw, iz : int, str or sequence of them
+        The H2 channel's inputs ``w`` and outputs ``z`` (indices or signal names).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        The state factors ``s``, powers of two.
+
+    Raises
+    ------
+    ArgumentError
+        When ``problem`` is not an :class:`h2hinf.Problem`.
     """
     from h2hinf import riccati_h2
     if not isinstance(problem, Problem):
@@ -719,9 +748,6 @@ def synthesize(problem: Problem, *, regions: Sequence[Any] = (), margin: float =
     goal, and ``success`` is set only when the returned controller is
     verified — closed loop stable and every recomputed value at or below its
     bound, without tolerance.
-
-    >>> r = lmi.synthesize(prob)                        # doctest: +SKIP
-    >>> r.success, r.values, r.bounds, r.message        # doctest: +SKIP
 
     Parameters
     ----------
@@ -801,6 +827,22 @@ def synthesize(problem: Problem, *, regions: Sequence[Any] = (), margin: float =
         certificate in the plant's state coordinates), ``cond_I_minus_XY``,
         ``beta``, ``attempts``, ``certificate`` (``"lmi"`` or ``"analysis"``), ``reconstruction``
         (``"svd"`` or ``"balanced"``: :func:`_reconstruct`).
+
+    Examples
+    --------
+    H2 of ``[d, n] → [y, 0.1 u]`` for ``1/(s+1)³`` subject to ``‖S‖∞ ≤ 1.5`` and
+    ``‖KS‖∞ ≤ 5``:
+
+    >>> import lmi
+    >>> from h2hinf.models import third_order_mixed
+    >>> problem, P = third_order_mixed()
+    >>> r = lmi.synthesize(problem)
+    >>> r.success, r.certificate, r.K.nstates
+    (True, 'lmi', 3)
+    >>> all(v <= b for v, b in zip(r.values, r.bounds))    # every value at or below its bound
+    True
+    >>> round(float(r.values[0]), 1), [float(b) for b in r.bounds[1:]]
+    (0.4, [1.5, 5.0])
 
     Raises
     ------

@@ -46,10 +46,17 @@ class PIDF:
 
     Examples
     --------
-    >>> pid = nonsmooth.PIDF(Kp=-0.5, Ki=-0.2, Kd=-0.5, Tf=0.1)      # doctest: +SKIP
-    >>> r = nonsmooth.tune(problem, start=pid)                        # doctest: +SKIP
-    >>> r.gains                                                       # doctest: +SKIP
-    {'Kp': -2.61, 'Ki': -3.05, 'Kd': -3.58, 'Tf': 0.1}
+    python-control's mixed-sensitivity example (``robust_siso.py``, design 2) with a PIDF:
+
+    >>> import nonsmooth
+    >>> from h2hinf import Hinf, Problem
+    >>> from h2hinf.models import robust_siso_design2
+    >>> problem = Problem(robust_siso_design2(), 1, 1, objective=Hinf())
+    >>> r = nonsmooth.tune(problem, start=nonsmooth.PIDF(Kp=1.0, Ki=1.0, Kd=0.1))
+    >>> r.success, sorted(r.gains)
+    (True, ['Kd', 'Ki', 'Kp', 'Tf'])
+    >>> round(float(r.values[0]), 1)       # the full-order optimum (hinfsyn) is 2.21
+    9.6
     """
 
     def __init__(self, Kp: float = 0.0, Ki: float = 0.0, Kd: float = 0.0, Tf: float = 0.1,

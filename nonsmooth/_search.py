@@ -160,6 +160,15 @@ def design_search(problem: Problem, start: System | SynthesisResult, *, order: i
         status, convergence, values, iterations, seconds, requirements met), ``tune``
         (the final tune's result), ``K_full`` and ``start_source``, ``times``.
 
+    Examples
+    --------
+    >>> import lmi, nonsmooth
+    >>> from h2hinf.models import third_order_mixed
+    >>> problem, P = third_order_mixed()
+    >>> s = nonsmooth.design_search(problem, lmi.synthesize(problem))
+    >>> s.success, s.order, s.k_min
+    (True, 1, 1)
+
     Raises
     ------
     H2HinfError

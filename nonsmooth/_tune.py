@@ -883,6 +883,22 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
         ``models`` holds each model's ``values``, ``stable``, ``violations``,
         ``abscissa``, ``goals_met``, ``poles_met``; ``worst_objective`` is
         :math:`\max_m f_m`.
+
+    Examples
+    --------
+    An order-1 controller for ``1/(s+1)³`` (H2 of ``[d, n] → [y, 0.1 u]`` subject to
+    ``‖S‖∞ ≤ 1.5`` and ``‖KS‖∞ ≤ 5``), warm-started from the LMI controller reduced:
+
+    >>> import lmi, nonsmooth
+    >>> from h2hinf import reduce_controller
+    >>> from h2hinf.models import third_order_mixed
+    >>> problem, P = third_order_mixed()
+    >>> K0 = reduce_controller(problem, lmi.synthesize(problem).K, 1)
+    >>> r = nonsmooth.tune(problem, start=K0)
+    >>> r.success, r.order, r.K.nstates
+    (True, 1, 1)
+    >>> bool(r.values[1] <= 1.5 and r.values[2] <= 5.0)
+    True
     """
     models: list[Problem] = _model_set(problem)
     problem = models[0]

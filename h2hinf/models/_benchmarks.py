@@ -14,6 +14,33 @@ def random_stable(rng, n, m, p, zeta_min=1e-3, mag=1.0, feedthrough=False):
     ``[zeta_min, 0.7]`` (the first exactly ``zeta_min``) and natural
     frequencies log-uniform in [0.1, 100] rad/s, plus a real pole when ``n`` is
     odd.  ``B`` and ``C`` are scaled so that entries are of size ``sqrt(mag)``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The random source (``numpy.random.default_rng(seed)``).
+    n, m, p : int
+        States, inputs and outputs.
+    zeta_min : float
+        The smallest damping ratio.
+    mag : float
+        The size of the entries of ``B`` and ``C`` (their square).
+    feedthrough : bool
+        Add a random ``D`` (of size ``0.1·mag``); else ``D = 0``.
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        The matrices (``control.ss(A, B, C, D)`` makes the system).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from h2hinf import is_stable
+    >>> from h2hinf.models import random_stable
+    >>> A, B, C, D = random_stable(np.random.default_rng(0), 6, 2, 3)
+    >>> A.shape, B.shape, C.shape, is_stable((A, B, C, D))
+    ((6, 6), (6, 2), (3, 6), True)
     """
     npair = n // 2
     zetas = np.exp(rng.uniform(np.log(zeta_min), np.log(0.7), npair))
@@ -44,6 +71,21 @@ def random_plant(rng, n, nw=2, nu=1, nz=2, ny=1):
     the plant, not the method); ``B`` and ``C`` Gaussian; ``D12 = [0; I]`` and ``D21 = [0, I]`` padded so that the
     Riccati (SB10AD/SB10HD) assumptions hold.  Returns a ``control.StateSpace``
     with inputs ``[w; u]`` and outputs ``[z; y]``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The random source (``numpy.random.default_rng(seed)``).
+    n : int
+        States.
+    nw, nu, nz, ny : int
+        Disturbances, controls, performance outputs and measurements (``nu ≤ nz``,
+        ``ny ≤ nw``).
+
+    Returns
+    -------
+    control.StateSpace
+        The plant.
     """
     import control as ct
     Q, _ = np.linalg.qr(rng.standard_normal((n, n)))
@@ -84,6 +126,22 @@ def ill_conditioned_plant(rng, n_range=(2, 12), gamma_decades=(0.0, 2.0)):
     ``gamma_decades`` — optimal γ from about 1 to 1e6.  Returns
     ``(P, nmeas, ncon)`` with ``P`` a ``control.StateSpace`` of inputs ``[w; u]``
     and outputs ``[z; y]``.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        The random source (``numpy.random.default_rng(seed)``).
+    n_range : tuple of 2 int
+        The range of the number of states.
+    gamma_decades : tuple of 2 float
+        The range of the exponents ``a, b`` of the input and output block scalings.
+
+    Returns
+    -------
+    P : control.StateSpace
+        The plant.
+    nmeas, ncon : int
+        Its numbers of measurements and controls.
     """
     import control as ct
     n = int(rng.integers(n_range[0], n_range[1] + 1))
@@ -116,6 +174,11 @@ def robust_siso_design2():
     ``w_u = 1``; the generalized plant of ``control.augw`` (mixed sensitivity,
     ``[w] → [w_S S; w_u K S]``, one measurement, one control).  The optimum
     found by ``control.hinfsyn`` (SB10AD) is about 2.2085.
+
+    Returns
+    -------
+    control.StateSpace
+        The generalized plant (inputs ``[w, u]``, outputs ``[z1, z2, y]``).
     """
     import control as ct
     s = ct.tf([1, 0], 1)
@@ -126,7 +189,15 @@ def robust_siso_design2():
 
 
 def third_order_mixed():
-    """``1/(s+1)³``: H2 of ``[d, n] → [y, 0.1 u]`` s.t. ``‖S‖∞ ≤ 1.5``, ``‖KS‖∞ ≤ 5`` (from r)."""
+    """``1/(s+1)³``: H2 of ``[d, n] → [y, 0.1 u]`` s.t. ``‖S‖∞ ≤ 1.5``, ``‖KS‖∞ ≤ 5`` (from r).
+
+    Returns
+    -------
+    problem : h2hinf.Problem
+        The mixed problem.
+    P : control.StateSpace
+        Its plant: inputs ``[d, n, r, u]``, outputs ``[y, zu, e, uks, em]``.
+    """
     import control as ct
     from h2hinf import H2, Hinf, Problem
     G = ct.ss(ct.tf(1, [1, 3, 3, 1]))

@@ -19,7 +19,13 @@ __all__ = ["load_compleib", "compleib_names", "default_data_dir"]
 
 
 def default_data_dir():
-    """``$H2HINF_DATA`` if set, else ``../shared/data`` relative to the working directory."""
+    """``$H2HINF_DATA`` if set, else ``../shared/data`` relative to the working directory.
+
+    Returns
+    -------
+    pathlib.Path
+        The folder.
+    """
     return Path(os.environ.get("H2HINF_DATA", Path.cwd().parent / "shared" / "data"))
 
 
@@ -46,7 +52,20 @@ def _path(path):
 
 
 def compleib_names(path=None, max_nx=None):
-    """Names of the plants in the file, optionally with ``nx <= max_nx``."""
+    """Names of the plants in the file, optionally with ``nx <= max_nx``.
+
+    Parameters
+    ----------
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
+    max_nx : int, optional
+        Only the plants with at most this many states.
+
+    Returns
+    -------
+    list of str
+        The names, in the file's order.
+    """
     d = _read(_path(path))
     return [k for k, v in d.items() if not k.startswith("_") and (max_nx is None or v["nx"] <= max_nx)]
 
@@ -60,6 +79,13 @@ def load_compleib(name, path=None):
         Inputs ``[w; u]``, outputs ``[z; y]`` (``D22 = 0``), feedback ``u = K y``.
     info : dict
         ``nmeas``, ``ncon`` and the file's flags (``D12_full_column_rank``, ...).
+
+    Parameters
+    ----------
+    name : str
+        The plant's name (e.g. ``"AC1"``; :func:`compleib_names`).
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
     """
     if not isinstance(name, str):
         raise UnknownNameError(f"COMPleib plant names are strings (e.g. 'AC1'); got {name!r}")

@@ -93,7 +93,43 @@ WDAC_FIT = {"A": 1.32e-21, "f0": 6.38, "f1": 1.77}
 
 @dataclass(frozen=True)
 class ETLFParams:
-    """Documented parameters of the ET-LF problem (defaults: SEED_MODEL.md)."""
+    """Documented parameters of the ET-LF problem (defaults: SEED_MODEL.md).
+
+    Attributes
+    ----------
+    suspension : str
+        The suspension's mass and length set, a key of ``SUSPENSION_SETS`` (``"R"``, ``"K"``).
+    zeta : float
+        Modal damping ratio of the pendulum (≤ 0.01 in SEED_MODEL.md).
+    mass_scale : tuple of 3 float
+        Factors on the set's masses (top, middle, mirror): the model sets' variations.
+    Ka_nominal : tuple of 3 float
+        The paper's actuator gains [N/V] (Table A3): compared with, never a start or a bound.
+    Ka_start : tuple of 3 float or None
+        The start of the gains [N/V]; ``None``: the neutral start of :func:`dac_limited_gains`.
+    Ka_range : float
+        The gains' bounds: ``Ka_max / Ka_range … Ka_max``.
+    Vu : float
+        DAC noise [V/√Hz] per channel.
+    eps : float
+        Sensing noise [m/√Hz].
+    Wp : float
+        Performance weight [1/m] (x_rms / 1e-13 m for the default).
+    Wrob : float
+        The modulus margin required (``‖S‖∞ ≤ 1/Wrob``).
+    u_max_rms : float
+        Each actuator's RMS drive bound [V].
+    safety : float
+        Safety factor of the DAC requirement (``W_dac⁻¹ = h·L/safety``).
+    L : float
+        Arm length [m].
+    band : tuple of 2 float
+        The RMS band [Hz].
+    platform_model : {"sections", "corners"}
+        The platform filter's form (:func:`fit_platform_filter`).
+    wdac : dict
+        The W_dac fit's parameters ``A``, ``f0``, ``f1`` (:func:`fit_wdac`).
+    """
 
     suspension: str = "R"
     zeta: float = 0.01                    # modal damping (≤ 0.01, SEED_MODEL)
@@ -179,6 +215,16 @@ def pendulum(params=ETLFParams()):
     r"""3-stage pendulum, inputs ``[x0, F1, F2, F3]`` (m, N), outputs ``[p1, p2, p3]`` (m).
 
     States ``[p; v]`` with :math:`v = \dot p - M^{-1} D \mathbf 1 x_0` (module notes).
+
+    Parameters
+    ----------
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+
+    Returns
+    -------
+    control.StateSpace
+        The pendulum, 6 states.
     """
     params = _params(params)
     m, l = params.masses_lengths()
@@ -199,7 +245,18 @@ def pendulum(params=ETLFParams()):
 
 
 def modes_hz(params=ETLFParams()):
-    """The pendulum's normal-mode frequencies [Hz]."""
+    """The pendulum's normal-mode frequencies [Hz].
+
+    Parameters
+    ----------
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+
+    Returns
+    -------
+    ndarray
+        The three frequencies [Hz], ascending.
+    """
     params = _params(params)
     m, l = params.masses_lengths()
     K, _ = _stiffness(m, l)
@@ -233,7 +290,20 @@ def _seismic_tables(path=None):
 
 
 def platform_asd(f, path=None):
-    """pygwinc's ``seismic_BSC_ISI_6D`` translational platform ASD [m/√Hz]."""
+    """pygwinc's ``seismic_BSC_ISI_6D`` translational platform ASD [m/√Hz].
+
+    Parameters
+    ----------
+    f : array_like
+        Frequencies [Hz].
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
+
+    Returns
+    -------
+    ndarray
+        The ASD [m/√Hz] at ``f`` (log-log interpolated).
+    """
     f = _hz(f)
     from scipy.interpolate import PchipInterpolator
     d = _seismic_tables(path)
@@ -262,7 +332,22 @@ def _mag(sys, f):
 
 
 def detailed_disturbance_asd(f, params=ETLFParams(), path=None):
-    """``x_m(f) = |T_pend(f)| · ISI_6D(f)``: mirror motion from the platform [m/√Hz]."""
+    """``x_m(f) = |T_pend(f)| · ISI_6D(f)``: mirror motion from the platform [m/√Hz].
+
+    Parameters
+    ----------
+    f : array_like
+        Frequencies [Hz].
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
+
+    Returns
+    -------
+    ndarray
+        The ASD [m/√Hz] at ``f``.
+    """
     params = _params(params)
     T = pendulum(params)[2, 0]
     return _mag(T, f) * platform_asd(f, path)
@@ -489,6 +574,19 @@ def fit_platform_filter(params=ETLFParams(), path=None):
     ``(k, fz, fp, max_error_dB, rms_error_dB)`` or ``(k, zeros, poles, max_error_dB,
     rms_error_dB)``, with ``k`` scaled so that the mirror RMS over ``params.band`` equals
     that of x_m.
+
+    Parameters
+    ----------
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
+
+    Returns
+    -------
+    tuple
+        ``(k, fz, fp, max_error_dB, rms_error_dB)`` (corners) or ``(k, zeros, poles,
+        max_error_dB, rms_error_dB)`` (sections), as above.
     """
     params = _params(params)
     if params.platform_model == "sections":
@@ -542,7 +640,18 @@ def _corners_ss(k, fz, fp):
 
 
 def wdac(params=ETLFParams()):
-    r"""W_dac(s): W_dac^{-1} ≈ h_LF·L/safety (our fit; module notes)."""
+    r"""W_dac(s): W_dac^{-1} ≈ h_LF·L/safety (our fit; module notes).
+
+    Parameters
+    ----------
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+
+    Returns
+    -------
+    control.StateSpace
+        The weight W_dac (its inverse bounds the DAC noise's mirror motion).
+    """
     params = _params(params)
     c = params.wdac
     w0, w1 = 2 * np.pi * c["f0"], 2 * np.pi * c["f1"]
@@ -576,6 +685,20 @@ def dac_requirement_asd(f, params=ETLFParams(), path=None):
     Reads ``ET_D_strain_ASD_LF_HF_sum.txt`` (column 2, the LF strain ASD) from
     ``path`` (a file or its folder) or the data folder.  Returns ``inf`` outside
     the curve's frequency range (no requirement there).
+
+    Parameters
+    ----------
+    f : array_like
+        Frequencies [Hz].
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
+
+    Returns
+    -------
+    ndarray
+        The requirement [m/√Hz] at ``f`` (``inf`` outside the curve).
     """
     params = _params(params)
     p = Path(path) if path is not None else default_data_dir()
@@ -609,6 +732,26 @@ def fit_wdac(params=ETLFParams(), path=None, fit_band=(1.5, 30.0), check_band=(1
     Returns ``({"A", "f0", "f1"}, max ratio fit/curve, min ratio over 2–10 Hz)``, ``A``
     at the reference safety factor 6 (the form of ``ETLFParams.wdac``: :func:`wdac`
     applies ``params.safety / 6`` itself).
+
+    Parameters
+    ----------
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
+    fit_band : tuple of 2 float
+        The band [Hz] of the least-squares fit.
+    check_band : tuple of 2 float
+        The band [Hz] where the fit must stay below the requirement.
+    slack : float
+        The fit's bound as a fraction of the requirement.
+
+    Returns
+    -------
+    wdac : dict
+        ``('A', 'f0', 'f1')``.
+    max_ratio, min_ratio : float
+        The fit's largest ratio to the curve, and its smallest over 2–10 Hz.
     """
     params = _params(params)
     from scipy.optimize import minimize
@@ -636,6 +779,16 @@ def dac_limited_gains(params=ETLFParams()):
     :math:`\max_f \sqrt{\sum_i |W_{dac} G_i K_{a,i} V_u|^2}` is 0.95 — each
     actuator in proportion to what its noise allows, nothing taken from the
     paper's result.  Returns ``(Ka_max, Ka_start)``.
+
+    Parameters
+    ----------
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+
+    Returns
+    -------
+    Ka_max, Ka_start : ndarray, shape (3,)
+        The largest gains and the neutral start [N/V].
     """
     params = _params(params)
     from .._norms import PreparedSystem, _level_set, is_stable
@@ -660,7 +813,29 @@ def dac_limited_gains(params=ETLFParams()):
 
 @dataclass
 class ETLF:
-    """The ET-LF problem and its parts (everything in SI units)."""
+    """The ET-LF problem and its parts (everything in SI units).
+
+    Attributes
+    ----------
+    params : ETLFParams
+        The parameters it was built from.
+    problem : h2hinf.Problem
+        Goals (paper eq. (7)) and the tunable block ``Ka``.
+    plant : control.StateSpace
+        The generalized plant.
+    Ka : h2hinf.TunableGain
+        The actuator gains [N/V] with their bounds.
+    G : control.StateSpace
+        Forces [N] → mirror motion [m].
+    V0 : control.StateSpace
+        The platform filter (with the 1/√2 of a one-sided ASD).
+    Wdac : control.StateSpace
+        The DAC-noise weight.
+    signals : dict
+        The plant's signal names and their meaning.
+    loop_states : int
+        The number of the feedback loop's states (they come first).
+    """
 
     params: ETLFParams
     problem: Problem
@@ -716,6 +891,22 @@ def etlf_problem(params=ETLFParams(), path=None, platform_fit=None, Ka_bounds=No
     ``platform_fit`` (default: :func:`fit_platform_filter` of ``params``) and ``Ka_bounds``
     (``(lower, upper)`` [N/V], default from :func:`dac_limited_gains`) let the models of a
     model set share the ground and the actuators' bounds.
+
+    Parameters
+    ----------
+    params : ETLFParams
+        The problem's parameters (default: SEED_MODEL.md's).
+    path : str or path-like, optional
+        The data file or its folder (default: :func:`default_data_dir`).
+    platform_fit : tuple, optional
+        A :func:`fit_platform_filter` result to use (shared by a model set).
+    Ka_bounds : tuple of 2 array_like, optional
+        The gains' ``(lower, upper)`` bounds [N/V].
+
+    Returns
+    -------
+    ETLF
+        The problem and its parts.
     """
     params = _params(params)
     if platform_fit is None:

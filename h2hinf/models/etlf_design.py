@@ -64,7 +64,20 @@ BAND_EDGES = (1e-3, 2e-3, 5e-3, 1e-2)
 
 
 def frequency_grid(fmin=1e-3, fmax=1e3, n=4000):
-    """Log grid [Hz], denser over 0.2–1.5 Hz (the suspension's modes)."""
+    """Log grid [Hz], denser over 0.2–1.5 Hz (the suspension's modes).
+
+    Parameters
+    ----------
+    fmin, fmax : float
+        The grid's ends [Hz].
+    n : int
+        The log grid's number of points (1500 more over the modes).
+
+    Returns
+    -------
+    ndarray
+        The sorted grid [Hz].
+    """
     f = np.logspace(np.log10(fmin), np.log10(fmax), n)
     return np.unique(np.concatenate([f, np.logspace(np.log10(0.2), np.log10(1.5), 1500)]))
 
@@ -160,6 +173,14 @@ def design(params=ETLFParams(), order=None, seed=0, maxiter=200, data_path=None,
 
     Parameters
     ----------
+    params : h2hinf.models.ETLFParams
+        The problem's parameters.
+    seed : int
+        Seed of the tuner's random elements (:func:`nonsmooth.tune`).
+    data_path : str or path-like, optional
+        The data folder (default: :func:`h2hinf.models.default_data_dir`).
+    progress : callable
+        ``progress(str)`` receives one line per stage (default ``print``).
     order : int, optional
         Controller order.  Default: the lowest order meeting every requirement, found by
         continuation (below).  Below the lowest order whose reduced start meets every
@@ -387,7 +408,20 @@ def platform_filter_report(E, data_path=None):
     """The fitted platform filter V0 of ``E``: form, states, shape error of the fit, the
     realised (RMS-scaled) filter against the data on a dense grid of the fit band, and the
     conditioning of its realisation (pole separation, eigenvector condition, Hankel
-    singular values)."""
+    singular values).
+
+    Parameters
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    data_path : str or path-like, optional
+        The data folder (default: :func:`h2hinf.models.default_data_dir`).
+
+    Returns
+    -------
+    dict
+        The report's entries.
+    """
     from h2hinf import hankel_singular_values
     from h2hinf.models import fit_platform_filter, platform_asd
     p = E.params
@@ -415,7 +449,20 @@ def platform_filter_report(E, data_path=None):
 
 
 def lmi_problem(E, Ka):
-    """The ET-LF problem for the LMI: :meth:`h2hinf.models.ETLF.loop_problem`."""
+    """The ET-LF problem for the LMI: :meth:`h2hinf.models.ETLF.loop_problem`.
+
+    Parameters
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    Ka : array_like, shape (3,)
+        The actuator gains [N/V].
+
+    Returns
+    -------
+    h2hinf.Problem
+        The loop problem at ``Ka``.
+    """
     return E.loop_problem(Ka)
 
 
@@ -425,6 +472,22 @@ def sized_gains(E, sizing="neutral"):
     ``E.params.Ka_start`` if given, else the neutral DAC-limited shares (``sizing="neutral"``)
     or the paper's Table A3 (``"paper"``); scaled into the DAC bound (peak ≤ 0.99 of
     W_dac⁻¹) and clipped to the gains' bounds.
+
+    Parameters
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    sizing : {"neutral", "paper"}
+        The start's rule where ``E.params.Ka_start`` is not given.
+
+    Returns
+    -------
+    Ka : ndarray, shape (3,)
+        The gains [N/V].
+    why : str
+        Where they come from.
+    g_dac : float
+        The open-loop DAC peak, a fraction of W_dac⁻¹.
     """
     params = E.params
     if sizing not in ("neutral", "paper"):
@@ -450,6 +513,22 @@ def start_lmi_problem(E_start, Ka, K_riccati=None):
     (:func:`balance_actuators` on ``E_start``: each u_rms at 99 % of its bound there; Ka is
     not an LMI variable).  ``K_riccati`` defaults to the Riccati start of ``E_start`` at
     ``Ka``.
+
+    Parameters
+    ----------
+    E_start : h2hinf.models.ETLF
+        The start's synthesis model.
+    Ka : array_like, shape (3,)
+        The actuator gains [N/V].
+    K_riccati : control.StateSpace, optional
+        The Riccati start to balance.
+
+    Returns
+    -------
+    problem : h2hinf.Problem
+        The LMI problem.
+    Ka_lmi : ndarray, shape (3,)
+        Its gains [N/V].
     """
     if K_riccati is None:
         K_riccati = _riccati_start(E_start, Ka)[0]
@@ -460,7 +539,26 @@ def start_lmi_problem(E_start, Ka, K_riccati=None):
 def pipeline_lmi_problem(params=ETLFParams(), start_eps=1e-13, sizing="neutral", data_path=None):
     """The LMI problem of :func:`design` with ``lmi_options`` (the default pipeline's):
     ``(problem, Ka_lmi)`` from :func:`start_lmi_problem` of the model with sensing noise
-    ``start_eps`` at the sizing's gains (:func:`sized_gains`; they do not depend on ε)."""
+    ``start_eps`` at the sizing's gains (:func:`sized_gains`; they do not depend on ε).
+
+    Parameters
+    ----------
+    params : h2hinf.models.ETLFParams
+        The problem's parameters.
+    start_eps : float
+        The start model's sensing noise [m/√Hz].
+    sizing : {"neutral", "paper"}
+        As in :func:`sized_gains`.
+    data_path : str or path-like, optional
+        The data folder (default: :func:`h2hinf.models.default_data_dir`).
+
+    Returns
+    -------
+    problem : h2hinf.Problem
+        The LMI problem.
+    Ka_lmi : ndarray, shape (3,)
+        Its gains [N/V].
+    """
     E_start = etlf_problem(replace(params, eps=start_eps), path=data_path)
     return start_lmi_problem(E_start, sized_gains(E_start, sizing)[0])
 
@@ -471,6 +569,20 @@ def riccati_bound(E, K, Ka):
     Both at the same actuator gains ``Ka``: ``J_opt`` (every stabilising
     controller of any order, no constraint) is a lower bound on ``J``; the
     design trades ``J`` for the constraints.
+
+    Parameters
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    K : control.StateSpace
+        The controller, ``u = K y``.
+    Ka : array_like, shape (3,)
+        The actuator gains [N/V].
+
+    Returns
+    -------
+    J, J_opt : float
+        The cost of ``K`` and the Riccati optimum.
     """
     K_opt, _, pl, iw, iz = _riccati_start(E, Ka)
     prob = Problem(pl, pl.ny, pl.nu, objective=H2(iw, iz))
@@ -489,6 +601,22 @@ def loop_spectra(E, K, Ka, f):
     T = L/(1 + L): seismic |S|·x_m (the detailed disturbance, data), DAC channel i
     |S G_i Ka_i| V_u, sensing |T| ε.  Returns a dict with ``L``, ``S``, the ASDs by
     source, their ``total`` and the actuators' ASDs ``u`` [V/√Hz].
+
+    Parameters
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    K : control.StateSpace
+        The controller, ``u = K y``.
+    Ka : array_like, shape (3,)
+        The actuator gains [N/V].
+    f : array_like
+        The frequency grid [Hz].
+
+    Returns
+    -------
+    dict
+        As above.
     """
     w = 2 * np.pi * f
     return _spectra(E, freqresp(E.G, w)[:, 0, :], -freqresp(K, w)[:, :, 0], Ka, f)
@@ -555,7 +683,18 @@ def _delta_tustin(K, T, prewarp):
 def tuner_decay(min_decay):
     """The tuner's ``min_decay`` for a design floor ``min_decay`` [rad/s] (the sign stated
     once: every movable closed-loop pole at Re λ ≤ −min_decay); a floor of 0, no requirement,
-    tunes at the tuner's own stability margin ``nonsmooth.DEFAULT_MIN_DECAY``."""
+    tunes at the tuner's own stability margin ``nonsmooth.DEFAULT_MIN_DECAY``.
+
+    Parameters
+    ----------
+    min_decay : float
+        The design's damping floor [rad/s] (≥ 0).
+
+    Returns
+    -------
+    float
+        :func:`nonsmooth.tune`'s ``min_decay``.
+    """
     return min_decay if min_decay > 0 else nonsmooth.DEFAULT_MIN_DECAY
 
 
@@ -566,11 +705,31 @@ def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
     controller's second-order sections (the form that runs); the discrete closed-loop poles
     from the exported state-space model.
 
-    Returns a dict: ``export`` (the :class:`h2hinf.ExportResult`), ``spectral_radius`` of
-    the discrete closed loop, the continuous and sampled ``x_rms_m``, ``modulus_margin``,
-    ``u_rms_band`` (per actuator, over the band, all sources, with x_m) and
-    ``requirements`` (x_rms ≤ 1e-13 m, modulus margin ≥ 0.25, u_rms ≤ 10 V, stable, every
-    discrete pole with |z| ≤ exp(−min_decay/fs)).
+    Parameters
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    K : control.StateSpace
+        The controller, ``u = K y``.
+    Ka : array_like, shape (3,)
+        The actuator gains [N/V].
+    fs : float
+        The sample rate [Hz].
+    f : array_like, optional
+        The frequency grid [Hz] (default: :func:`frequency_grid`).
+    data_path : str or path-like, optional
+        The data folder (default: :func:`h2hinf.models.default_data_dir`).
+    min_decay : float
+        The damping floor [rad/s] required of every movable closed-loop pole (0: stability).
+
+    Returns
+    -------
+    dict
+        ``export`` (the :class:`h2hinf.ExportResult`), ``spectral_radius`` of the discrete
+        closed loop, the continuous and sampled ``x_rms_m``, ``modulus_margin``,
+        ``u_rms_band`` (per actuator, over the band, all sources, with x_m) and
+        ``requirements`` (x_rms ≤ 1e-13 m, modulus margin ≥ 0.25, u_rms ≤ 10 V, stable,
+        every discrete pole with |z| ≤ exp(−min_decay/fs)).
     """
     Ka = np.asarray(Ka, float)
     p = E.params
@@ -623,6 +782,28 @@ def verify(E, K, Ka, f=None, data_path=None, min_decay=0.0):
     Every requirement is checked against the data: x_rms of the whole mirror motion
     (seismic from x_m, DAC, sensing) over the band, and the open-loop DAC noise
     against ET-D-LF·L/safety itself; the fitted weights are only the optimisation's.
+
+    Parameters
+    ----------
+    E : h2hinf.models.ETLF
+        The model.
+    K : control.StateSpace
+        The controller, ``u = K y``.
+    Ka : array_like, shape (3,)
+        The actuator gains [N/V].
+    f : array_like, optional
+        The frequency grid [Hz] (default: :func:`frequency_grid`).
+    data_path : str or path-like, optional
+        The data folder (default: :func:`h2hinf.models.default_data_dir`).
+    min_decay : float
+        The damping floor [rad/s] required of every movable closed-loop pole (0: stability).
+
+    Returns
+    -------
+    dict
+        The values on the grid and in state space (``values_grid``, ``x_rms_m``,
+        ``gamma_dac``, ``u_rms``, ``modulus_margin``, ...) and ``requirements``: each
+        requirement's name and whether it holds.
     """
     Ka = np.asarray(Ka, float)
     p = E.params
@@ -746,7 +927,28 @@ def model_set(params=ETLFParams(), corners=False, data_path=None, size=1.0, five
 
     ``size`` scales every variation (a factor f becomes 1 + size·(f − 1)): the stages of the
     continuation in ``compare.etlf_robust``.  ``platform_fit``: the nominal platform filter's fit
-    (:func:`~h2hinf.models.fit_platform_filter` of ``params``; computed when not given)."""
+    (:func:`~h2hinf.models.fit_platform_filter` of ``params``; computed when not given).
+
+    Parameters
+    ----------
+    params : h2hinf.models.ETLFParams
+        The problem's parameters.
+    corners : bool
+        Add the four mass × damping corners (``CORNERS``).
+    data_path : str or path-like, optional
+        The data folder (default: :func:`h2hinf.models.default_data_dir`).
+    size : float
+        The variations' scale.
+    five : bool
+        The five-model subset (``FIVE``) instead of ``MODEL_SET``.
+    platform_fit : tuple, optional
+        As above.
+
+    Returns
+    -------
+    list of (str, h2hinf.models.ETLF)
+        The labelled models, the nominal first.
+    """
     fit = fit_platform_filter(params, data_path) if platform_fit is None else platform_fit
     E0 = etlf_problem(params, path=data_path, platform_fit=fit)
     bounds = (E0.Ka.lower, E0.Ka.upper)          # one actuator block for all models
