@@ -598,8 +598,8 @@ def loop_spectra(E, K, Ka, f):
     """Closed-loop mirror-motion ASDs [m/√Hz] on the grid ``f`` [Hz], by source.
 
     With the paper's sign (u = −K_paper y), L = G·Ka·K_paper, S = 1/(1 + L),
-    T = L/(1 + L): seismic |S|·x_m (the detailed disturbance, data), DAC channel i
-    |S G_i Ka_i| V_u, sensing |T| ε.  Returns a dict with ``L``, ``S``, the ASDs by
+    T = L/(1 + L): seismic ``|S|·x_m`` (the detailed disturbance, data), DAC channel i
+    ``|S G_i Ka_i| V_u``, sensing ``|T| ε``.  Returns a dict with ``L``, ``S``, the ASDs by
     source, their ``total`` and the actuators' ASDs ``u`` [V/√Hz].
 
     Parameters
@@ -729,7 +729,7 @@ def verify_sampled(E, K, Ka, fs=16384.0, f=None, data_path=None, min_decay=0.0):
         closed loop, the continuous and sampled ``x_rms_m``, ``modulus_margin``,
         ``u_rms_band`` (per actuator, over the band, all sources, with x_m) and
         ``requirements`` (x_rms ≤ 1e-13 m, modulus margin ≥ 0.25, u_rms ≤ 10 V, stable,
-        every discrete pole with |z| ≤ exp(−min_decay/fs)).
+        every discrete pole with ``|z| ≤ exp(−min_decay/fs)``).
     """
     Ka = np.asarray(Ka, float)
     p = E.params
