@@ -385,8 +385,8 @@ class Margins:
             self.kind, self.value = "disk", check_float(disk, "disk", low=0.0, low_open=True,
                                                         high=2.0, high_open=True)
             self.bound = 2.0 / self.value
-        if isinstance(at, str) and at not in ("u", "y"):
-            at = [at]
+        if isinstance(at, str):
+            at = [at] if at not in ("u", "y") else at
         elif not (isinstance(at, (list, tuple)) and at and all(isinstance(a, str) for a in at)):
             raise GoalError(f"Margins at= must be 'u', 'y' or signal names; got {at!r}")
         if name is not None and not isinstance(name, str):
