@@ -874,6 +874,22 @@ def synthesize(problem: Problem, *, regions: Sequence[Any] = (), margin: float =
     return _assembled(ladder.best(), ladder.attempts, k_poles)
 
 
+def _warn_poles_spelling(regions):
+    """``regions=`` that ``h2hinf.Poles`` expresses (a decay rate, a damping sector, a disk at
+    the origin) is deprecated: the problem's ``poles`` is the one spelling, held by the LMI
+    and by the tuner alike.  A disk off the origin (an LMI region only) stays here."""
+    import warnings
+    from ._regions import DecayRate, Disk, Sector
+    said = [r for r in regions if isinstance(r, (DecayRate, Sector))
+            or (isinstance(r, Disk) and r.center == 0)]
+    if said:
+        warnings.warn(
+            f"synthesize(regions={list(said)!r}) is deprecated for what h2hinf.Poles expresses: "
+            "give Problem(..., poles=Poles(min_decay=..., min_damping=..., max_frequency=...)), "
+            "which lmi.synthesize and nonsmooth.tune both hold (regions= stays for a disk off "
+            "the origin)", DeprecationWarning, stacklevel=4)
+
+
 def _validated(problem, regions, margin, obj_scale, slack, max_norm, max_refine, solver,
                solver_options):
     """:func:`synthesize`'s checks of its arguments and of the problem, before any solve;
@@ -910,6 +926,7 @@ def _validated(problem, regions, margin, obj_scale, slack, max_norm, max_refine,
         if not hasattr(r, "lmi") or not hasattr(r, "contains"):
             raise ArgumentError(f"regions must hold lmi.DecayRate, lmi.Disk or lmi.Sector objects; "
                                 f"got {r!r}")
+    _warn_poles_spelling(regions)
     # the problem's own pole region (h2hinf.Poles), as LMI regions, beside any given here
     regions = tuple(regions) + regions_of(problem.poles)
     if not isinstance(solver, str) or solver.upper() not in cp.installed_solvers():

@@ -933,7 +933,33 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
             runs = list(ex.map(_run_start_packed, jobs))
     else:
         runs = [_run_start(*j) for j in jobs]
-    return _tune_result(models, runs, floors, pid, order, t0)
+    res = _tune_result(models, runs, floors, pid, order, t0)
+    note = _held_note(models, st, held, strictly_proper, structure)
+    if note:
+        res.message += "; " + note
+        res.held_feedthrough = ~held["D"]
+    return res
+
+
+def _held_note(models, st, held, strictly_proper, structure):
+    """What the tuner held at zero that the caller did not ask for (said in the message):
+    the entries of D_K that would give an H2 goal a direct term (a PIDF's ``Kp + Kd/Tf``, a
+    start's ``D``), unless the structure or ``strictly_proper`` held them already."""
+    if held is None or strictly_proper:
+        return ""
+    asked = np.asarray(structure["D"], bool) if structure is not None and "D" in structure \
+        else np.ones_like(held["D"])
+    pinned = asked & ~held["D"]
+    if not pinned.any():
+        return ""
+    goals = sorted({p.goal_label(j) for p in models
+                    for j, (g, (iw, iz, _, _)) in enumerate(zip(p.goals, p.channels))
+                    if g.needs_zero_feedthrough and np.any(p.plant.D12[iz]) and
+                    np.any(p.plant.D21[:, iw])})
+    where = ", ".join(f"D_K[{i}, {j}]" for i, j in zip(*np.nonzero(pinned)))
+    return (f"{where} held at 0 (the controller's feedthrough there would give "
+            f"{', '.join(goals)} a direct term, an infinite H2 norm): the controller is "
+            "strictly proper in those channels (a PIDF becomes a PI with a lag)")
 
 
 def _tune_options(maxiter, tol, eps, ftol, target, margin, verbose):

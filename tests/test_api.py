@@ -214,7 +214,8 @@ def test_a_signed_gain_block_tunes_through_zero_and_its_gradient_matches_fd():
 def test_lmi_with_explicit_regions_disk_and_sector():
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
-    r = lmi.synthesize(prob, regions=[lmi.Disk(5.0, 4.9), lmi.Sector(np.pi / 4)])
+    with pytest.warns(DeprecationWarning, match="Sector"):     # Poles(min_damping=...) says it
+        r = lmi.synthesize(prob, regions=[lmi.Disk(5.0, 4.9), lmi.Sector(np.pi / 4)])
     assert r.success
     lam = ct.poles(P.lft(r.K, nu=1, ny=1))
     assert np.all(np.abs(lam + 5.0) < 4.9) and np.all(np.abs(np.angle(-lam)) < np.pi / 4)

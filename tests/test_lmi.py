@@ -411,13 +411,20 @@ def test_inaccurate_status_is_reported_and_verified():
 
 
 def test_decay_rate_region():
+    """Problem(poles=Poles(min_decay=...)) is the one spelling (issue 35); the LMI-region
+    spelling of the same region still works, with a DeprecationWarning, to the same bound."""
+    from h2hinf import Poles
     P, part = scherer_ex7()
-    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
-    free = lmi.synthesize(prob)
-    r = lmi.synthesize(prob, regions=[lmi.DecayRate(2.0)])
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]), poles=Poles(min_decay=2.0))
+    r = lmi.synthesize(prob)
     check_verified(prob, r)
     poles = np.linalg.eigvals(prob.closed_loop(r.K).A)
     assert np.all(poles.real < -2.0)
+    unconstrained = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    with pytest.warns(DeprecationWarning, match="poles=Poles"):
+        r2 = lmi.synthesize(unconstrained, regions=[lmi.DecayRate(2.0)])
+    assert r2.bounds[0] == pytest.approx(r.bounds[0], rel=1e-6)
+    free = lmi.synthesize(unconstrained)
     assert r.values[0] >= free.values[0] * (1 - 1e-3)   # a region costs performance
 
 
@@ -508,9 +515,11 @@ def test_infeasibility_message_claims_only_what_is_proven():
     while a verified controller reached 15.89.  Now: 'impossible' only from a proven lower
     bound, otherwise verified goal-alone values, with the regions in force."""
     P, part = scherer_ex7()
+    from h2hinf import Poles
     prob = Problem(P, 1, 1, objective=H2(0, part["h2_outputs"]),
-                   constraints=[Hinf(0, part["hinf_outputs"], bound=5.0, name="Hinf w->zinf")])
-    r = lmi.synthesize(prob, regions=[lmi.DecayRate(0.5)])
+                   constraints=[Hinf(0, part["hinf_outputs"], bound=5.0, name="Hinf w->zinf")],
+                   poles=Poles(min_decay=0.5))
+    r = lmi.synthesize(prob)
     assert not r.success
     assert "best achievable" not in r.message
     assert "scal" not in r.message                      # no rescaling advice for an infeasible spec

@@ -262,3 +262,19 @@ def test_margin_mode_needs_a_target():
         nonsmooth.tune(prob, order=1, margin=True)
     with pytest.raises(H2HinfError, match="target"):
         nonsmooth.design_search(prob, ct.ss([], [], [], [[0.0]]), margin=True)
+
+
+def test_tune_says_where_it_holds_the_feedthrough_at_zero():
+    """issue 35: D_K was pinned to 0 without a word where an H2 channel passes through it (a
+    PIDF became a PI with a lag).  The message now names the entries and the goal; the
+    controller's D is zero there; an H∞-only problem gets no such note."""
+    from h2hinf import Hinf, Problem
+    from h2hinf.models import robust_siso_design2, third_order_mixed
+    prob, P = third_order_mixed()
+    r = nonsmooth.tune(prob, start=nonsmooth.PIDF(Kp=1.0, Ki=1.0, Kd=0.1), maxiter=20)
+    assert "D_K[0, 0] held at 0" in r.message and prob.goal_label(0) in r.message
+    assert r.held_feedthrough.tolist() == [[True]]
+    assert np.all(np.asarray(r.K.D) == 0.0)
+    s = nonsmooth.tune(Problem(robust_siso_design2(), 1, 1, objective=Hinf()),
+                       start=nonsmooth.PIDF(Kp=1.0, Ki=1.0, Kd=0.1), maxiter=20)
+    assert "held at 0" not in s.message and "held_feedthrough" not in s
