@@ -40,5 +40,29 @@ def main(maxiter=40, order=18):
     return d, v
 
 
+def plot(d):
+    """The noise budget: the mirror's residual motion by source, and its RMS below f."""
+    import matplotlib.pyplot as plt
+    import numpy as np
+    from h2hinf.models.etlf_design import frequency_grid, loop_spectra
+    f = frequency_grid(1e-2, 1e2, 2000)
+    sp = loop_spectra(d.E, d.K, d.Ka, f)
+    fig, ax = plt.subplots(figsize=(6, 3.8), constrained_layout=True)
+    ax.loglog(f, sp["total"], color="0.75", lw=4, label="total")
+    for name, asd in sp["sources"].items():
+        ax.loglog(f, asd, lw=1, label=name)
+    # cumulative RMS from the top of the band down (what an RMS requirement reads)
+    rms = np.sqrt(np.cumsum((sp["total"] ** 2 * np.gradient(f))[::-1]))[::-1]
+    ax.loglog(f, rms, "k--", lw=1, label="RMS above f")
+    ax.axhline(1e-13, color="r", lw=0.8, ls=":", label="requirement 1e-13 m RMS")
+    ax.set_xlabel("f [Hz]")
+    ax.set_ylabel("mirror motion [m/√Hz], [m]")
+    ax.set_title(f"ET-LF, order-{d.order} controller")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=7, ncol=2)
+    return fig
+
+
 if __name__ == "__main__":
-    main()
+    d, _ = main()
+    plot(d)

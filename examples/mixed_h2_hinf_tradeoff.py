@@ -29,5 +29,22 @@ def main(gammas=(10.0, 15.0, 30.0), order=1, maxiter=100):
     return rows
 
 
+def plot(rows):
+    """The trade-off curve: the H2 value against the H∞ bound γ0, full order and order 1."""
+    import matplotlib.pyplot as plt
+    g0 = [g for g, _, _ in rows]
+    fig, ax = plt.subplots(figsize=(5.5, 3.6), constrained_layout=True)
+    ax.plot(g0, [float(r.bounds[0]) for _, r, _ in rows], "o--", label="LMI bound (certificate)")
+    ax.plot(g0, [float(r.values[0]) for _, r, _ in rows], "o-", label="LMI controller (full order)")
+    ax.plot(g0, [float(s.values[0]) for _, _, s in rows], "s-", label="nonsmooth.tune (order 1)")
+    ax.axhline(7.748350599, color="k", lw=0.8, ls=":", label="unconstrained H2 optimum")
+    ax.set_xlabel("H∞ bound γ0")
+    ax.set_ylabel("H2 norm")
+    ax.set_title("Scherer et al. Ex. 7: min H2 s.t. H∞ ≤ γ0, Re λ ≤ −0.5")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
 if __name__ == "__main__":
-    main()
+    plot(main(gammas=(10.0, 12.0, 15.0, 20.0, 30.0)))

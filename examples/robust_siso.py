@@ -41,5 +41,29 @@ def main():
     return r, gam
 
 
+def plot(r):
+    """|S| and |KS| of the LMI design against the bounds the weights set (γ/|w_S|, γ)."""
+    import matplotlib.pyplot as plt
+    s = ct.tf([1, 0], 1)
+    g = 200 / (10 * s + 1) / (0.05 * s + 1) ** 2
+    M, wb, A = 1.5, 10, 1e-4
+    ws = (s / M ** 0.5 + wb) ** 2 / (s + wb * A) ** 2
+    K = ct.tf(r.K)
+    S, KS = ct.feedback(1, g * K), ct.feedback(K, g)
+    w = np.logspace(-4, 4, 600)
+    gam = float(r.values[0])
+    fig, ax = plt.subplots(figsize=(5.5, 3.6), constrained_layout=True)
+    ax.loglog(w, np.abs(S(1j * w)), label="|S| (lmi.synthesize)")
+    ax.loglog(w, gam / np.abs(ws(1j * w)), "--", label="γ/|w_S|")
+    ax.loglog(w, np.abs(KS(1j * w)), label="|KS|")
+    ax.axhline(gam, color="k", lw=0.8, ls=":", label="γ (|w_u| = 1)")
+    ax.set_xlabel("ω [rad/s]")
+    ax.set_title(f"mixed sensitivity, γ = {gam:.4f}")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return fig
+
+
 if __name__ == "__main__":
-    main()
+    r, _ = main()
+    plot(r)

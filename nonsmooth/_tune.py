@@ -323,7 +323,7 @@ class _Progress:
         return f"{pre}pole region, {E.c[j]:+.3g} (relative)"
 
     def begin(self, E):
-        print(f"[tune] start {self.label}: objective {E.f:.6g}, worst constraint "
+        print(f"[tune] start {self.label}: objective {E.f:.6g}, worst "
               f"{self.worst(E)}", flush=True)
 
     @staticmethod
@@ -346,12 +346,12 @@ class _Progress:
 
     def iteration(self, every, offset):
         return self._every(every, lambda i, E, t, s: f"  iteration {i:4d}: objective {E.f:.6g}, "
-                                                     f"worst constraint {self.worst(E)}, step "
+                                                     f"worst {self.worst(E)}, step "
                                                      f"{t:.2g}, stationarity {s:.2g}", offset)
 
     def end(self, E, status, nit, message):
         print(f"[tune] start {self.label}: {status} after {nit} iterations, objective "
-              f"{E.f:.6g}, worst constraint {self.worst(E)}; {message}", flush=True)
+              f"{E.f:.6g}, worst {self.worst(E)}; {message}", flush=True)
 
 
 #: phase 1 ends this far inside every constraint (normalised: ``c_j ≤ -FEASIBILITY_MARGIN``)
@@ -934,14 +934,14 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
     else:
         runs = [_run_start(*j) for j in jobs]
     res = _tune_result(models, runs, floors, pid, order, t0)
-    note = _held_note(models, st, held, strictly_proper, structure)
+    note = _held_note(models, st, held, strictly_proper, structure, pid is not None)
     if note:
         res.message += "; " + note
         res.held_feedthrough = ~held["D"]
     return res
 
 
-def _held_note(models, st, held, strictly_proper, structure):
+def _held_note(models, st, held, strictly_proper, structure, pidf=False):
     """What the tuner held at zero that the caller did not ask for (said in the message):
     the entries of D_K that would give an H2 goal a direct term (a PIDF's ``Kp + Kd/Tf``, a
     start's ``D``), unless the structure or ``strictly_proper`` held them already."""
@@ -959,7 +959,8 @@ def _held_note(models, st, held, strictly_proper, structure):
     where = ", ".join(f"D_K[{i}, {j}]" for i, j in zip(*np.nonzero(pinned)))
     return (f"{where} held at 0 (the controller's feedthrough there would give "
             f"{', '.join(goals)} a direct term, an infinite H2 norm): the controller is "
-            "strictly proper in those channels (a PIDF becomes a PI with a lag)")
+            "strictly proper in those channels"
+            + (" (the PIDF's Kp + Kd/Tf is 0 there: a PI with a lag)" if pidf else ""))
 
 
 def _tune_options(maxiter, tol, eps, ftol, target, margin, verbose):
@@ -1092,10 +1093,23 @@ def _best_run_key(r):
     return (0, r.get("worst_share", r["f"])) if r["cmax"] <= 0 else (1, r["cmax"])
 
 
+def _best_run(runs, rtol=1e-6):
+    """The best start (:func:`_best_run_key`); among feasible ones whose value is within
+    ``rtol`` (relative) of the best, the first that ended on a convergence test: points that
+    agree to the norms' accuracy are one answer, and the converged run certifies it."""
+    best = min(runs, key=_best_run_key)
+    k = _best_run_key(best)
+    if k[0] != 0:
+        return best
+    ties = [r for r in runs if _best_run_key(r)[0] == 0
+            and _best_run_key(r)[1] <= k[1] + rtol * abs(k[1])]
+    return next((r for r in ties if r.get("convergence") is not None), best)
+
+
 def _tune_result(models, runs, floors, pid, order, t0):
     """The result of the best start, every goal and pole constraint recomputed on each model."""
     problem = models[0]
-    best = min(runs, key=_best_run_key)
+    best = _best_run(runs)
     cmap = best["cmap"]
     K, blocks = cmap.unpack(best["x"])
     Kss = problem.plant.controller(K["A"], K["B"], K["C"], K["D"])

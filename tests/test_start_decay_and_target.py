@@ -278,3 +278,16 @@ def test_tune_says_where_it_holds_the_feedthrough_at_zero():
     s = nonsmooth.tune(Problem(robust_siso_design2(), 1, 1, objective=Hinf()),
                        start=nonsmooth.PIDF(Kp=1.0, Ki=1.0, Kd=0.1), maxiter=20)
     assert "held at 0" not in s.message and "held_feedthrough" not in s
+
+
+def test_among_starts_that_agree_the_converged_one_is_returned():
+    """issue 35: `maxiter` with success=True confused when another start had reached the same
+    point (to 1e-6) and stopped on its stationarity test: that start is now the result."""
+    from h2hinf.models import third_order_mixed
+    prob, P = third_order_mixed()
+    r = nonsmooth.tune(prob, order=1, starts=3, seed=0, maxiter=40)
+    feasible = [s for s in r.starts if s.get("cmax", 1) <= 0]
+    best_f = min(s["f"] for s in feasible)
+    assert any(s["convergence"] is None and s["f"] <= best_f * (1 + 1e-6) for s in feasible)
+    assert r.convergence is not None and r.status == "converged" and r.success
+    assert r.starts[[s["start"] for s in r.starts].index(r.best_start)]["f"] <= best_f * (1 + 1e-6)
