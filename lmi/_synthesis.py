@@ -74,7 +74,7 @@ import numpy as np
 
 from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUMERICAL_ERROR,
                     OPTIMAL, OPTIMAL_INACCURATE, SOLVER_ERROR, UNSTABLE, UNVERIFIED, ArgumentError,
-                    BackendMissingError, DimensionError, GoalError, Problem, SynthesisResult,
+                    BackendMissingError, DimensionError, GoalError, H2HinfError, Problem, SynthesisResult,
                     UnsupportedSystemError, balance_states, scale_states, controller_matrices,
                     hinfnorm, lft_matrices, lyap)
 from h2hinf.kernels import check_float, check_int, h2_riccati_solutions
@@ -871,7 +871,7 @@ def synthesize(problem: Problem, *, regions: Sequence[Any] = (), margin: float =
                      solver=solver, solver_options=solver_options, verbose=verbose,
                      eliminate=eliminate, max_refine=max_refine, input_scales=input_scales)
     ladder.climb(retry)
-    return _assembled(ladder.best(), ladder.attempts, k_poles)
+    return _with_rounding_floor(problem, _assembled(ladder.best(), ladder.attempts, k_poles))
 
 
 def _warn_poles_spelling(regions):
@@ -1183,6 +1183,48 @@ class _Ladder:
                                                     SOLVER_ERROR):
                 _explain_infeasibility(problem, best, base)
         return best
+
+
+#: an objective bound below this fraction of the objective channel's open-loop size is at the
+#: rounding level of the plant's data (the controller cancels the channel to rounding): the
+#: norms of such a loop are not accurate below it, so the certificate is that floor
+ROUNDING_FLOOR = 1e-12
+
+
+def _open_loop_size(problem):
+    """The size of the objective's weighted open-loop channel ``P_11`` (``K = 0``): its own
+    norm where ``A`` is stable, else ``‖D‖ + ‖C‖‖B‖/‖A‖`` (spectral norms)."""
+    from h2hinf.kernels import channel_matrices
+    pl = problem.plant
+    A, B, C, D = channel_matrices((pl.A, pl.B1, pl.C1, pl.D11), problem.channels[0])
+    g = problem.goals[0]
+    try:
+        if A.shape[0] and np.max(np.linalg.eigvals(A).real) < 0:
+            v = float(g.norm(ct.ss(A, B, C, D)))
+            if np.isfinite(v) and v > 0:
+                return v
+    except (np.linalg.LinAlgError, ValueError, H2HinfError):
+        pass
+    nA = np.linalg.norm(A, 2) if A.size else 0.0
+    return float(np.linalg.norm(D, 2) + (np.linalg.norm(C, 2) * np.linalg.norm(B, 2) / nA
+                                        if nA > 0 else 0.0))
+
+
+def _with_rounding_floor(problem, res):
+    """The objective's bound lifted to :data:`ROUNDING_FLOOR` of its open-loop size where it
+    is below (a bound at the data's rounding level certifies nothing the norms can check),
+    said in the message."""
+    b = res.get("bounds")
+    if b is None or not len(b) or not np.isfinite(b[0]):
+        return res
+    size = _open_loop_size(problem)
+    floor = ROUNDING_FLOOR * size
+    if b[0] < floor:
+        res.bounds = [floor] + list(b[1:])
+        res.message += (f"; the objective's bound {b[0]:.3g} is below {ROUNDING_FLOOR:g} of "
+                        f"its open-loop size {size:.3g} (the data's rounding level): the "
+                        f"certificate is that floor, {floor:.3g}")
+    return res
 
 
 def _assembled(best, attempts, k_poles):

@@ -917,3 +917,23 @@ def test_every_sdp_of_the_package_gets_the_solver_defaults(monkeypatch):
     seen.clear()
     lmi.synthesize(prob, retry=False, solver_options={"max_threads": 2})
     assert all(kw["max_threads"] == 2 for kw in seen)
+
+
+def test_an_objective_at_the_rounding_level_is_certified_at_that_floor():
+    """A plant whose H∞ optimum is zero to double precision (seeded ill_conditioned_plant):
+    the LMI's bound 1.1e-13 was below SLICOT AB13DD's 2.3e-13 and the grid's 4.5e-13 of the
+    same loop — rounding, not a certificate.  The bound is now lifted to 1e-12 of the
+    objective channel's open-loop size (AB13DD on P11 here, the oracle), above both, and the
+    message says so."""
+    from h2hinf.models import ill_conditioned_plant
+    from oracles import grid_hinf, scored_hinf, _ab13dd
+    P, ny, nu = ill_conditioned_plant(np.random.default_rng(1633503582))
+    prob = Problem(P, ny, nu, objective=Hinf())
+    r = lmi.synthesize(prob)
+    assert r.success
+    nz, nw = P.noutputs - ny, P.ninputs - nu
+    p11 = _ab13dd(np.asarray(P.A), np.asarray(P.B)[:, :nw], np.asarray(P.C)[:nz],
+                  np.asarray(P.D)[:nz, :nw])
+    assert r.bounds[0] == pytest.approx(lmi._synthesis.ROUNDING_FLOOR * p11, rel=1e-6)
+    assert scored_hinf(P, ny, nu, r.K) <= r.bounds[0] and grid_hinf(P, ny, nu, r.K) <= r.bounds[0]
+    assert "rounding level" in r.message
