@@ -133,6 +133,13 @@ def build_parser():
     mu.add_argument("--max-children", type=int, default=1, help="mutants run in parallel")
     mu.add_argument("--no-second-pass", action="store_true",
                     help="do not rerun survivors against the module's other test files")
+    dt = sub.add_parser("docs-tables", help="the measurement tables of docs/studies.rst from the "
+                        "studies' JSON in docs/measurements (--run: run the studies first)")
+    dt.add_argument("--run", action="store_true", help="run each study with its recorded command")
+    dt.add_argument("--check", action="store_true",
+                    help="exit 1 where a table differs from what its JSON gives (writes nothing)")
+    dt.add_argument("--only", nargs="+", default=None, choices=["bench-norms", "cost-growth",
+                                                                "compleib-sof", "lmi-hard"])
     return p
 
 
@@ -140,7 +147,7 @@ def build_parser():
 MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_growth",
            "etlf-lmi": "etlf_lmi", "etlf-robust": "etlf_robust", "conservatism": "conservatism", "compleib": "compleib_study",
            "lmi-compleib": "lmi_studies", "lmi-hard": "lmi_hard", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies",
-           "mutation": "mutation"}
+           "mutation": "mutation", "docs-tables": "docs_tables"}
 
 
 def main(argv=None):
