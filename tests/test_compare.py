@@ -384,3 +384,19 @@ def test_etlf_mixed_lmi_with_clarabel_is_verified_and_within_two_of_the_dual_bou
     lb, lam = h2_dual_lower_bound(prob)
     assert lb <= prob.evaluate(K0)["values"][0] * (1 + 1e-9)   # K0 meets the u constraints
     assert lb <= r.values[0] <= r.bounds[0] <= 2 * lb
+
+
+def test_the_studies_tables_in_the_docs_are_what_their_json_gives():
+    """issue 35: no number of docs/studies.rst's measurement tables is typed by hand; each is
+    generated from a study's JSON in docs/measurements (python -m compare docs-tables), and
+    every marked table is there and current."""
+    from pathlib import Path
+    from compare import docs_tables
+    text = docs_tables.STUDIES_RST.read_text()
+    for name, (stem, _) in docs_tables.STUDIES.items():
+        assert f".. begin-measurements: {name}" in text, name
+        assert (docs_tables.MEASUREMENTS / stem).exists(), stem
+        assert name in docs_tables.json.loads(
+            (docs_tables.MEASUREMENTS / "provenance.json").read_text())
+    assert docs_tables.rewrite(text, list(docs_tables.STUDIES)) == text
+    assert Path(docs_tables.MEASUREMENTS / "bench_norms.png").exists()
