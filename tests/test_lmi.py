@@ -201,7 +201,7 @@ BADLY_SCALED = ["HF2D10", "HF2D12", "HF2D14", "HF2D16", "HF2D17", "HF2D_IS5", "T
 
 
 #: the singular plants whose LMI takes over 10 s on a 2-core machine: in the slow set
-SLOW_SINGULAR = ("ROC3", "AC9", "AC7")
+SLOW_SINGULAR = ("ROC3", "AC9", "AC7", "NN6", "ROC4", "NN10", "NN7")   # each over ~10 s here
 
 
 @pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n in SLOW_SINGULAR

@@ -64,6 +64,7 @@ def test_siso_margins_match_python_control(case, at):
     assert 20 * np.log10(m["disk_gain_margin"][1]) == pytest.approx(dgm, rel=1e-3)   # (dB)
 
 
+@pytest.mark.slow
 def test_mimo_margins_match_python_control():
     # python-control's disk_margins example: a spinning body and a static controller
     P = ct.ss([[0, 10], [-10, 0]], np.eye(2), [[1, 10], [-10, 1]], 0)

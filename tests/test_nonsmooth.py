@@ -140,7 +140,8 @@ def test_relative_progress_stop_truncates_the_same_run():
     assert cut.values[0] >= full.values[0] * (1 - 1e-12)          # truncation cannot do better
 
 
-@pytest.mark.parametrize("name,best", [("AC4", 0.93547), ("AC2", 0.11149)])
+@pytest.mark.parametrize("name,best", [pytest.param("AC4", 0.93547, marks=pytest.mark.slow),
+                                       ("AC2", 0.11149)])
 def test_default_tune_makes_several_starts(name, best):
     """tune(prob, order=0) with defaults: one random start gave 14× the optimum on AC4 and an
     unstable loop on AC2; the default several starts reach the best known static gains (the
