@@ -11,6 +11,7 @@ studies.
 """
 
 import json
+import os
 import subprocess
 import sys
 import time
@@ -37,7 +38,7 @@ STUDIES = {
 }
 
 
-def _table(header, rows, widths=None):
+def _table(header, rows):
     """An RST ``list-table`` (strings in, lines out)."""
     out = [".. list-table::", "   :header-rows: 1", ""]
     for r in [header] + rows:
@@ -162,7 +163,6 @@ def run_study(name):
                             "compare"], cwd=ROOT, capture_output=True, text=True).stdout.strip()
     if dirty:
         commit += " with uncommitted changes"
-    import os
     prov[name] = {"command": "python -m compare " + " ".join(argv), "commit": commit,
                   "date": datetime.now(timezone.utc).strftime("%Y-%m-%d"),
                   "seconds": seconds, "machine": f"{os.cpu_count()} cores"}

@@ -67,6 +67,7 @@ if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time
 
 import copy
 import time
+import warnings
 
 import control as ct
 import cvxpy as cp
@@ -77,10 +78,10 @@ from h2hinf import (CONSTRAINTS_VIOLATED, INFEASIBLE, INFEASIBLE_INACCURATE, NUM
                     BackendMissingError, DimensionError, GoalError, H2HinfError, Problem, SynthesisResult,
                     UnsupportedSystemError, balance_states, scale_states, controller_matrices,
                     hinfnorm, lft_matrices, lyap)
-from h2hinf.kernels import check_float, check_int, h2_riccati_solutions
+from h2hinf.kernels import channel_matrices, check_float, check_int, h2_riccati_solutions
 
 from ._goals import goal_lmi, goal_lower_bound
-from ._regions import regions_of
+from ._regions import DecayRate, Disk, Sector, regions_of
 from ._solve import solve
 
 
@@ -878,8 +879,6 @@ def _warn_poles_spelling(regions):
     """``regions=`` that ``h2hinf.Poles`` expresses (a decay rate, a damping sector, a disk at
     the origin) is deprecated: the problem's ``poles`` is the one spelling, held by the LMI
     and by the tuner alike.  A disk off the origin (an LMI region only) stays here."""
-    import warnings
-    from ._regions import DecayRate, Disk, Sector
     said = [r for r in regions if isinstance(r, (DecayRate, Sector))
             or (isinstance(r, Disk) and r.center == 0)]
     if said:
@@ -1193,16 +1192,14 @@ ROUNDING_FLOOR = 1e-12
 
 def _open_loop_size(problem):
     """The size of the objective's weighted open-loop channel ``P_11`` (``K = 0``): its own
-    norm where ``A`` is stable, else ``‖D‖ + ‖C‖‖B‖/‖A‖`` (spectral norms)."""
-    from h2hinf.kernels import channel_matrices
+    norm where it is finite (the norms are infinite for an unstable ``A``), else
+    ``‖D‖ + ‖C‖‖B‖/‖A‖`` (spectral norms)."""
     pl = problem.plant
     A, B, C, D = channel_matrices((pl.A, pl.B1, pl.C1, pl.D11), problem.channels[0])
-    g = problem.goals[0]
     try:
-        if A.shape[0] and np.max(np.linalg.eigvals(A).real) < 0:
-            v = float(g.norm(ct.ss(A, B, C, D)))
-            if np.isfinite(v) and v > 0:
-                return v
+        v = float(problem.goals[0].norm(ct.ss(A, B, C, D)))
+        if np.isfinite(v) and v > 0:
+            return v
     except (np.linalg.LinAlgError, ValueError, H2HinfError):
         pass
     nA = np.linalg.norm(A, 2) if A.size else 0.0

@@ -693,13 +693,21 @@ def _h2_feedthrough_mask(problem):
     """
     pl = problem.plant
     free = np.ones((pl.nu, pl.ny), bool)
-    for g, (iw, iz, wi, wo) in zip(problem.goals, problem.channels):
-        if not g.needs_zero_feedthrough:
-            continue
-        E_ = np.abs(pl.D12[iz]).sum(axis=0) > 0          # controls reaching z_j directly
-        F_ = np.abs(pl.D21[:, iw]).sum(axis=1) > 0       # measurements with w_j directly
-        free &= ~np.outer(E_, F_)
+    for _, through in _feedthrough_paths(problem):
+        free &= ~through
     return None if free.all() else {"D": free}
+
+
+def _feedthrough_paths(problem):
+    """``(j, through)`` for each goal ``j`` that needs a zero feedthrough: ``through[k, l]``
+    where control ``k`` reaches the goal's outputs directly (``D12``) and measurement ``l``
+    carries its inputs directly (``D21``), so that ``D_K[k, l]`` would give it a direct term."""
+    pl = problem.plant
+    for j, (g, (iw, iz, wi, wo)) in enumerate(zip(problem.goals, problem.channels)):
+        if g.needs_zero_feedthrough:
+            E_ = np.abs(pl.D12[iz]).sum(axis=0) > 0      # controls reaching z_j directly
+            F_ = np.abs(pl.D21[:, iw]).sum(axis=1) > 0   # measurements with w_j directly
+            yield j, np.outer(E_, F_)
 
 
 def _model_set(problem):
@@ -934,14 +942,14 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
     else:
         runs = [_run_start(*j) for j in jobs]
     res = _tune_result(models, runs, floors, pid, order, t0)
-    note = _held_note(models, st, held, strictly_proper, structure, pid is not None)
+    note = _held_note(models, held, strictly_proper, structure, pid is not None)
     if note:
         res.message += "; " + note
         res.held_feedthrough = ~held["D"]
     return res
 
 
-def _held_note(models, st, held, strictly_proper, structure, pidf=False):
+def _held_note(models, held, strictly_proper, structure, pidf=False):
     """What the tuner held at zero that the caller did not ask for (said in the message):
     the entries of D_K that would give an H2 goal a direct term (a PIDF's ``Kp + Kd/Tf``, a
     start's ``D``), unless the structure or ``strictly_proper`` held them already."""
@@ -953,9 +961,7 @@ def _held_note(models, st, held, strictly_proper, structure, pidf=False):
     if not pinned.any():
         return ""
     goals = sorted({p.goal_label(j) for p in models
-                    for j, (g, (iw, iz, _, _)) in enumerate(zip(p.goals, p.channels))
-                    if g.needs_zero_feedthrough and np.any(p.plant.D12[iz]) and
-                    np.any(p.plant.D21[:, iw])})
+                    for j, through in _feedthrough_paths(p) if np.any(through & pinned)})
     where = ", ".join(f"D_K[{i}, {j}]" for i, j in zip(*np.nonzero(pinned)))
     return (f"{where} held at 0 (the controller's feedthrough there would give "
             f"{', '.join(goals)} a direct term, an infinite H2 norm): the controller is "
@@ -1097,13 +1103,14 @@ def _best_run(runs, rtol=1e-6):
     """The best start (:func:`_best_run_key`); among feasible ones whose value is within
     ``rtol`` (relative) of the best, the first that ended on a convergence test: points that
     agree to the norms' accuracy are one answer, and the converged run certifies it."""
-    best = min(runs, key=_best_run_key)
-    k = _best_run_key(best)
-    if k[0] != 0:
-        return best
-    ties = [r for r in runs if _best_run_key(r)[0] == 0
-            and _best_run_key(r)[1] <= k[1] + rtol * abs(k[1])]
-    return next((r for r in ties if r.get("convergence") is not None), best)
+    keys = [_best_run_key(r) for r in runs]
+    best = min(range(len(runs)), key=keys.__getitem__)
+    kind, v = keys[best]
+    if kind != 0:
+        return runs[best]
+    return next((r for r, (k, w) in zip(runs, keys)
+                 if k == 0 and w <= v + rtol * abs(v) and r.get("convergence") is not None),
+                runs[best])
 
 
 def _tune_result(models, runs, floors, pid, order, t0):
