@@ -58,6 +58,9 @@ __all__ = ["hinfnorm", "h2norm", "hinf_peaks", "h2_gramians", "HinfPeak", "HinfI
 
 #: Up to this order a dense LU of (jωI - H) beats the banded solver's call overhead.
 _DENSE_N = 24
+#: Up to this order one frequency's response is a dense LU of jωI - A (measured faster than
+#: the banded Hessenberg solve up to n ≈ 100 on one thread: 79 µs against 107 µs at n = 60)
+_DENSE_SOLVE_N = 96
 _zgesv, _zgesdd, _dgeev, _dggev = lapack.zgesv, lapack.zgesdd, lapack.dgeev, lapack.dggev
 
 
@@ -149,7 +152,8 @@ class PreparedSystem:
     """
 
     #: built on first use (the line search's level decision needs only the balanced A, B, C, D)
-    _LAZY = frozenset({"_H", "_mH", "_diag", "Bh", "Ch", "_ab", "_lu", "poles", "_modal"})
+    _LAZY = frozenset({"_H", "_mH", "_diag", "Bh", "Ch", "_ab", "_lu", "poles", "_modal", "_kappa",
+                       "_mA", "_Bc"})
 
     def __init__(self, A, B, C, D):
         n = A.shape[0]
@@ -163,7 +167,7 @@ class PreparedSystem:
             raise AttributeError(name)
         if "_H" not in self.__dict__:
             self._build()
-        if name in ("poles", "_modal") and "poles" not in self.__dict__:
+        if name in ("poles", "_modal", "_kappa") and "poles" not in self.__dict__:
             self._eig()
         return self.__dict__[name]
 
@@ -174,7 +178,7 @@ class PreparedSystem:
         if not n:
             self._H = np.zeros((0, 0))
             self.poles = np.zeros(0, complex)
-            self._modal = None
+            self._modal, self._kappa = None, np.zeros(0)
             return
         if n <= _DENSE_N:
             # dense solves on the balanced A itself: an orthogonal reduction mixes the scales
@@ -188,6 +192,8 @@ class PreparedSystem:
             self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
         self._H = H
         self._mH = -H.astype(complex)
+        self._mA = self._mH if n <= _DENSE_N else -self.A.astype(complex)
+        self._Bc = self.B.astype(complex)
         self._diag = np.diag_indices(n)
         if n > _DENSE_N:
             # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1):
@@ -200,18 +206,30 @@ class PreparedSystem:
             self._lu = (1, u)
 
     def _eig(self):
-        """Poles, and a modal form for cheap screening when it is well conditioned."""
-        n = self.n
+        """Poles with their condition numbers, and a modal form when it is well conditioned.
+
+        One eigendecomposition ``H V = V Λ`` serves three uses: the poles, the
+        stability decision (the condition number of ``λ_i`` is ``‖w_i‖ ‖v_i‖`` with
+        ``w_iᵀ`` the ``i``-th row of ``V⁻¹``, :func:`h2hinf._stability.is_hurwitz`),
+        and, where ``V`` is well conditioned, the modal form
+        ``G(jω) ≈ Σ_i (C_h v_i)(w_iᵀ B_h)/(jω - λ_i) + D``, an O(n m p) evaluation
+        that the peak searches use to locate a maximum (its value is then evaluated
+        exactly).
+        """
         self._modal = None
-        if n > _DENSE_N:
-            lam, V = np.linalg.eig(self._H)
-            self.poles = lam
-            cv = np.linalg.cond(V)
-            if np.isfinite(cv) and cv < 1e8:
-                # modes of H (Hessenberg): G(jω) ≈ Σ_i (C_h v_i)(w_i^T B_h)/(jω - λ_i) + D
-                self._modal = (self.Ch @ V, np.linalg.solve(V, self.Bh))
-        else:
-            self.poles = np.linalg.eigvals(self._H)
+        lam, V = np.linalg.eig(self._H)
+        self.poles = lam
+        try:
+            W = np.linalg.solve(V, np.eye(self.n))
+        except np.linalg.LinAlgError:          # defective: no modal form, κ infinite
+            self._kappa = np.full(self.n, np.inf)
+            return
+        with np.errstate(over="ignore", invalid="ignore"):     # nearly defective: κ = inf
+            self._kappa = np.linalg.norm(W, axis=1) * np.linalg.norm(V, axis=0)
+            cv = np.linalg.norm(V, 1) * np.linalg.norm(W, 1)   # ≥ cond₁(V)
+        self._kappa[~np.isfinite(self._kappa)] = np.inf
+        if np.isfinite(cv) and cv < 1e8:
+            self._modal = (self.Ch @ V, W @ self.Bh)
 
     def screen(self, omegas):
         """Approximate σ_max(G(jω)) at many frequencies from the modal form (or None)."""
@@ -223,7 +241,22 @@ class PreparedSystem:
         return np.linalg.svd(G, compute_uv=False)[:, 0]
 
     def stable(self):
-        return is_hurwitz(self.A, balanced=True)
+        """The library's stability decision, from the poles computed once (:meth:`_eig`)."""
+        if self.n == 0:
+            return True
+        if not np.all(np.isfinite(self.A)):
+            return False
+        return is_hurwitz(self.A, balanced=True, spectrum=(self.poles, self._kappa))
+
+    def smax_approx(self, w):
+        """σ_max(G(jω)) from the modal form (to locate a peak), else exact."""
+        if self._modal is None or not np.isfinite(w):
+            return self.smax(w)
+        Cv, Bv = self._modal
+        G = (Cv * (1.0 / (1j * w - self.poles))) @ Bv + self.D
+        if 1 in G.shape:
+            return float(np.sqrt(np.sum(G.real ** 2 + G.imag ** 2)))
+        return float(_zgesdd(G, compute_uv=0)[1][0])
 
     def G(self, w):
         """Frequency response at one frequency ``w`` [rad/s]."""
@@ -284,12 +317,14 @@ class PreparedSystem:
         return np.linalg.svd(G, compute_uv=False)[:, 0]
 
     def smax(self, w):
-        if self.m and self.p and 0 < self.n <= _DENSE_N and np.isfinite(w):
-            # the hot path of the peak search: LAPACK directly (gesv, gesdd — what
-            # numpy.linalg calls, without its per-call checks)
-            M = self._mH.copy()
+        """σ_max(G(jω)) at one frequency [rad/s]."""
+        if self.m and self.p and 0 < self.n <= _DENSE_SOLVE_N and np.isfinite(w):
+            # the hot path of the peak search: a dense LU of the balanced jωI - A (LAPACK gesv
+            # and gesdd directly, what numpy.linalg calls, without its per-call checks); up
+            # to _DENSE_SOLVE_N states faster than the banded Hessenberg solve, and on A itself
+            M = self._mA.copy()
             M[self._diag] += 1j * w
-            G = self.Ch @ _zgesv(M, self.Bh, overwrite_a=1)[2] + self.D
+            G = self.C @ _zgesv(M, self._Bc, overwrite_a=1)[2] + self.D
             return float(_zgesdd(G, compute_uv=0)[1][0])
         G = self.G(w)
         if G.size == 0:
@@ -380,13 +415,35 @@ def _peak_in(prep, lo, hi, xtol=1e-7):
     """Maximise σ_max(G(jω)) over [lo, hi] (Brent's bounded method).
 
     Any point evaluated is a valid lower bound of the norm; the search only
-    has to be good, not global.  Returns ``(ω, σ_max)``.
+    has to be good, not global.  Where the system has a well-conditioned modal
+    form the search runs on it (:meth:`PreparedSystem.smax_approx`, O(n m p) an
+    evaluation) and the value returned is the exact one at the point found; where
+    the two differ by more than 1e-12 (relative) the search is repeated on exact
+    evaluations in a bracket around that point.  Returns ``(ω, σ_max)``.
     """
     if not hi > lo:
         return lo, prep.smax(lo)
-    res = minimize_scalar(lambda x: -prep.smax(x), bounds=(lo, hi), method="bounded",
-                          options={"xatol": xtol * max(abs(hi), 1e-300), "maxiter": 200})
-    return float(res.x), float(-res.fun)
+
+    def brent(f, a, b, xtol=xtol):
+        res = minimize_scalar(lambda x: -f(x), bounds=(a, b), method="bounded",
+                              options={"xatol": xtol * max(abs(b), 1e-300), "maxiter": 200})
+        return float(res.x), float(-res.fun)
+
+    if prep._modal is None:
+        return brent(prep.smax, lo, hi)
+    # the modal evaluations are cheap: the peak located to 1e-10 (its height to ~1e-12
+    # relative on a peak of damping 1e-3, below the level set's step of 2 tol)
+    w, fa = brent(prep.smax_approx, lo, hi, xtol=min(xtol, 1e-10))
+    f = prep.smax(w)
+    err = abs(f - fa) / max(f, 1e-300)
+    if err > 1e-12:
+        # the modal form is off by err near its peak: its peak is within ~sqrt(err) of the
+        # bracket's width of the exact one (a quadratic top); search there exactly
+        d = min(max(64.0 * np.sqrt(err), 1e-6), 1.0) * (hi - lo)
+        w2, f2 = brent(prep.smax, max(lo, w - d), min(hi, w + d))
+        if f2 > f:
+            w, f = w2, f2
+    return w, f
 
 
 def _local_peaks(prep, lo, hi, k=16):
@@ -405,17 +462,23 @@ def _local_peaks(prep, lo, hi, k=16):
         g = np.linspace(lo, hi, k)
     else:
         g = np.r_[lo, np.geomspace(max(lo, hi * 1e-6), hi, k - 1)]
-    sv = prep.smax_many(g)
+    # the samples from the modal form where there is one above _DENSE_N states (they only
+    # locate the maxima; every value returned is an exact evaluation)
+    sv = prep.screen(g) if prep.n > _DENSE_N else None
+    exact = sv is None
+    if exact:
+        sv = prep.smax_many(g)
     out = []
     if lo == 0.0 and sv[0] >= sv[1]:
-        out.append((float(sv[0]), 0.0))
+        out.append((float(sv[0]) if exact else prep.smax(0.0), 0.0))
     for i in range(1, g.size - 1):
         # a maximum of the samples must stand out of rounding (a flat top — beside a DC
         # peak, say — has sample "maxima" that differ in the 16th digit)
         if (sv[i] >= sv[i - 1] and sv[i] >= sv[i + 1]
                 and sv[i] - min(sv[i - 1], sv[i + 1]) > 1e-12 * sv[i]):
             wk, fk = _peak_in(prep, g[i - 1], g[i + 1])
-            out.append((fk, wk) if fk >= sv[i] else (float(sv[i]), float(g[i])))
+            fi = float(sv[i]) if exact else prep.smax(g[i])
+            out.append((fk, wk) if fk >= fi else (fi, float(g[i])))
     if not out:
         wk, fk = _peak_in(prep, lo, hi)
         out.append((fk, wk))
@@ -446,20 +509,38 @@ def _level_set(prep, tol, maxiter=50):
     allw = np.r_[np.abs(poles.imag), mag]
     approx = prep.screen(allw)
     if approx is not None:
-        # every pole frequency screened through the modal form; the best few evaluated exactly
-        top = np.argsort(approx)[-4:]
-        cand += list(allw[top])
-        czeta += list(np.r_[zeta, zeta][top])
-    vals = prep.smax_many(cand)
-    k = int(np.argmax(vals))
-    lb, wpk = vals[k], cand[k]
-    if lb < sD:
-        lb, wpk = sD, np.inf
-    elif wpk > 0:
-        r = min(0.5, 4.0 * czeta[k] + 1e-6)
-        w2, f2 = _peak_in(prep, wpk * (1 - r), wpk * (1 + r))
-        if f2 > lb:
-            lb, wpk = f2, w2
+        # every pole frequency screened through the modal form; the three highest (distinct)
+        # polished on it and evaluated exactly: a first bound at the norm in the common case,
+        # so that one Hamiltonian eigenproblem certifies it
+        allz = np.r_[zeta, zeta]
+        picks: list[int] = []
+        for i in np.argsort(approx)[::-1]:
+            if approx[i] < 0.5 * approx[picks[0]] if picks else False:
+                break         # a peak half as high at its pole's frequency is not the norm
+            if allw[i] > 0 and all(abs(allw[i] - allw[j]) > 1e-3 * allw[i] for j in picks):
+                picks.append(int(i))
+                if len(picks) == 3:
+                    break
+        lb, wpk = prep.smax(0.0), 0.0
+        for i in picks:
+            r = min(0.5, 4.0 * allz[i] + 1e-6)
+            for wk, fk in ((allw[i], prep.smax(allw[i])),
+                           _peak_in(prep, allw[i] * (1 - r), allw[i] * (1 + r))):
+                if fk > lb:
+                    lb, wpk = fk, wk
+        if lb < sD:
+            lb, wpk = sD, np.inf
+    else:
+        vals = prep.smax_many(cand)
+        k = int(np.argmax(vals))
+        lb, wpk = vals[k], cand[k]
+        if lb < sD:
+            lb, wpk = sD, np.inf
+        elif wpk > 0:
+            r = min(0.5, 4.0 * czeta[k] + 1e-6)
+            w2, f2 = _peak_in(prep, wpk * (1 - r), wpk * (1 + r))
+            if f2 > lb:
+                lb, wpk = f2, w2
     if lb == 0.0:
         return 0.0, 0.0, 0
     it = 0
@@ -499,6 +580,11 @@ def _level_set(prep, tol, maxiter=50):
         w2, f2 = _peak_in(prep, lo[k], hi[k])
         if f2 > lb:
             lb, wpk = f2, w2
+        if lb <= gam:
+            # nothing above the level between the crossings: they are a near-tangent pair
+            # at the peak that rounding put on the axis, and the level bounds the norm,
+            # γ ≤ ‖G‖∞ ≤ gam ≤ (1 + 2 tol) γ (another eigenproblem would say so again)
+            break
     return lb, wpk, it
 
 

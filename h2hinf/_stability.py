@@ -139,7 +139,7 @@ def _square(A, name="A"):
     return A
 
 
-def is_hurwitz(A, balanced=False):
+def is_hurwitz(A, balanced=False, spectrum=None):
     """True when every eigenvalue of ``A`` has a strictly negative real part.
 
     Decided in double precision where every eigenvalue's real part exceeds
@@ -150,6 +150,11 @@ def is_hurwitz(A, balanced=False):
     A : (n, n) array_like
     balanced : bool
         ``A`` is already diagonally balanced (skip the scaling).
+    spectrum : tuple of ndarray, optional
+        ``(ev, kappa)``: the eigenvalues of (the balanced) ``A``, or of a matrix
+        orthogonally similar to it, with their condition numbers, where the caller has
+        computed them anyway (:class:`h2hinf.kernels.PreparedSystem`): saves the
+        eigendecomposition.
 
     Returns
     -------
@@ -167,7 +172,7 @@ def is_hurwitz(A, balanced=False):
         A, _, _ = scale_states(d, A)
     if not np.all(np.isfinite(A)):
         return False
-    ev, kappa = _condition_numbers(A)
+    ev, kappa = _condition_numbers(A) if spectrum is None else spectrum
     err = _C * n * np.finfo(float).eps * np.linalg.norm(A) * kappa
     re = ev.real
     if np.all(re < -err):
