@@ -151,9 +151,11 @@ class PreparedSystem:
         The state-space matrices.
     """
 
-    #: built on first use (the line search's level decision needs only the balanced A, B, C, D)
-    _LAZY = frozenset({"_H", "_mH", "_diag", "Bh", "Ch", "_ab", "_lu", "poles", "_modal", "_kappa",
-                       "_mA", "_Bc"})
+    #: built on first use (the line search's level decision needs only the balanced A, B, C,
+    #: D): the Hessenberg form, the dense complex copies, the eigendecomposition
+    _HESS = frozenset({"_H", "_mH", "Bh", "Ch", "_ab", "_lu"})
+    _DENSE = frozenset({"_mA", "_Bc", "_diag"})
+    _EIG = frozenset({"poles", "_modal", "_kappa"})
 
     def __init__(self, A, B, C, D):
         n = A.shape[0]
@@ -163,23 +165,22 @@ class PreparedSystem:
         self.D = D
 
     def __getattr__(self, name):
-        if name not in PreparedSystem._LAZY:
-            raise AttributeError(name)
-        if "_H" not in self.__dict__:
+        if name in PreparedSystem._HESS:
             self._build()
-        if name in ("poles", "_modal", "_kappa") and "poles" not in self.__dict__:
+        elif name in PreparedSystem._DENSE:
+            self._mA = -self.A.astype(complex)
+            self._Bc = self.B.astype(complex)
+            self._diag = np.diag_indices(self.n)
+        elif name in PreparedSystem._EIG:
             self._eig()
+        else:
+            raise AttributeError(name)
         return self.__dict__[name]
 
     def _build(self):
-        """Hessenberg form and its banded storage (large n); poles and the modal form are
-        computed on first use (:meth:`_eig`)."""
+        """Hessenberg form and its banded storage (above ``_DENSE_N`` states), for the
+        responses at many frequencies (:meth:`G_many`) and at one above ``_DENSE_SOLVE_N``."""
         n = self.n
-        if not n:
-            self._H = np.zeros((0, 0))
-            self.poles = np.zeros(0, complex)
-            self._modal, self._kappa = None, np.zeros(0)
-            return
         if n <= _DENSE_N:
             # dense solves on the balanced A itself: an orthogonal reduction mixes the scales
             # of a graded A (an LMI loop of COMPleib TF2, poles from -1.3e-7 to ‖A‖ = 4e3:
@@ -192,9 +193,6 @@ class PreparedSystem:
             self.Bh, self.Ch = (Q.T @ self.B).astype(complex), self.C @ Q
         self._H = H
         self._mH = -H.astype(complex)
-        self._mA = self._mH if n <= _DENSE_N else -self.A.astype(complex)
-        self._Bc = self.B.astype(complex)
-        self._diag = np.diag_indices(n)
         if n > _DENSE_N:
             # banded storage of -H for LAPACK gbsv with (l, u) = (1, n - 1):
             # ab[u + i - j, j] = -H[i, j]
@@ -208,16 +206,20 @@ class PreparedSystem:
     def _eig(self):
         """Poles with their condition numbers, and a modal form when it is well conditioned.
 
-        One eigendecomposition ``H V = V Λ`` serves three uses: the poles, the
+        One eigendecomposition of the balanced ``A``, ``A V = V Λ``, serves three uses: the
+        poles, the
         stability decision (the condition number of ``λ_i`` is ``‖w_i‖ ‖v_i‖`` with
         ``w_iᵀ`` the ``i``-th row of ``V⁻¹``, :func:`h2hinf._stability.is_hurwitz`),
         and, where ``V`` is well conditioned, the modal form
-        ``G(jω) ≈ Σ_i (C_h v_i)(w_iᵀ B_h)/(jω - λ_i) + D``, an O(n m p) evaluation
+        ``G(jω) ≈ Σ_i (C v_i)(w_iᵀ B)/(jω - λ_i) + D``, an O(n m p) evaluation
         that the peak searches use to locate a maximum (its value is then evaluated
         exactly).
         """
         self._modal = None
-        lam, V = np.linalg.eig(self._H)
+        if not self.n:
+            self.poles, self._kappa = np.zeros(0, complex), np.zeros(0)
+            return
+        lam, V = np.linalg.eig(self.A)
         self.poles = lam
         try:
             W = np.linalg.solve(V, np.eye(self.n))
@@ -229,7 +231,7 @@ class PreparedSystem:
             cv = np.linalg.norm(V, 1) * np.linalg.norm(W, 1)   # ≥ cond₁(V)
         self._kappa[~np.isfinite(self._kappa)] = np.inf
         if np.isfinite(cv) and cv < 1e8:
-            self._modal = (self.Ch @ V, W @ self.Bh)
+            self._modal = (self.C @ V, W @ self._Bc)
 
     def screen(self, omegas):
         """Approximate σ_max(G(jω)) at many frequencies from the modal form (or None)."""
@@ -429,7 +431,9 @@ def _peak_in(prep, lo, hi, xtol=1e-7):
                               options={"xatol": xtol * max(abs(b), 1e-300), "maxiter": 200})
         return float(res.x), float(-res.fun)
 
-    if prep._modal is None:
+    if prep._modal is None or prep.n <= _DENSE_N:
+        # (small systems: an exact evaluation costs what a modal one does, and a second
+        # Hamiltonian eigenproblem less than a longer search)
         return brent(prep.smax, lo, hi)
     # the modal evaluations are cheap: the peak located to 1e-10 (its height to ~1e-12
     # relative on a peak of damping 1e-3, below the level set's step of 2 tol)
@@ -446,7 +450,7 @@ def _peak_in(prep, lo, hi, xtol=1e-7):
     return w, f
 
 
-def _local_peaks(prep, lo, hi, k=16):
+def _local_peaks(prep, lo, hi, k=16, known=None):
     """Local maxima ``[(σ, ω), ...]`` of σ_max(G(jω)) on a super-level interval [lo, hi].
 
     One interval can hold several peaks (a dip between them that stays above
@@ -457,7 +461,14 @@ def _local_peaks(prep, lo, hi, k=16):
     built from fewer peaks than the active ones misleads the descent (COMPleib
     AC12: σ(0) and a peak at 3.77 rad/s equal to 2e-8, only one of them in
     the piece set, and every start stalled at 1.93–2.16 instead of 0.32).
+    ``known``: a peak ``(σ, ω)`` already located (the level set's); a sample maximum
+    whose bracket holds ``ω`` is that peak, without a second search.
     """
+    def polish(a, b):
+        if known is not None and a <= known[1] <= b:
+            return known[1], known[0]
+        return _peak_in(prep, a, b)
+
     if lo > 0 and hi / lo < 10:
         g = np.linspace(lo, hi, k)
     else:
@@ -476,11 +487,11 @@ def _local_peaks(prep, lo, hi, k=16):
         # peak, say — has sample "maxima" that differ in the 16th digit)
         if (sv[i] >= sv[i - 1] and sv[i] >= sv[i + 1]
                 and sv[i] - min(sv[i - 1], sv[i + 1]) > 1e-12 * sv[i]):
-            wk, fk = _peak_in(prep, g[i - 1], g[i + 1])
+            wk, fk = polish(g[i - 1], g[i + 1])
             fi = float(sv[i]) if exact else prep.smax(g[i])
             out.append((fk, wk) if fk >= fi else (fi, float(g[i])))
     if not out:
-        wk, fk = _peak_in(prep, lo, hi)
+        wk, fk = polish(lo, hi)
         out.append((fk, wk))
     return out
 
@@ -507,13 +518,13 @@ def _level_set(prep, tol, maxiter=50):
     cand = [0.0] + list(np.abs(poles[picked].imag)) + list(mag[picked])
     czeta = [0.5] + list(zeta[picked]) * 2          # damping of the pole behind each candidate
     allw = np.r_[np.abs(poles.imag), mag]
-    approx = prep.screen(allw)
+    approx = prep.screen(allw) if prep.n > _DENSE_N else None
     if approx is not None:
         # every pole frequency screened through the modal form; the three highest (distinct)
         # polished on it and evaluated exactly: a first bound at the norm in the common case,
         # so that one Hamiltonian eigenproblem certifies it
         allz = np.r_[zeta, zeta]
-        picks: list[int] = []
+        picks = []
         for i in np.argsort(approx)[::-1]:
             if approx[i] < 0.5 * approx[picks[0]] if picks else False:
                 break         # a peak half as high at its pole's frequency is not the norm
@@ -744,7 +755,7 @@ def _hinf_info(prep, tol, active_rtol, known=None, known_stable=False):
             # level twice at (nearly) the same ω, and the sliver between the two crossings,
             # σ = lev to the last digits, holds no peak (each crossing was a "peak" before)
             if fm > lev * (1 + 1e-12):
-                found.extend(_local_peaks(prep, lo, hi))
+                found.extend(_local_peaks(prep, lo, hi, known=(gamma, omega)))
         if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):
             found.append((gamma, omega))
         if sD >= (1.0 - active_rtol) * gamma:

@@ -199,11 +199,12 @@ def balance_states(A: ArrayLike, B: ArrayLike, C: ArrayLike, iters: int = 40) ->
     absA = np.abs(A) * (1.0 - np.eye(n))
     rb = np.abs(B).sum(axis=1)
     cc = np.abs(C).sum(axis=0)
+    absAT = np.ascontiguousarray(absA.T)
     for _ in range(iters):
-        # entries of the scaled matrices: A'_ij = A_ij d_j / d_i
-        As = absA * d[None, :] / d[:, None]
-        col = As.sum(axis=0) + cc * d
-        row = As.sum(axis=1) + rb / d
+        # the scaled matrices' entries are A'_ij = A_ij d_j / d_i: their column and row sums
+        # by two matrix-vector products (d is a power of two: the products are exact scalings)
+        col = d * (absAT @ (1.0 / d) + cc)
+        row = (absA @ d + rb) / d
         ok = (col > 0) & (row > 0)
         f = np.ones(n)
         f[ok] = np.sqrt(row[ok] / col[ok])

@@ -574,6 +574,26 @@ def test_modal_screen_matches_the_exact_response():
     np.testing.assert_allclose(approx, [sigma_max_direct(A, B, C, D, x) for x in w], rtol=1e-8)
 
 
+@pytest.mark.parametrize("seed", range(12))
+def test_large_and_non_normal_systems_against_ab13dd(seed):
+    """Above 24 states the peaks are located on the modal form and then evaluated exactly;
+    a non-normal realisation (a similarity T = I + c N, N strictly upper triangular, cond(T)
+    up to ~1e5) makes the modal form inaccurate, and there the search falls back to exact
+    evaluations: the norm is AB13DD's, attained at the returned frequency (issue 36)."""
+    rng = np.random.default_rng([36, seed])
+    n = int(rng.integers(25, 150))
+    A, B, C, D = random_stable(rng, n, 3, 2, 10 ** rng.uniform(-4, -1), 1.0, bool(seed % 2))
+    T = np.eye(n) + 10 ** rng.uniform(0, 0.6) * np.triu(rng.standard_normal((n, n)), 1) / np.sqrt(n)
+    A, B, C = T @ A @ np.linalg.inv(T), T @ B, C @ np.linalg.inv(T)
+    ref, wref = ab13dd(A, B, C, D, tol=1e-10)
+    g, w = hinfnorm((A, B, C, D), tol=1e-10)
+    kappa = np.linalg.cond(1j * wref * np.eye(n) - A) if np.isfinite(wref) else 1.0
+    assert g == pytest.approx(ref, rel=max(1e-8, 10 * np.finfo(float).eps * kappa))
+    if np.isfinite(w):
+        acc = 10 * np.finfo(float).eps * np.linalg.cond(1j * w * np.eye(n) - A)
+        assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=max(1e-9, acc))
+
+
 def _second_order(wr, zeta):
     """ω_n²/(s² + 2ζω_n s + ω_n²) with its |G| peak at ω_r = ω_n √(1 − 2ζ²) (analytic)."""
     wn = wr / np.sqrt(1 - 2 * zeta ** 2)
