@@ -750,6 +750,9 @@ def _run_start_packed(args):
 #: random starts of ``tune`` without a warm start (several, as HIFOO)
 DEFAULT_STARTS = 8
 
+#: default relative-progress test of ``tune`` (``ftol``)
+DEFAULT_FTOL = 1e-6
+
 
 #: default ``min_decay`` [rad/s] of :func:`tune`: systune's default minimum decay rate
 #: of the closed-loop poles (systuneOptions ``MinDecay``); without it an H2 objective that an
@@ -780,9 +783,10 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
          seed: int | None = None, structure: dict[str, ArrayLike] | None = None,
          min_decay: float | None = DEFAULT_MIN_DECAY, max_abscissa: Any = _UNSET,
          maxiter: int = 500, tol: float = 1e-7, eps: float = 0.1, n_jobs: int = 1,
-         block_start: Sequence[ArrayLike] | None = None, ftol: float = 0.0,
+         block_start: Sequence[ArrayLike] | None = None, ftol: float = DEFAULT_FTOL,
          target: float | None = None, margin: bool = False, strictly_proper: bool = False,
-         realization: str = "given", verbose: bool | int = False) -> SynthesisResult:
+         realization: str = "given", verbose: bool | int = False,
+         agree: int | None = 3) -> SynthesisResult:
     r"""Tune a fixed-order (or structured) controller and the problem's plant blocks.
 
     Minimises the objective's norm subject to every constraint as a hard
@@ -853,7 +857,11 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
     ftol : float
         Relative-progress stopping test: a start ends when its objective
         fell by at most ``ftol`` (relative) over its last 10 feasible steps
-        (``0``, the default: off).
+        (``convergence="relative_progress"``; systune's ``SoftTol`` in spirit, whose
+        default is 1e-3).  Default 1e-6: a start that crawls towards its iteration limit
+        stops where its progress is that small (``python -m compare versus`` measures the
+        values and times against the test off, docs/studies.rst); larger values stop some
+        COMPleib starts far above their minimum.  ``0``: off.
     target : float, optional
         A start ends at its first point that meets every constraint with an objective
         ``≤ target`` (systune's ``SoftTarget``; ``convergence = "target"``): the objective's
@@ -869,6 +877,13 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
         with the objective at or below its target) is in each ``starts`` record.
     n_jobs : int
         Starts run in that many processes (``1``: sequentially).
+    agree : int or None
+        Stop once this many starts have reached the best point found (feasible, objective
+        within 1e-4 relative of the best: the same local minimum reached from ``agree``
+        different starts, as HIFOO's and systune's practice of several starts means it);
+        the starts after them are not run and the message says so.  The starts are taken in their order whatever ``n_jobs``
+        (a parallel batch's later runs are dropped), so the result does not depend on it.
+        ``None``: run every start.
     verbose : bool or int
         Progress on standard output: a line when each start begins and ends, and one every
         ``verbose`` iterations (``True``: 10) with the objective, the worst constraint as
@@ -917,6 +932,7 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
     starts = check_int(starts, "starts", low=0, allow_none=True)
     seed = check_int(seed, "seed", low=0, allow_none=True)
     n_jobs = check_int(n_jobs, "n_jobs", low=1)
+    agree = check_int(agree, "agree", low=1, allow_none=True)
     if realization not in ("given", "modal"):
         raise ArgumentError(f"realization must be 'given' or 'modal'; got {realization!r}")
     opts = _tune_options(maxiter, tol, eps, ftol, target, margin, verbose)
@@ -936,17 +952,52 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
     st, held = _tuning_structure(models, order, structure, strictly_proper)
     jobs = _start_jobs(models, st, held, start, order, starts, seed, realization, block_start)
     jobs = [j + (opts,) for j in jobs]
-    if n_jobs and n_jobs > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=n_jobs) as ex:
-            runs = list(ex.map(_run_start_packed, jobs))
-    else:
-        runs = [_run_start(*j) for j in jobs]
+    runs = _run_starts(jobs, n_jobs, agree)
     res = _tune_result(models, runs, floors, pid, order, t0)
+    if len(runs) < len(jobs):
+        res.message += (f"; {agree} of the {len(runs)} starts run reached the best point, "
+                        f"the other {len(jobs) - len(runs)} were not run (agree={agree})")
     note = _held_note(models, held, strictly_proper, structure, pid is not None)
     if note:
         res.message += "; " + note
         res.held_feedthrough = ~held["D"]
     return res
+
+
+#: relative distance of objectives that counts as one point, for ``agree``
+AGREE_RTOL = 1e-4
+
+
+def _agreed(runs, agree):
+    """True when ``agree`` of ``runs`` reached the best feasible objective among them."""
+    if not agree:
+        return False
+    keys = [_best_run_key(r) for r in runs]
+    feasible = [w for k, w in keys if k == 0]
+    if len(feasible) < agree:
+        return False
+    v = min(feasible)
+    same = sum(1 for k, w in keys if k == 0 and w <= v + AGREE_RTOL * abs(v))
+    return same >= agree
+
+
+def _run_starts(jobs, n_jobs, agree):
+    """The runs of ``jobs`` in order, up to the first prefix on which ``agree`` starts agree
+    (:func:`_agreed`); ``n_jobs`` processes run them in batches."""
+    runs = []
+    if n_jobs > 1 and len(jobs) > 1:
+        with ProcessPoolExecutor(max_workers=n_jobs) as ex:
+            for i0 in range(0, len(jobs), n_jobs):
+                for r in ex.map(_run_start_packed, jobs[i0:i0 + n_jobs]):
+                    runs.append(r)
+                    if _agreed(runs, agree):
+                        return runs
+        return runs
+    for j in jobs:
+        runs.append(_run_start(*j))
+        if _agreed(runs, agree):
+            break
+    return runs
 
 
 def _held_note(models, held, strictly_proper, structure, pidf=False):

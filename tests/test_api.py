@@ -265,6 +265,26 @@ def test_tune_in_parallel_gives_the_serial_result():
     assert a.values == b.values and a.best_start == b.best_start
 
 
+def test_tune_stops_once_three_starts_agree_whatever_n_jobs():
+    """issue 36: the default call stops the random starts once three reached the best point;
+    the runs it made are the first ones of the full set, so the answer is the full set's
+    whenever they contain its best point, and n_jobs does not change it."""
+    P, part = scherer_ex7()
+    prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
+    full = nonsmooth.tune(prob, order=1, seed=3, maxiter=60, agree=None)
+    a = nonsmooth.tune(prob, order=1, seed=3, maxiter=60)
+    b = nonsmooth.tune(prob, order=1, seed=3, maxiter=60, n_jobs=2)
+    k = len(a.starts)
+    assert len(full.starts) == 8 and 3 <= k < 8
+    assert f"the other {8 - k} were not run (agree=3)" in a.message
+    assert [s["f"] for s in a.starts] == [s["f"] for s in full.starts[:k]]
+    best = min(s["f"] for s in a.starts)
+    assert sum(s["f"] <= best * (1 + 1e-4) for s in a.starts) == 3
+    # the full set's best is the same point (1e-4), scored by SLICOT for both controllers
+    assert ab13dd(prob.goal_channels(a.K)[0]) <= ab13dd(prob.goal_channels(full.K)[0]) * (1 + 1e-4)
+    assert b.values == a.values and len(b.starts) == k and b.best_start == a.best_start
+
+
 def test_tune_pads_a_statespace_start_to_a_higher_order():
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))

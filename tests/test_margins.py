@@ -78,7 +78,7 @@ def test_pidf_with_variance_and_margins_matches_brute_force_and_keeps_its_struct
     prob = Problem(P, nmeas=["y"], ncon=["u"], objective=H2(["d1"], ["yp", "zu"]),
                    constraints=[Margins("y", modulus=1 / pid_tuning.S_MAX)])
     pid = nonsmooth.PIDF(Kp=-0.5, Ki=-0.2, Kd=-0.5, Tf=pid_tuning.TF)
-    r = nonsmooth.tune(prob, start=pid, starts=3, seed=1, maxiter=200)
+    r = nonsmooth.tune(prob, start=pid, starts=3, seed=1, maxiter=200, agree=None)  # every start
     assert r.success, r.message
     _, v_ref = pid_tuning.brute_force(pid_tuning.problem(), n=7)
     assert r.values[0] <= v_ref[0] * 1.005

@@ -145,12 +145,15 @@ def test_relative_progress_stop_truncates_the_same_run():
 def test_default_tune_makes_several_starts(name, best):
     """tune(prob, order=0) with defaults: one random start gave 14× the optimum on AC4 and an
     unstable loop on AC2; the default several starts reach the best known static gains (the
-    5-start COMPleib study's values, within 0.5 %) and say which start won."""
+    5-start COMPleib study's values, within 0.5 %) and say which start won.  They stop once
+    three reached the best point (``agree=3``), and the message says how many were run."""
     from conftest import data_file
     P, info = load_compleib(name, path=data_file("compleib.json"))
     prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
     s = nonsmooth.tune(prob, order=0, seed=0)
-    assert len(s.starts) == nonsmooth._tune.DEFAULT_STARTS and s.best_start.startswith("random")
+    k = len(s.starts)
+    assert 3 <= k <= nonsmooth._tune.DEFAULT_STARTS and s.best_start.startswith("random")
+    assert k == nonsmooth._tune.DEFAULT_STARTS or f"the other {8 - k} were not run" in s.message
     assert s.success and s.values[0] <= best * 1.005
 
 
