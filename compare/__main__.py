@@ -29,6 +29,10 @@ def build_parser():
     b.add_argument("--orders", type=int, nargs="+", default=[10, 20, 50, 100, 200])
     b.add_argument("--repeats", type=int, default=7, help="runs per timing (median)")
     b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--threads", type=int, nargs="+", default=[1, 2],
+                   help="BLAS thread counts to time at (default: 1 2)")
+    b.add_argument("--quiet-only", action="store_true",
+                   help="skip the runs beside a busy second process")
     c = sub.add_parser("lmi-compleib", help="LMI baseline on COMPleib: status, bound, value, time")
     c.add_argument("--out", default="results/lmi-compleib")
     c.add_argument("--max-nx", type=int, default=30)
@@ -51,6 +55,9 @@ def build_parser():
     c2.add_argument("--seed", type=int, default=0, help="seed of the random starts")
     c2.add_argument("--jobs", type=int, default=1, help="processes for the starts of each tune (n_jobs)")
     c2.add_argument("--no-lmi", action="store_true", help="skip the LMI columns (timing of tune alone)")
+    c2.add_argument("--default-call", action="store_true",
+                    help="tune(prob, order=ORDER, seed=SEED) with every other option at its default "
+                         "(--starts, --jobs and --ftol ignored)")
     c2.add_argument("--ftol", type=float, default=0.0,
                     help="nonsmooth.tune's relative-progress stopping test (0: off)")
     cv = sub.add_parser("conservatism", help="LMI bound vs achieved vs fixed order vs lower bounds")
@@ -133,13 +140,33 @@ def build_parser():
     mu.add_argument("--max-children", type=int, default=1, help="mutants run in parallel")
     mu.add_argument("--no-second-pass", action="store_true",
                     help="do not rerun survivors against the module's other test files")
+    vs = sub.add_parser("versus", help="COMPleib SOF: this tree against an earlier commit "
+                        "(a git worktree), plant by plant in one run")
+    vs.add_argument("--baseline", required=True, help="the earlier commit (any git revision)")
+    vs.add_argument("--out", default="results/versus", help="folder for the JSON and CSV")
+    vs.add_argument("--max-nx", type=int, default=20, help="plants with at most this many states")
+    vs.add_argument("--plants", nargs="*", default=None, help="COMPleib names (default: every "
+                    "plant up to --max-nx states)")
+    vs.add_argument("--starts", type=int, default=5, help="random starts of each tune")
+    vs.add_argument("--jobs", type=int, default=2, help="processes for the starts (n_jobs)")
+    vs.add_argument("--seed", type=int, default=0, help="seed of the random starts")
+    vs.add_argument("--default-call", action="store_true",
+                    help="tune(prob, order=0, seed=SEED) only: each tree's defaults")
+    pf = sub.add_parser("profiles", help="where the time goes: hinfnorm at n = 60 and one ET-LF "
+                        "tune iteration, this tree against an earlier commit")
+    pf.add_argument("--baseline", default=None, help="the earlier commit (default: this tree only)")
+    pf.add_argument("--out", default="results/profiles", help="folder for profiles.json")
+    pf.add_argument("--calls", type=int, default=50, help="hinfnorm calls profiled")
+    pf.add_argument("--iterations", type=int, default=5, help="tune iterations profiled")
     dt = sub.add_parser("docs-tables", help="the measurement tables of docs/studies.rst from the "
                         "studies' JSON in docs/measurements (--run: run the studies first)")
     dt.add_argument("--run", action="store_true", help="run each study with its recorded command")
     dt.add_argument("--check", action="store_true",
                     help="exit 1 where a table differs from what its JSON gives (writes nothing)")
     dt.add_argument("--only", nargs="+", default=None, choices=["bench-norms", "cost-growth",
-                                                                "compleib-sof", "lmi-hard"])
+                                                                "compleib-sof", "lmi-hard",
+                                                                "versus-sof", "versus-default",
+                                                                "profiles"])
     return p
 
 
@@ -147,7 +174,8 @@ def build_parser():
 MODULES = {"bench-norms": "bench_norms", "sweep": "sweep", "cost-growth": "cost_growth",
            "etlf-lmi": "etlf_lmi", "etlf-robust": "etlf_robust", "conservatism": "conservatism", "compleib": "compleib_study",
            "lmi-compleib": "lmi_studies", "lmi-hard": "lmi_hard", "lmi-tradeoff": "lmi_studies", "lmi-scaling": "lmi_studies",
-           "mutation": "mutation", "docs-tables": "docs_tables"}
+           "mutation": "mutation", "docs-tables": "docs_tables", "versus": "versus",
+           "profiles": "profiles"}
 
 
 def main(argv=None):

@@ -40,14 +40,15 @@ METHODS = ("nonsmooth, random starts", "nonsmooth, LMI warm start", "LMI truncat
 
 
 def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=print, jobs=1,
-        lmi_columns=True, ftol=0.0):
+        lmi_columns=True, ftol=0.0, default_call=False):
     rows = []
     names = names or compleib_names(path=path, max_nx=max_nx)
     bar = Progress(len(names), "compleib")
     for name in names:
         P, info = load_compleib(name, path=path)
         prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
-        row = {"plant": name, "nx": info["nx"], "order": order, "starts": starts}
+        row = {"plant": name, "nx": info["nx"], "order": order,
+               "starts": "default" if default_call else starts}
         try:
             prob.check_assumptions()
         except AssumptionError as exc:
@@ -71,7 +72,11 @@ def run(order=0, max_nx=30, names=None, starts=5, seed=0, path=None, progress=pr
                                                 "LMI controller's value: SDP inaccurate")
                 row["full_order_lower"] = None
         t0 = time.perf_counter()
-        r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed, n_jobs=jobs, ftol=ftol)
+        if default_call:        # what a user gets from tune(prob, order=...): its defaults
+            r = nonsmooth.tune(prob, order=order, seed=seed)
+        else:
+            r = nonsmooth.tune(prob, order=order, starts=starts, seed=seed, n_jobs=jobs, ftol=ftol)
+        row["starts_run"] = len(r.starts)
         row.update(value=float(r.values[0]), status=r.status, success=bool(r.success),
                    seconds=time.perf_counter() - t0, nit=int(r.nit))
         if full is not None and full.success and full.K is not None:
@@ -130,7 +135,8 @@ def plot(rows, stem, order):
 
 def main(args):
     rows = run(order=args.order, max_nx=args.max_nx, names=args.plants, starts=args.starts,
-               seed=args.seed, jobs=args.jobs, lmi_columns=not args.no_lmi, ftol=args.ftol)
+               seed=args.seed, jobs=args.jobs, lmi_columns=not args.no_lmi, ftol=args.ftol,
+               default_call=args.default_call)
     ok = [r for r in rows if r.get("success")]
     secs = [r["seconds"] for r in ok if r["nx"] <= 20]
     summary = {"summary": True, "plants": len(rows), "solved": len(ok),

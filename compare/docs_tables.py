@@ -24,17 +24,28 @@ ROOT = Path(__file__).resolve().parents[1]
 MEASUREMENTS = ROOT / "docs" / "measurements"
 STUDIES_RST = ROOT / "docs" / "studies.rst"
 
+#: the last landed commit before the speed work of issue 36, which the versus and profile
+#: studies measure against
+BASELINE = "61b21b2"
+
 #: name -> (JSON file in docs/measurements, the study's command line after ``python -m compare``)
 STUDIES = {
     "bench-norms": ("bench_norms.json",
                     ["bench-norms", "--orders", "10", "20", "50", "100", "200", "--repeats", "7"]),
     "cost-growth": ("cost_growth.json",
-                    ["cost-growth", "--orders", "10", "20", "30", "40", "--plants", "3",
-                     "--lmi-max-n", "40", "--maxiter", "20"]),
+                    ["cost-growth", "--orders", "10", "20", "30", "40", "50", "--plants", "3",
+                     "--lmi-max-n", "50", "--maxiter", "20"]),
     "compleib-sof": ("compleib_order0.json",
                      ["compleib", "--order", "0", "--max-nx", "20", "--starts", "5",
                       "--jobs", "2", "--no-lmi"]),
     "lmi-hard": ("lmi_hard.json", ["lmi-hard", "--random", "200"]),
+    "versus-sof": ("versus.json", ["versus", "--baseline", BASELINE, "--max-nx", "20",
+                                   "--starts", "5", "--jobs", "2"]),
+    "versus-default": ("versus_default.json",
+                       ["versus", "--baseline", BASELINE, "--default-call", "--plants",
+                        "AC1", "AC2", "AC3", "AC4", "AC5", "AC6", "AC7", "AC8", "AC9", "AC11",
+                        "AC12", "AC15", "AC16", "AC17", "AC18"]),
+    "profiles": ("profiles.json", ["profiles", "--baseline", BASELINE]),
 }
 
 
@@ -56,14 +67,21 @@ def _s(t, digits=2):
 
 
 def render_bench_norms(rows):
-    table = [[str(r["n"]), _ms(r["t_hinf_ours"]), _ms(r.get("t_hinf_ab13dd")),
-              _s(r["t_hinf_ours"] / r["t_hinf_ab13dd"]) if "t_hinf_ab13dd" in r else "—",
-              f"{r.get('hinf_rel_diff', float('nan')):.1e}",
-              _ms(r["t_h2_ours"]), _ms(r.get("t_h2_ab13bd")),
-              _s(r.get("h2_time_ratio_vs_ab13bd")),
-              f"{r.get('h2_rel_diff', float('nan')):.1e}"] for r in rows]
-    return _table(["n", "hinfnorm [ms]", "AB13DD [ms]", "ratio", "rel. diff",
-                   "h2norm [ms]", "AB13BD [ms]", "ratio", "rel. diff"], table)
+    quiet = {(r["n"], r.get("threads")): r for r in rows if not r.get("busy")}
+    table = []
+    for r in rows:
+        q = quiet.get((r["n"], r.get("threads")))
+        vs_quiet = _s(r["t_hinf_ours"] / q["t_hinf_ours"]) if r.get("busy") and q else "—"
+        table.append([str(r["n"]), str(r.get("threads", "—")), "busy" if r.get("busy") else "quiet",
+                      _ms(r["t_hinf_ours"]), _ms(r.get("t_hinf_ab13dd")),
+                      _s(r["t_hinf_ours"] / r["t_hinf_ab13dd"]) if "t_hinf_ab13dd" in r else "—",
+                      vs_quiet, f"{r.get('hinf_rel_diff', float('nan')):.1e}",
+                      _ms(r["t_h2_ours"]), _ms(r.get("t_h2_ab13bd")),
+                      _s(r.get("h2_time_ratio_vs_ab13bd")),
+                      f"{r.get('h2_rel_diff', float('nan')):.1e}"])
+    return _table(["n", "BLAS threads", "beside", "hinfnorm [ms]", "AB13DD [ms]", "ratio",
+                   "busy / quiet", "rel. diff", "h2norm [ms]", "AB13BD [ms]", "ratio",
+                   "rel. diff"], table)
 
 
 def render_cost_growth(rows):
@@ -115,8 +133,61 @@ def render_lmi_hard(rows):
     return _table(["LMI on ill-conditioned plants", ""], table)
 
 
+def _versus_summary(s):
+    def pair(a, b, fmt="{:.2f}"):
+        return " / ".join("—" if v is None else fmt.format(v) for v in (a, b))
+    return [["plants", str(s["plants"])],
+            ["solved (every constraint met, stable): baseline / now",
+             pair(s["solved_baseline"], s["solved_current"], "{}")],
+            ["median time per plant solved by both [s]: baseline / now",
+             pair(s["median_seconds_baseline"], s["median_seconds_current"])],
+            ["median iterations (all starts): baseline / now",
+             pair(s["median_nit_baseline"], s["median_nit_current"], "{:.0f}")],
+            [f"same value (within {s['rtol']:g}), better, worse",
+             f"{s['same_value']}, {s['better']}, {s['worse']}"],
+            ["largest relative increase of a value",
+             "—" if s["worst_rel_diff"] is None else f"{s['worst_rel_diff']:+.1e}"]]
+
+
+def render_versus(rows):
+    s = next(r for r in rows if r.get("summary"))
+    return _table([f"against commit ``{s['baseline']}``", ""], _versus_summary(s))
+
+
+def render_versus_default(rows):
+    s = next(r for r in rows if r.get("summary"))
+    lines = _table([f"``tune(prob, order=0, seed=0)``, against commit ``{s['baseline']}``", ""],
+                   _versus_summary(s))
+
+    def cell(r, key, fmt):
+        return "—" if key not in r else fmt.format(r[key])
+    table = [[r["plant"], cell(r["baseline"], "value", "{:.6g}"), cell(r["baseline"], "seconds", "{:.2f}"),
+              cell(r["baseline"], "starts_run", "{}"), cell(r["current"], "value", "{:.6g}"),
+              cell(r["current"], "seconds", "{:.2f}"), cell(r["current"], "starts_run", "{}")]
+             for r in rows if "plant" in r]
+    return lines + [""] + _table(["plant", "value, baseline", "[s]", "starts",
+                                  "value, now", "[s]", "starts"], table)
+
+
+def render_profiles(res):
+    lines = []
+    for which, unit in (("hinfnorm", "ms per call"), ("tune", "ms per iteration")):
+        r = res[which]
+        labels = [k for k in ("baseline", "current") if k in r and "error" not in r[k]]
+        stages = list(r[labels[-1]]["stages"]) if labels else []
+        head = {"hinfnorm": "``hinfnorm``, n = 60", "tune": "ET-LF tune, order 18"}[which]
+        table = [[st] + [f"{1e3 * r[k]['stages'].get(st, float('nan')):.2f}" for k in labels]
+                 for st in stages]
+        table.append(["total"] + [f"{1e3 * r[k]['seconds_per_unit']:.2f}" for k in labels])
+        names = {"baseline": f"``{res['baseline']}`` [{unit}]", "current": f"now [{unit}]"}
+        lines += _table([head] + [names[k] for k in labels], table) + [""]
+    return lines[:-1]
+
+
 RENDER = {"bench-norms": render_bench_norms, "cost-growth": render_cost_growth,
-          "compleib-sof": render_compleib, "lmi-hard": render_lmi_hard}
+          "compleib-sof": render_compleib, "lmi-hard": render_lmi_hard,
+          "versus-sof": render_versus, "versus-default": render_versus_default,
+          "profiles": render_profiles}
 
 
 def _provenance():

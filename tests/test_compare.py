@@ -400,3 +400,67 @@ def test_the_studies_tables_in_the_docs_are_what_their_json_gives():
             (docs_tables.MEASUREMENTS / "provenance.json").read_text())
     assert docs_tables.rewrite(text, list(docs_tables.STUDIES)) == text
     assert Path(docs_tables.MEASUREMENTS / "bench_norms.png").exists()
+
+
+def test_bench_norms_rows_at_each_thread_count_quiet_and_busy():
+    """issue 36: bench-norms times each order at 1 and 2 BLAS threads, quiet and beside a busy
+    second process; every value agrees with SLICOT's (AB13DD, AB13BD, run here too)."""
+    from compare import bench_norms
+    rows = bench_norms.run(orders=(8, 30), repeats=1, threads=(1, 2), progress=lambda s: None)
+    assert [(r["n"], r["threads"], r["busy"]) for r in rows] == [
+        (n, t, b) for b in (False, True) for t in (1, 2) for n in (8, 30)]
+    for r in rows:
+        assert r["hinf_rel_diff"] <= 1e-8 and r["h2_rel_diff"] <= 1e-8, r
+        assert ("t_hinf_ctrl_scipy" in r) == (not r["busy"] and r["threads"] == 2)
+    # the busy process was there and is gone
+    import subprocess
+    with bench_norms.busy_process() as proc:
+        assert proc.poll() is None
+    assert proc.poll() is not None and proc.returncode != 0
+
+
+def test_versus_summary_counts_and_medians():
+    """The summary of ``compare versus`` from rows whose counts and medians are known."""
+    from compare.versus import summary
+    rows = [{"plant": "a", "baseline": {"success": True, "value": 1.0, "seconds": 4.0, "nit": 10},
+             "current": {"success": True, "value": 1.0 + 1e-6, "seconds": 1.0, "nit": 5}},
+            {"plant": "b", "baseline": {"success": True, "value": 2.0, "seconds": 2.0, "nit": 30},
+             "current": {"success": True, "value": 1.9, "seconds": 3.0, "nit": 20}},
+            {"plant": "c", "baseline": {"success": False, "value": 5.0, "seconds": 9.0, "nit": 1},
+             "current": {"success": True, "value": 3.0, "seconds": 1.0, "nit": 1}}]
+    s = summary(rows, "abc1234", {"seed": 0}, 1e-4)
+    assert (s["plants"], s["solved_baseline"], s["solved_current"], s["solved_both"]) == (3, 2, 3, 2)
+    assert s["median_seconds_baseline"] == 3.0 and s["median_seconds_current"] == 2.0
+    assert (s["same_value"], s["better"], s["worse"]) == (1, 1, 0)
+    assert s["worst_rel_diff"] == pytest.approx(1e-6)
+
+
+@pytest.mark.slow
+def test_versus_runs_both_trees_in_subprocesses(tmp_path):
+    """``compare versus`` against this very commit: each tree's tune in its own process gives
+    the same value (the same code), and the worktree is removed afterwards."""
+    import subprocess
+    from compare import versus
+    rows = versus.run("HEAD", ["AC7"], {"seed": 0, "starts": 1, "n_jobs": 1},
+                      progress=lambda s: None)
+    b, c = rows[0]["baseline"], rows[0]["current"]
+    assert "error" not in b and "error" not in c, (b, c)
+    assert b["starts_run"] == c["starts_run"] == 1 and b["nx"] == 9
+    assert rows[-1]["summary"] and rows[-1]["plants"] == 1
+    wt = subprocess.run(["git", "-C", str(versus.ROOT), "worktree", "list"], capture_output=True,
+                        text=True).stdout
+    assert "baseline" not in wt
+
+
+@pytest.mark.slow
+def test_profiles_give_per_call_stages_below_the_total():
+    """``compare profiles`` (this tree): each stage's time per call or iteration is at most
+    the total, and the tune profile ran its iterations."""
+    from compare import profiles
+    res = profiles.run(None, calls=3, iterations=2, progress=lambda s: None)
+    for which in ("hinfnorm", "tune"):
+        r = res[which]["current"]
+        assert "error" not in r, r
+        assert set(r["stages"]) == set(profiles.STAGES[which])
+        assert all(0 <= v <= r["seconds_per_unit"] * 1.01 for v in r["stages"].values())
+    assert res["tune"]["current"]["units"] >= 1
