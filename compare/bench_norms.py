@@ -22,6 +22,7 @@ from pathlib import Path
 
 import control as ct
 import numpy as np
+from scipy.optimize import minimize_scalar
 from threadpoolctl import threadpool_limits
 
 from h2hinf import h2norm, hinfnorm
@@ -49,6 +50,19 @@ _BUSY = ("import os, numpy as np\n"
          "        a = a @ a; a /= np.abs(a).max()\n")
 
 
+_X = np.linspace(0.0, 1.0, 10)
+
+
+def _reference_workload():
+    """Python and small-array numpy work without BLAS (what the norms do between their LAPACK
+    calls): its time beside the busy process over its quiet time is the machine's own share
+    of the slowdown (cores that share a cache or a host), which no thread setting removes."""
+    s = 0.0
+    for _ in range(200):
+        s += float(np.abs(_X - 0.5).sum())
+    return s + minimize_scalar(lambda t: (t - 0.3) ** 2, bounds=(0.0, 1.0), method="bounded").x
+
+
 @contextlib.contextmanager
 def busy_process(threads=1):
     """A second process multiplying matrices on ``threads`` BLAS threads while the block runs."""
@@ -62,42 +76,64 @@ def busy_process(threads=1):
 
 
 def _one_config(slycot, orders, repeats, seed, tol, threads, busy, with_ctrl, progress):
-    rows = []
+    """One configuration's rows: each code timed over every order in a block of its own, ours
+    first (a peer's BLAS threads spin on after its calls and would slow whatever runs next
+    beside a busy process; ours run on one thread and leave nothing behind)."""
+    systems = {}
     for n in orders:
         rng = np.random.default_rng([seed, n])
-        A, B, C, D = random_stable(rng, n, 3, 3, zeta_min=1e-3, mag=1.0, feedthrough=True)
-        row = {"n": n, "threads": threads, "busy": busy}
+        systems[n] = random_stable(rng, n, 3, 3, zeta_min=1e-3, mag=1.0, feedthrough=True)
+    rows = {n: {"n": n, "threads": threads, "busy": busy} for n in orders}
+
+    def block(fn):
         with threadpool_limits(threads):
-            row["t_hinf_ours"], (g, _) = _median_time(lambda: hinfnorm((A, B, C, D), tol=tol),
-                                                      repeats)
-            row["hinf_ours"] = g
-            row["t_h2_ours"], h = _median_time(lambda: h2norm((A, B, C, 0 * D)), repeats)
-            row["h2_ours"] = h
-            if with_ctrl:
-                sys_, sys0 = ct.ss(A, B, C, D), ct.ss(A, B, C, 0 * D)
-                row["t_hinf_ctrl_scipy"], gs = _median_time(
-                    lambda: ct.norm(sys_, p="inf", tol=tol, method="scipy", print_warning=False),
-                    repeats)
-                row["hinf_ctrl_scipy"] = float(gs)
-                row["t_h2_ctrl_scipy"], hs = _median_time(
-                    lambda: ct.norm(sys0, p=2, method="scipy", print_warning=False), repeats)
-                row["h2_ctrl_scipy"] = float(hs)
-            if slycot is not None:
-                E = np.eye(n)
-                row["t_hinf_ab13dd"], (gr, _) = _median_time(
-                    lambda: slycot.ab13dd("C", "I", "S", "D", n, 3, 3, A, E, B, C, D, tol),
-                    repeats)
-                row["hinf_ab13dd"] = float(gr)
-                row["t_h2_ab13bd"], hr = _median_time(
-                    lambda: slycot.ab13bd("C", "H", n, 3, 3, A, B, C, 0 * D), repeats)
-                row["h2_ab13bd"] = float(hr)
-                row["hinf_rel_diff"] = abs(g - gr) / gr
-                row["h2_rel_diff"] = abs(h - hr) / hr
-                row["hinf_speedup_vs_ab13dd"] = row["t_hinf_ab13dd"] / row["t_hinf_ours"]
-                row["h2_time_ratio_vs_ab13bd"] = row["t_h2_ours"] / row["t_h2_ab13bd"]
-        rows.append(row)
+            for n in orders:
+                fn(n, rows[n], *systems[n])
+        time.sleep(0.5)                       # let a peer's BLAS threads go idle
+
+    def ours(n, row, A, B, C, D):
+        # the reference workload and hinfnorm in alternation, so that both see the same
+        # machine state (this 2-core machine's own noise is of the busy process's order)
+        ref, hinf = [], []
+        for _ in range(repeats):
+            ref.append(_median_time(_reference_workload, 1)[0])
+            t, (row["hinf_ours"], _w) = _median_time(lambda: hinfnorm((A, B, C, D), tol=tol), 1)
+            hinf.append(t)
+        row["t_reference"], row["t_hinf_ours"] = float(np.median(ref)), float(np.median(hinf))
+        row["t_h2_ours"], row["h2_ours"] = _median_time(lambda: h2norm((A, B, C, 0 * D)), repeats)
+
+    def ctrl(n, row, A, B, C, D):
+        sys_, sys0 = ct.ss(A, B, C, D), ct.ss(A, B, C, 0 * D)
+        row["t_hinf_ctrl_scipy"], gs = _median_time(
+            lambda: ct.norm(sys_, p="inf", tol=tol, method="scipy", print_warning=False), repeats)
+        row["hinf_ctrl_scipy"] = float(gs)
+        row["t_h2_ctrl_scipy"], hs = _median_time(
+            lambda: ct.norm(sys0, p=2, method="scipy", print_warning=False), repeats)
+        row["h2_ctrl_scipy"] = float(hs)
+
+    def slicot(n, row, A, B, C, D):
+        E = np.eye(n)
+        row["t_hinf_ab13dd"], (gr, _) = _median_time(
+            lambda: slycot.ab13dd("C", "I", "S", "D", n, 3, 3, A, E, B, C, D, tol), repeats)
+        row["hinf_ab13dd"] = float(gr)
+        row["t_h2_ab13bd"], hr = _median_time(
+            lambda: slycot.ab13bd("C", "H", n, 3, 3, A, B, C, 0 * D), repeats)
+        row["h2_ab13bd"] = float(hr)
+
+    block(ours)
+    if with_ctrl:
+        block(ctrl)
+    if slycot is not None:
+        block(slicot)
+    for n in orders:
+        row = rows[n]
+        if slycot is not None:
+            row["hinf_rel_diff"] = abs(row["hinf_ours"] - row["hinf_ab13dd"]) / row["hinf_ab13dd"]
+            row["h2_rel_diff"] = abs(row["h2_ours"] - row["h2_ab13bd"]) / row["h2_ab13bd"]
+            row["hinf_speedup_vs_ab13dd"] = row["t_hinf_ab13dd"] / row["t_hinf_ours"]
+            row["h2_time_ratio_vs_ab13bd"] = row["t_h2_ours"] / row["t_h2_ab13bd"]
         progress(_fmt_row(row))
-    return rows
+    return [rows[n] for n in orders]
 
 
 def run(orders=(10, 20, 50, 100, 200), repeats=7, seed=0, tol=1e-10, threads=(1, 2), busy=True,

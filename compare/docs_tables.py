@@ -31,7 +31,7 @@ BASELINE = "61b21b2"
 #: name -> (JSON file in docs/measurements, the study's command line after ``python -m compare``)
 STUDIES = {
     "bench-norms": ("bench_norms.json",
-                    ["bench-norms", "--orders", "10", "20", "50", "100", "200", "--repeats", "7"]),
+                    ["bench-norms", "--orders", "10", "20", "50", "100", "200", "--repeats", "15"]),
     "cost-growth": ("cost_growth.json",
                     ["cost-growth", "--orders", "10", "20", "30", "40", "50", "--plants", "3",
                      "--lmi-max-n", "50", "--maxiter", "20"]),
@@ -72,15 +72,18 @@ def render_bench_norms(rows):
     for r in rows:
         q = quiet.get((r["n"], r.get("threads")))
         vs_quiet = _s(r["t_hinf_ours"] / q["t_hinf_ours"]) if r.get("busy") and q else "—"
+        ref = (_s(r["t_reference"] / q["t_reference"]) if r.get("busy") and q
+               and "t_reference" in r else "—")
         table.append([str(r["n"]), str(r.get("threads", "—")), "busy" if r.get("busy") else "quiet",
                       _ms(r["t_hinf_ours"]), _ms(r.get("t_hinf_ab13dd")),
                       _s(r["t_hinf_ours"] / r["t_hinf_ab13dd"]) if "t_hinf_ab13dd" in r else "—",
-                      vs_quiet, f"{r.get('hinf_rel_diff', float('nan')):.1e}",
+                      vs_quiet, ref, f"{r.get('hinf_rel_diff', float('nan')):.1e}",
                       _ms(r["t_h2_ours"]), _ms(r.get("t_h2_ab13bd")),
                       _s(r.get("h2_time_ratio_vs_ab13bd")),
                       f"{r.get('h2_rel_diff', float('nan')):.1e}"])
     return _table(["n", "BLAS threads", "beside", "hinfnorm [ms]", "AB13DD [ms]", "ratio",
-                   "busy / quiet", "rel. diff", "h2norm [ms]", "AB13BD [ms]", "ratio",
+                   "busy / quiet", "Python work, busy / quiet", "rel. diff", "h2norm [ms]",
+                   "AB13BD [ms]", "ratio",
                    "rel. diff"], table)
 
 
