@@ -207,9 +207,8 @@ class PreparedSystem:
         """Poles with their condition numbers, and a modal form when it is well conditioned.
 
         One eigendecomposition of the balanced ``A``, ``A V = V Λ``, serves three uses: the
-        poles, the
-        stability decision (the condition number of ``λ_i`` is ``‖w_i‖ ‖v_i‖`` with
-        ``w_iᵀ`` the ``i``-th row of ``V⁻¹``, :func:`h2hinf._stability.is_hurwitz`),
+        poles, the stability decision (the condition number of ``λ_i`` is ``‖w_i‖ ‖v_i‖``
+        with ``w_iᵀ`` the ``i``-th row of ``V⁻¹``, :func:`h2hinf._stability.is_hurwitz`),
         and, where ``V`` is well conditioned, the modal form
         ``G(jω) ≈ Σ_i (C v_i)(w_iᵀ B)/(jω - λ_i) + D``, an O(n m p) evaluation
         that the peak searches use to locate a maximum (its value is then evaluated
@@ -450,7 +449,7 @@ def _peak_in(prep, lo, hi, xtol=1e-7):
     return w, f
 
 
-def _local_peaks(prep, lo, hi, k=16, known=None):
+def _local_peaks(prep, lo, hi, k=16):
     """Local maxima ``[(σ, ω), ...]`` of σ_max(G(jω)) on a super-level interval [lo, hi].
 
     One interval can hold several peaks (a dip between them that stays above
@@ -460,15 +459,10 @@ def _local_peaks(prep, lo, hi, k=16, known=None):
     is polished by Brent's method between its neighbours.  A subgradient
     built from fewer peaks than the active ones misleads the descent (COMPleib
     AC12: σ(0) and a peak at 3.77 rad/s equal to 2e-8, only one of them in
-    the piece set, and every start stalled at 1.93–2.16 instead of 0.32).
-    ``known``: a peak ``(σ, ω)`` already located (the level set's); a sample maximum
-    whose bracket holds ``ω`` is that peak, without a second search.
+    the piece set, and every start stalled at 1.93–2.16 instead of 0.32).  (Reusing the
+    level set's peak for the bracket that holds it, instead of a search there, cost
+    AC12's default tune its best start: 0.161 against 0.0831.)
     """
-    def polish(a, b):
-        if known is not None and a <= known[1] <= b:
-            return known[1], known[0]
-        return _peak_in(prep, a, b)
-
     if lo > 0 and hi / lo < 10:
         g = np.linspace(lo, hi, k)
     else:
@@ -487,11 +481,11 @@ def _local_peaks(prep, lo, hi, k=16, known=None):
         # peak, say — has sample "maxima" that differ in the 16th digit)
         if (sv[i] >= sv[i - 1] and sv[i] >= sv[i + 1]
                 and sv[i] - min(sv[i - 1], sv[i + 1]) > 1e-12 * sv[i]):
-            wk, fk = polish(g[i - 1], g[i + 1])
+            wk, fk = _peak_in(prep, g[i - 1], g[i + 1])
             fi = float(sv[i]) if exact else prep.smax(g[i])
             out.append((fk, wk) if fk >= fi else (fi, float(g[i])))
     if not out:
-        wk, fk = polish(lo, hi)
+        wk, fk = _peak_in(prep, lo, hi)
         out.append((fk, wk))
     return out
 
@@ -500,11 +494,15 @@ def _level_set(prep, tol, maxiter=50):
     """Bruinsma–Steinbuch iteration with local polishing; returns (γ_lb, ω, its).
 
     Step 1 [BS90]: a lower bound from ω = 0, ∞ and the poles' frequencies,
-    polished by a local maximisation around the best of them.  Step 2: at
+    polished by a local maximisation around the best of them (above 24 states every
+    pole frequency is screened on the modal form and the three highest are polished,
+    so that the first level is at the norm in the common case).  Step 2: at
     γ = (1 + 2 tol) γ_lb, the imaginary eigenvalues jω_i of the Hamiltonian
     are the frequencies where a singular value of G(jω) equals γ; σ_max > γ
     between consecutive ones, so the best midpoint, polished inside its
-    interval, raises the lower bound.  No imaginary eigenvalue ⇒ done.
+    interval, raises the lower bound.  No imaginary eigenvalue ⇒ done; nor when
+    nothing between the crossings rises above the level (a near-tangent pair at the
+    peak that rounding put on the axis: the level still bounds the norm).
     The polishing (Genin, Van Dooren et al. style) usually leaves a single
     Hamiltonian eigenvalue problem to certify the result.
     """
@@ -755,7 +753,7 @@ def _hinf_info(prep, tol, active_rtol, known=None, known_stable=False):
             # level twice at (nearly) the same ω, and the sliver between the two crossings,
             # σ = lev to the last digits, holds no peak (each crossing was a "peak" before)
             if fm > lev * (1 + 1e-12):
-                found.extend(_local_peaks(prep, lo, hi, known=(gamma, omega)))
+                found.extend(_local_peaks(prep, lo, hi))
         if np.isfinite(omega) and not any(abs(wk - omega) <= 1e-6 * max(1, omega) for _, wk in found):
             found.append((gamma, omega))
         if sD >= (1.0 - active_rtol) * gamma:

@@ -750,8 +750,10 @@ def _run_start_packed(args):
 #: random starts of ``tune`` without a warm start (several, as HIFOO)
 DEFAULT_STARTS = 8
 
-#: default relative-progress test of ``tune`` (``ftol``)
-DEFAULT_FTOL = 1e-6
+#: default relative-progress test of ``tune`` (``ftol``): off.  1e-6 stopped two starts of
+#: COMPleib AC12's default tune at 1.99 that reach 0.35 and 0.16 without it, and the result
+#: at 0.315 instead of 0.161 (while it cut AC6's 60 s to 12 s at its value to 3e-7)
+DEFAULT_FTOL = 0.0
 
 
 #: default ``min_decay`` [rad/s] of :func:`tune`: systune's default minimum decay rate
@@ -858,10 +860,8 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
         Relative-progress stopping test: a start ends when its objective
         fell by at most ``ftol`` (relative) over its last 10 feasible steps
         (``convergence="relative_progress"``; systune's ``SoftTol`` in spirit, whose
-        default is 1e-3).  Default 1e-6: a start that crawls towards its iteration limit
-        stops where its progress is that small (``python -m compare versus`` measures the
-        values and times against the test off, docs/studies.rst); larger values stop some
-        COMPleib starts far above their minimum.  ``0``: off.
+        default is 1e-3).  ``0``, the default: off — a slow stretch of a descent is not
+        its end (on COMPleib AC12 even 1e-6 stops starts far above their minimum).
     target : float, optional
         A start ends at its first point that meets every constraint with an objective
         ``≤ target`` (systune's ``SoftTarget``; ``convergence = "target"``): the objective's

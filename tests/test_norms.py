@@ -138,7 +138,12 @@ system_params = st.tuples(
 @given(system_params)
 def test_hinf_matches_ab13dd(params):
     seed, n, m, p, zmin, mag, ft = params
-    A, B, C, D = random_stable(np.random.default_rng(seed), n, m, p, zmin, mag, ft)
+    _check_hinfnorm_against_ab13dd(*random_stable(np.random.default_rng(seed), n, m, p, zmin,
+                                                  mag, ft))
+
+
+def _check_hinfnorm_against_ab13dd(A, B, C, D):
+    n = A.shape[0]
     ref, wref = ab13dd(A, B, C, D, tol=1e-10)
     g, w = hinfnorm((A, B, C, D), tol=1e-10)
     # 1e-8, or what the data allow near a lightly damped peak: evaluating G(jω) there has
@@ -584,14 +589,7 @@ def test_large_and_non_normal_systems_against_ab13dd(seed):
     n = int(rng.integers(25, 150))
     A, B, C, D = random_stable(rng, n, 3, 2, 10 ** rng.uniform(-4, -1), 1.0, bool(seed % 2))
     T = np.eye(n) + 10 ** rng.uniform(0, 0.6) * np.triu(rng.standard_normal((n, n)), 1) / np.sqrt(n)
-    A, B, C = T @ A @ np.linalg.inv(T), T @ B, C @ np.linalg.inv(T)
-    ref, wref = ab13dd(A, B, C, D, tol=1e-10)
-    g, w = hinfnorm((A, B, C, D), tol=1e-10)
-    kappa = np.linalg.cond(1j * wref * np.eye(n) - A) if np.isfinite(wref) else 1.0
-    assert g == pytest.approx(ref, rel=max(1e-8, 10 * np.finfo(float).eps * kappa))
-    if np.isfinite(w):
-        acc = 10 * np.finfo(float).eps * np.linalg.cond(1j * w * np.eye(n) - A)
-        assert sigma_max_direct(A, B, C, D, w) == pytest.approx(g, rel=max(1e-9, acc))
+    _check_hinfnorm_against_ab13dd(T @ A @ np.linalg.inv(T), T @ B, C @ np.linalg.inv(T), D)
 
 
 def _second_order(wr, zeta):
