@@ -983,15 +983,19 @@ def _agreed(runs, agree):
 
 def _run_starts(jobs, n_jobs, agree):
     """The runs of ``jobs`` in order, up to the first prefix on which ``agree`` starts agree
-    (:func:`_agreed`); ``n_jobs`` processes run them in batches."""
+    (:func:`_agreed`).  With ``n_jobs`` processes every start is submitted at once (a free
+    worker takes the next, as without ``agree``) and the results are read in start order;
+    once a prefix agrees the starts not begun are cancelled and those running are discarded."""
     runs = []
     if n_jobs > 1 and len(jobs) > 1:
         with ProcessPoolExecutor(max_workers=n_jobs) as ex:
-            for i0 in range(0, len(jobs), n_jobs):
-                for r in ex.map(_run_start_packed, jobs[i0:i0 + n_jobs]):
-                    runs.append(r)
-                    if _agreed(runs, agree):
-                        return runs
+            futures = [ex.submit(_run_start_packed, j) for j in jobs]
+            for f in futures:
+                runs.append(f.result())
+                if _agreed(runs, agree):
+                    for g in futures:
+                        g.cancel()
+                    break
         return runs
     for j in jobs:
         runs.append(_run_start(*j))
