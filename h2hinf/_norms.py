@@ -811,11 +811,14 @@ def hinfnorm(sys: System, tol: float = 1e-10) -> tuple[float, float]:
     (1.1547005, 7.071068)
     """
     tol = _check_tol(tol)
-    prep = PreparedSystem(*as_abcd(sys))
-    trivial = _hinf_trivial(prep)
-    if trivial is not None:
-        return trivial.gamma, trivial.omega
-    with one_blas_thread(prep.n):                # (h2hinf._threads: no BLAS thrashing)
+    A, B, C, D = as_abcd(sys)
+    # the whole computation on one BLAS thread (h2hinf._threads: no BLAS thrashing), the
+    # eigendecomposition of A for the stability decision too
+    with one_blas_thread(A.shape[0]):
+        prep = PreparedSystem(A, B, C, D)
+        trivial = _hinf_trivial(prep)
+        if trivial is not None:
+            return trivial.gamma, trivial.omega
         gamma, omega, _ = _level_set(prep, tol)
     return float(gamma), float(omega)
 
