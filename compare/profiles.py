@@ -95,7 +95,9 @@ print(json.dumps(out))
 
 
 def _profile_in(tree, which, calls, iterations):
-    env = dict(os.environ, PYTHONPATH=str(tree), OPENBLAS_NUM_THREADS="1")
+    from h2hinf.models import default_data_dir
+    env = dict(os.environ, PYTHONPATH=str(tree), OPENBLAS_NUM_THREADS="1",
+               H2HINF_DATA=os.environ.get("H2HINF_DATA") or str(default_data_dir()))
     out = subprocess.run([sys.executable, "-c", _SNIPPET, which, str(calls), str(iterations),
                           json.dumps(STAGES[which])], cwd=tree, env=env, capture_output=True,
                          text=True, check=False)

@@ -54,7 +54,10 @@ def _tune_in(tree, name, kw, env):
 def run(baseline, names, kw, rtol=1e-4, progress=print):
     """Rows ``{"plant", "baseline": {...}, "current": {...}}`` and a summary row."""
     rows = []
-    env = dict(os.environ)
+    from h2hinf.models import default_data_dir
+    # the data folder as this tree resolves it (the worktree's own default, ../shared/data
+    # beside it, is not there)
+    env = dict(os.environ, H2HINF_DATA=os.environ.get("H2HINF_DATA") or str(default_data_dir()))
     with tempfile.TemporaryDirectory() as tmp:
         base = Path(tmp) / "baseline"
         subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base), baseline],
