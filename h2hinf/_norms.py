@@ -490,7 +490,7 @@ def _local_peaks(prep, lo, hi, k=16):
     return out
 
 
-def _level_set(prep, tol, maxiter=50):
+def _level_set(prep, tol, maxiter=50, tangent_exit=False):
     """Bruinsma–Steinbuch iteration with local polishing; returns (γ_lb, ω, its).
 
     Step 1 [BS90]: a lower bound from ω = 0, ∞ and the poles' frequencies,
@@ -500,9 +500,12 @@ def _level_set(prep, tol, maxiter=50):
     γ = (1 + 2 tol) γ_lb, the imaginary eigenvalues jω_i of the Hamiltonian
     are the frequencies where a singular value of G(jω) equals γ; σ_max > γ
     between consecutive ones, so the best midpoint, polished inside its
-    interval, raises the lower bound.  No imaginary eigenvalue ⇒ done; nor when
-    nothing between the crossings rises above the level (a near-tangent pair at the
-    peak that rounding put on the axis: the level still bounds the norm).
+    interval, raises the lower bound.  No imaginary eigenvalue ⇒ done; with
+    ``tangent_exit`` (:func:`hinfnorm`) also when nothing between the crossings rises above
+    the level (a near-tangent pair at the peak that rounding put on the axis: the level
+    still bounds the norm, γ ≤ ‖G‖∞ ≤ (1 + 2 tol) γ).  The tuner's values go on to the next
+    level there: its line search compares values of neighbouring points, which a bound
+    that is only within 2 tol made rise by 3.5e-9 along an accepted step.
     The polishing (Genin, Van Dooren et al. style) usually leaves a single
     Hamiltonian eigenvalue problem to certify the result.
     """
@@ -589,7 +592,7 @@ def _level_set(prep, tol, maxiter=50):
         w2, f2 = _peak_in(prep, lo[k], hi[k])
         if f2 > lb:
             lb, wpk = f2, w2
-        if lb <= gam:
+        if tangent_exit and lb <= gam:
             # nothing above the level between the crossings: they are a near-tangent pair
             # at the peak that rounding put on the axis, and the level bounds the norm,
             # γ ≤ ‖G‖∞ ≤ gam ≤ (1 + 2 tol) γ (another eigenproblem would say so again)
@@ -819,7 +822,7 @@ def hinfnorm(sys: System, tol: float = 1e-10) -> tuple[float, float]:
         trivial = _hinf_trivial(prep)
         if trivial is not None:
             return trivial.gamma, trivial.omega
-        gamma, omega, _ = _level_set(prep, tol)
+        gamma, omega, _ = _level_set(prep, tol, tangent_exit=True)
     return float(gamma), float(omega)
 
 

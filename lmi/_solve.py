@@ -28,42 +28,13 @@ SOLVER_STATUS = {
 SOLVER_DEFAULTS = {"CLARABEL": {"max_threads": 1}}
 #: and, for the synthesis LMIs, whose blocks are dense: no chordal decomposition (it splits
 #: them into overlapping cliques that cost more than they save; the sparse FI/FC bound
-#: SDPs keep it: without it, COMPleib CSE1's full-control bound ends optimal_inaccurate),
-#: and the supernodal faer factorisation of the KKT system where the installed Clarabel has
-#: it (:func:`_dense_defaults`): the KKT matrix of an LMI is made of dense blocks, which
-#: QDLDL, Clarabel's default, factors entry by entry (issue 36: the full-order H∞ LMI of a
-#: seeded 40-state plant in 14 s against 127 s, the same bound to 5e-12)
+#: SDPs keep it: without it, COMPleib CSE1's full-control bound ends optimal_inaccurate).
+#: Clarabel's supernodal factorisation, ``solver_options={"direct_solve_method": "faer"}``,
+#: solves them much faster where the installed Clarabel has it (a seeded 40-state plant's
+#: full-order H∞ LMI in 14 s against 127 s, the same bound to 5e-12); it is not the default
+#: yet: its slightly different solution gave a tuner test's LMI start a path whose feasible
+#: objective rose by 3.5e-9 along two accepted steps (issue 36)
 DENSE_DEFAULTS = {"CLARABEL": {"chordal_decomposition_enable": False}}
-
-_FAER = None
-
-
-def _faer_available():
-    """True when Clarabel solves with ``direct_solve_method="faer"`` (a one-variable LP,
-    tried once per process; builds of Clarabel without faer refuse it)."""
-    global _FAER
-    if _FAER is None:
-        try:
-            import clarabel
-            import numpy as np
-            import scipy.sparse as sp
-            st = clarabel.DefaultSettings()
-            st.verbose, st.max_threads, st.direct_solve_method = False, 1, "faer"
-            sol = clarabel.DefaultSolver(sp.csc_matrix((1, 1)), np.ones(1),
-                                         sp.csc_matrix(-np.ones((1, 1))), np.zeros(1),
-                                         [clarabel.NonnegativeConeT(1)], st).solve()
-            _FAER = "Solved" in str(sol.status)
-        except Exception:               # noqa: BLE001 - any refusal means: not available
-            _FAER = False
-    return _FAER
-
-
-def _dense_defaults(key):
-    """:data:`DENSE_DEFAULTS` of solver ``key``, with faer where Clarabel has it."""
-    out = dict(DENSE_DEFAULTS.get(key, {}))
-    if key == "CLARABEL" and _faer_available():
-        out["direct_solve_method"] = "faer"
-    return out
 
 
 def solve(prob, solver, options=None, verbose=False, dense=False):
@@ -77,7 +48,7 @@ def solve(prob, solver, options=None, verbose=False, dense=False):
     for that solver and take precedence.
     """
     key = str(solver).upper()
-    options = {**SOLVER_DEFAULTS.get(key, {}), **(_dense_defaults(key) if dense else {}),
+    options = {**SOLVER_DEFAULTS.get(key, {}), **(DENSE_DEFAULTS.get(key, {}) if dense else {}),
                **(options or {})}
     t0 = time.perf_counter()
     try:
