@@ -1,9 +1,11 @@
 """Study output: rows as JSON and CSV, and a text progress bar."""
 
+import contextlib
 import csv
 import importlib
 import json
 import os
+import subprocess
 import sys
 import tempfile
 import time
@@ -110,3 +112,21 @@ def oracles():
         f"this study's references are the tests' oracles (tests/oracles.py), not found "
         f"({missing!r} missing): run it from the repository's root with the test extra "
         "installed (pip install '.[test]')")
+
+
+@contextlib.contextmanager
+def git_worktree(rev):
+    """``(path, short_rev)`` of revision ``rev`` of this repository checked out in a temporary
+    git worktree, removed afterwards (the baselines of ``versus`` and ``profiles``)."""
+    root = Path(__file__).resolve().parents[1]
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "baseline"
+        subprocess.run(["git", "-C", str(root), "worktree", "add", "--detach", str(path), rev],
+                       check=True, capture_output=True)
+        try:
+            short = subprocess.run(["git", "-C", str(path), "rev-parse", "--short", "HEAD"],
+                                   check=True, capture_output=True, text=True).stdout.strip()
+            yield path, short
+        finally:
+            subprocess.run(["git", "-C", str(root), "worktree", "remove", "--force", str(path)],
+                           check=False, capture_output=True)

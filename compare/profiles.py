@@ -18,12 +18,14 @@ Each profile is summarised as the cumulative time of a few disjoint stages (name
 ``profiles.json``.
 """
 
+import contextlib
 import json
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
+
+from ._io import git_worktree
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -109,26 +111,16 @@ def _profile_in(tree, which, calls, iterations):
 def run(baseline=None, calls=50, iterations=5, progress=print):
     """``{"baseline": rev, "hinfnorm": {"baseline": ..., "current": ...}, "tune": {...}}``."""
     res = {"baseline": None, "calls": calls, "iterations": iterations}
-    with tempfile.TemporaryDirectory() as tmp:
+    with contextlib.ExitStack() as stack:
         trees = {"current": ROOT}
         if baseline is not None:
-            base = Path(tmp) / "baseline"
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base),
-                            baseline], check=True, capture_output=True)
-            res["baseline"] = subprocess.run(["git", "-C", str(base), "rev-parse", "--short",
-                                              "HEAD"], check=True, capture_output=True,
-                                             text=True).stdout.strip()
+            base, res["baseline"] = stack.enter_context(git_worktree(baseline))
             trees = {"baseline": base, "current": ROOT}
-        try:
-            for which in ("hinfnorm", "tune"):
-                res[which] = {}
-                for label, tree in trees.items():
-                    progress(f"[profiles] {which}, {label} tree")
-                    res[which][label] = _profile_in(tree, which, calls, iterations)
-        finally:
-            if baseline is not None:
-                subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force",
-                                str(Path(tmp) / "baseline")], check=False, capture_output=True)
+        for which in ("hinfnorm", "tune"):
+            res[which] = {}
+            for label, tree in trees.items():
+                progress(f"[profiles] {which}, {label} tree")
+                res[which][label] = _profile_in(tree, which, calls, iterations)
     return res
 
 

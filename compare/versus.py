@@ -15,12 +15,11 @@ import json
 import os
 import subprocess
 import sys
-import tempfile
 from pathlib import Path
 
 import numpy as np
 
-from ._io import Progress, write_rows
+from ._io import Progress, git_worktree, write_rows
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -58,25 +57,16 @@ def run(baseline, names, kw, rtol=1e-4, progress=print):
     # the data folder as this tree resolves it (the worktree's own default, ../shared/data
     # beside it, is not there)
     env = dict(os.environ, H2HINF_DATA=os.environ.get("H2HINF_DATA") or str(default_data_dir()))
-    with tempfile.TemporaryDirectory() as tmp:
-        base = Path(tmp) / "baseline"
-        subprocess.run(["git", "-C", str(ROOT), "worktree", "add", "--detach", str(base), baseline],
-                       check=True, capture_output=True)
-        try:
-            rev = subprocess.run(["git", "-C", str(base), "rev-parse", "--short", "HEAD"],
-                                 check=True, capture_output=True, text=True).stdout.strip()
-            bar = Progress(len(names), "versus")
-            for name in names:
-                row = {"plant": name, "baseline": _tune_in(base, name, kw, env),
-                       "current": _tune_in(ROOT, name, kw, env)}
-                rows.append(row)
-                b, c = row["baseline"], row["current"]
-                bar.update(f"{name}: baseline {b.get('value', b.get('error'))} in "
-                           f"{b.get('seconds', float('nan')):.2f} s, current "
-                           f"{c.get('value', c.get('error'))} in {c.get('seconds', float('nan')):.2f} s")
-        finally:
-            subprocess.run(["git", "-C", str(ROOT), "worktree", "remove", "--force", str(base)],
-                           check=False, capture_output=True)
+    with git_worktree(baseline) as (base, rev):
+        bar = Progress(len(names), "versus")
+        for name in names:
+            row = {"plant": name, "baseline": _tune_in(base, name, kw, env),
+                   "current": _tune_in(ROOT, name, kw, env)}
+            rows.append(row)
+            b, c = row["baseline"], row["current"]
+            bar.update(f"{name}: baseline {b.get('value', b.get('error'))} in "
+                       f"{b.get('seconds', float('nan')):.2f} s, current "
+                       f"{c.get('value', c.get('error'))} in {c.get('seconds', float('nan')):.2f} s")
     rows.append(summary(rows, rev, kw, rtol))
     return rows
 

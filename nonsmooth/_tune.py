@@ -881,8 +881,9 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
         Stop once this many starts have reached the best point found (feasible, objective
         within 1e-4 relative of the best: the same local minimum reached from ``agree``
         different starts, as HIFOO's and systune's practice of several starts means it);
-        the starts after them are not run and the message says so.  The starts are taken in their order whatever ``n_jobs``
-        (a parallel batch's later runs are dropped), so the result does not depend on it.
+        the starts after them are not run and the message says so.  The starts are read in
+        their order whatever ``n_jobs`` (runs past the agreeing prefix are discarded), so the
+        result does not depend on it.
         ``None``: run every start.
     verbose : bool or int
         Progress on standard output: a line when each start begins and ends, and one every
