@@ -629,8 +629,7 @@ def hinf_peaks_reusing(sys, tol, active_rtol, known=None, value_only=False, know
     known : tuple
         ``(γ, ω, its)`` to pass back.
     """
-    A, B, C, D = as_abcd(sys)
-    prep = PreparedSystem(A, B, C, D)
+    prep = sys if isinstance(sys, PreparedSystem) else PreparedSystem(*as_abcd(sys))
     trivial = _hinf_trivial(prep, known_stable)
     if trivial is not None:
         return trivial, None

@@ -196,27 +196,26 @@ def balance_states(A: ArrayLike, B: ArrayLike, C: ArrayLike, iters: int = 40) ->
     d = np.ones(n)
     if n == 0:
         return d
-    absA = np.abs(A) * (1.0 - np.eye(n))
+    absA = np.abs(A)
+    absA.flat[::n + 1] = 0.0
     rb = np.abs(B).sum(axis=1)
     cc = np.abs(C).sum(axis=0)
-    absAT = np.ascontiguousarray(absA.T)
-    for _ in range(iters):
-        # the scaled matrices' entries are A'_ij = A_ij d_j / d_i: their column and row sums
-        # by two matrix-vector products (d is a power of two: the products are exact scalings)
-        col = d * (absAT @ (1.0 / d) + cc)
-        row = (absA @ d + rb) / d
-        ok = (col > 0) & (row > 0)
-        f = np.ones(n)
-        f[ok] = np.sqrt(row[ok] / col[ok])
-        f = np.exp2(np.round(np.log2(f)))
-        if np.all(f == 1.0):
-            break
-        # damped simultaneous update (half step in the exponent) avoids oscillation
-        if _ > 5:
-            step = np.round(0.5 * np.log2(f))
-            if not np.any(step):
-                break               # the damped step is a no-op, and so would every later one be
-            d = d * np.exp2(step)
-        else:
-            d = d * f
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for it in range(iters):
+            # the scaled matrices' entries are A'_ij = A_ij d_j / d_i: their column and row
+            # sums by two vector-matrix products (d is a power of two: exact scalings)
+            di = 1.0 / d
+            col = d * (di @ absA + cc)
+            row = di * (absA @ d + rb)
+            # k = log2 of the power of two nearest sqrt(row/col); 0 where a sum is zero
+            k = np.round(np.log2(np.sqrt(row / col)))
+            k[~np.isfinite(k)] = 0.0
+            if not k.any():
+                break
+            if it > 5:
+                # damped simultaneous update (half step in the exponent) avoids oscillation
+                k = np.round(0.5 * k)
+                if not k.any():
+                    break           # the damped step is a no-op, and so would every later one be
+            d *= np.exp2(k)
     return d

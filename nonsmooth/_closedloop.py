@@ -55,7 +55,7 @@ if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time
 import numpy as np
 
 from h2hinf import ArgumentError, DimensionError
-from h2hinf.kernels import augment, channel_matrices, static_lft
+from h2hinf.kernels import PreparedSystem, augment, channel_matrices, static_lft
 from h2hinf import Problem
 
 from ._goals import goal_pieces, goal_value
@@ -155,6 +155,8 @@ class ClosedLoopMap:
         self.lower, self.upper = np.array(lo), np.array(hi)
         fm = problem.fixed_modes
         self.movable_projection = None if fm.R is None else fm.extended(self.n + k)
+        self._last = None           # (x bytes, closed loop) of the last closed_loop call
+        self._prepared = None       # (closed loop, {channel: PreparedSystem}) of prepared()
 
     # -- parameter vector -----------------------------------------------------------
     def x0(self):
@@ -190,6 +192,16 @@ class ClosedLoopMap:
 
     # -- closed loop ----------------------------------------------------------------
     def closed_loop(self, x):
+        # the line search evaluates an accepted point twice (value, then pieces): the second
+        # call returns the first's closed loop (same object), and so its prepared channels
+        key = x.tobytes()
+        if self._last is not None and self._last[0] == key:
+            return self._last[1]
+        out = self._closed_loop(x)
+        self._last = (key, out)
+        return out
+
+    def _closed_loop(self, x):
         K, blocks = self.unpack(x)
         Kh = self.Khat(K, blocks)
         cl, (L, R, _) = static_lft(self.Abar, self.B1, self.B2, self.C1, self.C2, self.D11,
@@ -219,6 +231,18 @@ class ClosedLoopMap:
 
     def channel(self, j, cl):
         return channel_matrices(cl, self.prob.channels[j])
+
+    def prepared(self, j, cl):
+        """Channel ``j`` of the closed loop ``cl`` as a :class:`h2hinf.kernels.PreparedSystem`,
+        built once per closed loop: the line search's lower-bound test, level decision and
+        value of one trial point share one balancing (and its lazy factorisations)."""
+        memo = self._prepared
+        if memo is None or memo[0] is not cl:       # (memo holds cl: ``is`` is safe)
+            memo = self._prepared = (cl, {})
+        prep = memo[1].get(j)
+        if prep is None:
+            prep = memo[1][j] = PreparedSystem(*self.channel(j, cl))
+        return prep
 
     def _lift(self, j, GB, GC, GD, cl):
         """Channel partials → full closed-loop partials (selection and weights)."""

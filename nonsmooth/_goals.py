@@ -17,7 +17,7 @@ from functools import singledispatch
 import numpy as np
 
 from h2hinf import H2, Goal, GoalError, Hinf
-from h2hinf.kernels import PreparedSystem, h2_gramians, hinf_level_decision, hinf_peaks_reusing
+from h2hinf.kernels import h2_gramians, hinf_level_decision, hinf_peaks_reusing
 
 from ._pieces import Piece, _directions
 
@@ -42,7 +42,7 @@ def _(goal: H2, m, j, cl, tol=1e-8, level=None):
 
 @goal_value.register
 def _(goal: Hinf, m, j, cl, tol=1e-8, level=None):
-    info, known = hinf_peaks_reusing(m.channel(j, cl), tol, 0.0, value_only=True,
+    info, known = hinf_peaks_reusing(m.prepared(j, cl), tol, 0.0, value_only=True,
                                      known_stable=True)
     if level is not None:
         level[j] = known
@@ -75,7 +75,7 @@ def _(goal: Hinf, m, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
     # at each active peak ω and singular direction y: dσ = Re(u* dG(jω) v) with
     # dG = C R dA R B + dC R B + C R dB + dD, R = (jωI - A)⁻¹
     A, B, C, D = m.channel(j, cl)
-    info, _ = hinf_peaks_reusing((A, B, C, D), tol, active_rtol, known, known_stable=True)
+    info, _ = hinf_peaks_reusing(m.prepared(j, cl), tol, active_rtol, known, known_stable=True)
     if not np.isfinite(info.gamma):
         return np.inf, []
     pieces = []
@@ -117,7 +117,7 @@ def level_decision(goal, m, j, cl, limit):
 @level_decision.register
 def _(goal: Hinf, m, j, cl, limit):
     # one Hamiltonian eigenproblem at the limit (h2hinf.kernels.hinf_level_decision)
-    return hinf_level_decision(PreparedSystem(*m.channel(j, cl)), limit, known_stable=True)
+    return hinf_level_decision(m.prepared(j, cl), limit, known_stable=True)
 
 
 @singledispatch
@@ -133,7 +133,7 @@ def proved_above(goal, m, j, cl, omegas, limit):
 def _(goal: Hinf, m, j, cl, omegas, limit):
     # hinf_peaks(tol) returns γ ≥ ‖G‖∞ / (1 + 2 tol): a sample above (1 + 1e-7)·limit
     # means the full evaluation exceeds limit too
-    A, B, C, D = m.channel(j, cl)
-    if D.size == 0 or not omegas:
+    prep = m.prepared(j, cl)
+    if prep.D.size == 0 or not omegas:
         return False
-    return PreparedSystem(A, B, C, D).smax_many(omegas).max() > (1 + 1e-7) * limit
+    return prep.smax_many(omegas).max() > (1 + 1e-7) * limit
