@@ -158,6 +158,10 @@ class ClosedLoopMap:
         self._last = None           # (x bytes, closed loop) of the last closed_loop call
         self._prepared = None       # (closed loop, {channel: PreparedSystem}) of prepared()
 
+    def __getstate__(self):
+        # the memos stay behind (a run's result travels back from a worker process)
+        return {**self.__dict__, "_last": None, "_prepared": None}
+
     # -- parameter vector -----------------------------------------------------------
     def x0(self):
         parts = [self.K0[key][self.st.masks[key]] / self.scale[key][self.st.masks[key]] for key in "ABCD"]

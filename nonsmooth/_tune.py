@@ -7,9 +7,11 @@ from typing import TYPE_CHECKING, Any, Sequence
 if TYPE_CHECKING:   # names of the annotations only (no import cycle at run time)
     from h2hinf.typing import ArrayLike, System
 
+import multiprocessing
+import os
+import sys
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor
 
 import control as ct
 import numpy as np
@@ -744,7 +746,9 @@ def _model_prefix(models, i):
 
 
 def _run_start_packed(args):
-    return _run_start(*args)
+    # a worker process: one BLAS thread whatever the order (the cores go to the processes)
+    with one_blas_thread():
+        return _run_start(*args)
 
 
 #: random starts of ``tune`` without a warm start (several, as HIFOO)
@@ -784,7 +788,7 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
          start: System | SynthesisResult | PIDF | None = None, *, starts: int | None = None,
          seed: int | None = None, structure: dict[str, ArrayLike] | None = None,
          min_decay: float | None = DEFAULT_MIN_DECAY, max_abscissa: Any = _UNSET,
-         maxiter: int = 500, tol: float = 1e-7, eps: float = 0.1, n_jobs: int = 1,
+         maxiter: int = 500, tol: float = 1e-7, eps: float = 0.1, n_jobs: int | None = None,
          block_start: Sequence[ArrayLike] | None = None, ftol: float = DEFAULT_FTOL,
          target: float | None = None, margin: bool = False, strictly_proper: bool = False,
          realization: str = "given", verbose: bool | int = False,
@@ -875,8 +879,12 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
         that reached the feasible set (a stop at the target does) and its status is a
         convergence test's, not the target's; ``worst_share`` (≤ 1: every requirement met
         with the objective at or below its target) is in each ``starts`` record.
-    n_jobs : int
-        Starts run in that many processes (``1``: sequentially).
+    n_jobs : int or None
+        Starts run in that many processes (``1``: one after the other).  ``None``
+        (default): on Linux, one forked process per usable core that no other process
+        keeps busy (the load average); in this process with ``verbose``, inside a worker
+        process and on other systems.
+        The result does not depend on it (the starts are read in their order).
     agree : int or None
         Stop once this many starts have reached the best point found (feasible, objective
         within 1e-4 relative of the best: the same local minimum reached from ``agree``
@@ -932,7 +940,7 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
     order = check_int(order, "order", low=0, allow_none=True, exc=DimensionError)
     starts = check_int(starts, "starts", low=0, allow_none=True)
     seed = check_int(seed, "seed", low=0, allow_none=True)
-    n_jobs = check_int(n_jobs, "n_jobs", low=1)
+    n_jobs = check_int(n_jobs, "n_jobs", low=1, allow_none=True)
     agree = check_int(agree, "agree", low=1, allow_none=True)
     if realization not in ("given", "modal"):
         raise ArgumentError(f"realization must be 'given' or 'modal'; got {realization!r}")
@@ -953,6 +961,8 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
     st, held = _tuning_structure(models, order, structure, strictly_proper)
     jobs = _start_jobs(models, st, held, start, order, starts, seed, realization, block_start)
     jobs = [j + (opts,) for j in jobs]
+    if n_jobs is None and opts["verbose"]:
+        n_jobs = 1              # progress lines in start order, from this process
     runs = _run_starts(jobs, n_jobs, agree)
     res = _tune_result(models, runs, floors, pid, order, t0)
     if len(runs) < len(jobs):
@@ -982,23 +992,53 @@ def _agreed(runs, agree):
     return same >= agree
 
 
+def auto_jobs() -> int:
+    """The processes of ``n_jobs=None``: on Linux (forked workers, nothing to import) the
+    cores this process may use less those other processes keep busy (the 1-minute load
+    average, this process counted out, as ``make -l`` reads it); 1 elsewhere and inside a
+    worker process (no pool inside a pool)."""
+    if not sys.platform.startswith("linux") or multiprocessing.parent_process() is not None:
+        return 1
+    try:
+        cores = len(os.sched_getaffinity(0))
+        busy = int(max(os.getloadavg()[0] - 1.0, 0.0))
+    except (AttributeError, OSError):                # pragma: no cover - not Linux
+        return 1
+    return max(1, cores - busy)
+
+
 def _run_starts(jobs, n_jobs, agree):
     """The runs of ``jobs`` in order, up to the first prefix on which ``agree`` starts agree
-    (:func:`_agreed`).  With ``n_jobs`` processes every start is submitted at once (a free
-    worker takes the next, as without ``agree``) and the results are read in start order;
-    once a prefix agrees the starts not begun are cancelled and those running are discarded."""
-    runs = []
-    if n_jobs > 1 and len(jobs) > 1:
-        with ProcessPoolExecutor(max_workers=n_jobs) as ex:
-            futures = [ex.submit(_run_start_packed, j) for j in jobs]
-            for f in futures:
-                runs.append(f.result())
+    (:func:`_agreed`).
+
+    With ``n_jobs`` processes every start is submitted at once (a free worker takes the
+    next) and the results are read in start order; once a prefix agrees the workers are
+    terminated (the starts running past it are discarded).  ``n_jobs=None``:
+    :func:`auto_jobs` forked processes.  Either way the runs are the sequential ones.
+    """
+    runs, rest = [], list(jobs)
+    procs = auto_jobs() if n_jobs is None else n_jobs
+    if multiprocessing.current_process().daemon:
+        procs = 1                            # a daemonic worker may not start processes
+    procs = min(procs, len(rest))
+    if procs > 1:
+        ctx = multiprocessing.get_context("fork" if n_jobs is None else None)
+        with warnings.catch_warnings():
+            # Python >= 3.12 warns at a fork beside threads: here OpenBLAS's idle pool, which
+            # its own fork handlers make safe
+            warnings.simplefilter("ignore", DeprecationWarning)
+            pool = ctx.Pool(procs)
+        try:
+            pending = [pool.apply_async(_run_start_packed, (j,)) for j in rest]
+            for a in pending:
+                runs.append(a.get())
                 if _agreed(runs, agree):
-                    for g in futures:
-                        g.cancel()
                     break
+        finally:
+            pool.terminate()                 # the starts past the agreeing prefix, if any
+            pool.join()
         return runs
-    for j in jobs:
+    for j in rest:
         runs.append(_run_start(*j))
         if _agreed(runs, agree):
             break

@@ -260,9 +260,40 @@ def test_lmi_condition_option_keeps_certificates_and_conditions_i_minus_xy():
 def test_tune_in_parallel_gives_the_serial_result():
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
-    a = nonsmooth.tune(prob, order=1, seed=3, starts=2, maxiter=60)
+    a = nonsmooth.tune(prob, order=1, seed=3, starts=2, maxiter=60, n_jobs=1)
     b = nonsmooth.tune(prob, order=1, seed=3, starts=2, maxiter=60, n_jobs=2)
     assert a.values == b.values and a.best_start == b.best_start
+    # the default, n_jobs=None: as many forked processes as usable cores (on Linux)
+    c = nonsmooth.tune(prob, order=1, seed=3, starts=2, maxiter=60)
+    assert c.values == a.values and c.best_start == a.best_start
+
+
+def _auto_jobs_in_a_worker(_):
+    from nonsmooth._tune import auto_jobs
+    return auto_jobs()
+
+
+def test_the_default_n_jobs_uses_the_idle_cores_but_never_nests(monkeypatch):
+    """n_jobs=None: the usable cores on Linux (os.sched_getaffinity) less those other
+    processes keep busy (the load average, this process counted out), one process inside a
+    worker process (a study's, a design search's): no pool inside a pool."""
+    import multiprocessing
+    import os
+    import sys
+    from nonsmooth._tune import auto_jobs
+    if sys.platform.startswith("linux"):
+        cores = len(os.sched_getaffinity(0))
+        monkeypatch.setattr(os, "getloadavg", lambda: (0.3, 0.3, 0.3))    # idle
+        assert auto_jobs() == cores
+        monkeypatch.setattr(os, "getloadavg", lambda: (1.0 + cores, 0.0, 0.0))  # all busy
+        assert auto_jobs() == 1
+        monkeypatch.setattr(os, "getloadavg", lambda: (2.2, 0.0, 0.0))    # one busy
+        assert auto_jobs() == max(1, cores - 1)
+        monkeypatch.undo()
+    else:
+        assert auto_jobs() == 1
+    with multiprocessing.get_context("spawn").Pool(1) as pool:
+        assert pool.map(_auto_jobs_in_a_worker, [0]) == [1]
 
 
 def test_tune_stops_once_three_starts_agree_whatever_n_jobs():
@@ -272,8 +303,9 @@ def test_tune_stops_once_three_starts_agree_whatever_n_jobs():
     P, part = scherer_ex7()
     prob = Problem(P, 1, 1, objective=Hinf(0, part["hinf_outputs"]))
     full = nonsmooth.tune(prob, order=1, seed=3, maxiter=60, agree=None)
-    a = nonsmooth.tune(prob, order=1, seed=3, maxiter=60)
+    a = nonsmooth.tune(prob, order=1, seed=3, maxiter=60, n_jobs=1)
     b = nonsmooth.tune(prob, order=1, seed=3, maxiter=60, n_jobs=2)
+    c = nonsmooth.tune(prob, order=1, seed=3, maxiter=60)         # n_jobs=None
     k = len(a.starts)
     assert len(full.starts) == 8 and 3 <= k < 8
     assert f"the other {8 - k} were not run (agree=3)" in a.message
@@ -283,6 +315,7 @@ def test_tune_stops_once_three_starts_agree_whatever_n_jobs():
     # the full set's best is the same point (1e-4), scored by SLICOT for both controllers
     assert ab13dd(prob.goal_channels(a.K)[0]) <= ab13dd(prob.goal_channels(full.K)[0]) * (1 + 1e-4)
     assert b.values == a.values and len(b.starts) == k and b.best_start == a.best_start
+    assert c.values == a.values and len(c.starts) == k and c.best_start == a.best_start
 
 
 def test_tune_pads_a_statespace_start_to_a_higher_order():
