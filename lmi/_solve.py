@@ -28,13 +28,40 @@ SOLVER_STATUS = {
 SOLVER_DEFAULTS = {"CLARABEL": {"max_threads": 1}}
 #: and, for the synthesis LMIs, whose blocks are dense: no chordal decomposition (it splits
 #: them into overlapping cliques that cost more than they save; the sparse FI/FC bound
-#: SDPs keep it: without it, COMPleib CSE1's full-control bound ends optimal_inaccurate).
-#: Clarabel's supernodal factorisation, ``solver_options={"direct_solve_method": "faer"}``,
-#: solves them much faster where the installed Clarabel has it (a seeded 40-state plant's
-#: full-order H∞ LMI in 14 s against 127 s, the same bound to 5e-12); it is not the default
-#: yet: its slightly different solution gave a tuner test's LMI start a path whose feasible
-#: objective rose by 3.5e-9 along two accepted steps (issue 36)
+#: SDPs keep it: without it, COMPleib CSE1's full-control bound ends optimal_inaccurate),
+#: and Clarabel's supernodal factorisation (faer) where the installed Clarabel has it
+#: (:func:`dense_defaults`): a seeded 40-state plant's full-order H∞ LMI in 14 s against
+#: 127 s with QDLDL, the same bound to 5e-12 (``direct_solve_method="qdldl"`` gives it back)
 DENSE_DEFAULTS = {"CLARABEL": {"chordal_decomposition_enable": False}}
+
+_FAER = None
+
+
+def _has_faer():
+    """True when the installed Clarabel accepts ``direct_solve_method="faer"`` (a 1-variable
+    LP, once; builds without the faer feature reject the setting)."""
+    global _FAER
+    if _FAER is None:
+        try:
+            import clarabel
+            import numpy as np
+            import scipy.sparse as sp
+            s = clarabel.DefaultSettings()
+            s.verbose, s.direct_solve_method = False, "faer"
+            clarabel.DefaultSolver(sp.csc_matrix((1, 1)), np.ones(1), sp.csc_matrix(-np.ones((1, 1))),
+                                   np.zeros(1), [clarabel.NonnegativeConeT(1)], s).solve()
+            _FAER = True
+        except Exception:                        # an older or a faer-less build
+            _FAER = False
+    return _FAER
+
+
+def dense_defaults(key):
+    """:data:`DENSE_DEFAULTS` of solver ``key``, with faer for Clarabel where it is there."""
+    out = dict(DENSE_DEFAULTS.get(key, {}))
+    if key == "CLARABEL" and _has_faer():
+        out["direct_solve_method"] = "faer"
+    return out
 
 
 def solve(prob, solver, options=None, verbose=False, dense=False):
@@ -44,11 +71,11 @@ def solve(prob, solver, options=None, verbose=False, dense=False):
     when the solver raised), ``raw`` what the solver said (CVXPY's status, or the
     error's text).  CVXPY's "Solution may be inaccurate" warning is silenced: the
     status says it.  A solver option the solver does not know is an ``ArgumentError``.
-    ``options`` extend :data:`SOLVER_DEFAULTS` (and, ``dense``, :data:`DENSE_DEFAULTS`)
+    ``options`` extend :data:`SOLVER_DEFAULTS` (and, ``dense``, :func:`dense_defaults`)
     for that solver and take precedence.
     """
     key = str(solver).upper()
-    options = {**SOLVER_DEFAULTS.get(key, {}), **(DENSE_DEFAULTS.get(key, {}) if dense else {}),
+    options = {**SOLVER_DEFAULTS.get(key, {}), **(dense_defaults(key) if dense else {}),
                **(options or {})}
     t0 = time.perf_counter()
     try:

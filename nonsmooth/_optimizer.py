@@ -31,7 +31,7 @@ singular value and, for each nearly coalescing pair, the four combinations
 — instead of a semidefinite tangent program.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -415,8 +415,14 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
                 continue
             if eps_k < 0.5:
                 eps_k = min(0.5, 4 * eps_k)   # enrich the piece set (ε-subdifferential)
-                E = evaluate(x, True, eps_k)
+                E_wide = evaluate(x, True, eps_k)
                 nfev += 1
+                # x keeps the values it was accepted with: the wider piece set may hold a
+                # peak above them within the level set's tolerance (γ ≤ ‖G‖∞ ≤ (1 + 2 tol)γ),
+                # and a value of x that moved up would let the next accepted step rise
+                # above the iterate recorded (f 4e-9 up at one x, eps 0.1 → 0.5)
+                if E_wide.ok:
+                    E = replace(E_wide, f=E.f, c=list(E.c))
                 continue
             status, message = "stalled", "line search found no decrease of the progress function"
             break

@@ -937,3 +937,25 @@ def test_an_objective_at_the_rounding_level_is_certified_at_that_floor():
     assert r.bounds[0] == pytest.approx(lmi._synthesis.ROUNDING_FLOOR * p11, rel=1e-6)
     assert scored_hinf(P, ny, nu, r.K) <= r.bounds[0] and grid_hinf(P, ny, nu, r.K) <= r.bounds[0]
     assert "rounding level" in r.message
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_dense_lmi_default_factorisation_gives_qdldls_bound(seed):
+    """Issue 36: the synthesis LMIs are solved with Clarabel's faer factorisation where the
+    installed Clarabel has it (lmi._solve.dense_defaults); the bound is QDLDL's (the other
+    factorisation of the same KKT systems) and the controller is scored by SLICOT."""
+    from lmi._solve import _has_faer, dense_defaults
+    from h2hinf.models import random_plant
+    assert ("direct_solve_method" in dense_defaults("CLARABEL")) == _has_faer()
+    assert "direct_solve_method" not in dense_defaults("SCS")
+    prob = Problem(random_plant(np.random.default_rng([7, seed]), 8), 1, 1, objective=Hinf())
+    r = lmi.synthesize(prob)
+    q = lmi.synthesize(prob, solver_options={"direct_solve_method": "qdldl"})
+    assert r.success and q.success
+    assert r.bounds[0] == pytest.approx(q.bounds[0], rel=1e-6)
+    # the bound holds for the returned controller, by AB13DD on its closed loop
+    Pcl = prob.goal_channels(r.K)[0]
+    A, B, C, D = (np.asarray(M, float) for M in (Pcl.A, Pcl.B, Pcl.C, Pcl.D))
+    g = slycot.ab13dd("C", "I", "S", "D", A.shape[0], B.shape[1], C.shape[0], A,
+                      np.eye(A.shape[0]), B, C, D)[0]
+    assert g <= r.bounds[0] * (1 + 1e-7)
