@@ -18,7 +18,8 @@ from scipy.linalg import lapack
 __all__ = ["lyap"]
 
 
-def lyap(F: ArrayLike, M: ArrayLike) -> tuple[FloatArray, FloatArray]:
+def lyap(F: ArrayLike, M: ArrayLike, schur: tuple[FloatArray, FloatArray] | None = None
+         ) -> tuple[FloatArray, FloatArray]:
     """Solve ``F X + X F^T + M M^T = 0`` by Bartels–Stewart on the real Schur form of ``F``.
 
     Always in the non-transposed form ``T Y + Y T^T = -M̃ M̃^T`` (LAPACK dtrsyl with
@@ -34,6 +35,8 @@ def lyap(F: ArrayLike, M: ArrayLike) -> tuple[FloatArray, FloatArray]:
         A stable matrix.
     M : (n, m) array_like
         The factor of the constant term ``M Mᵀ``.
+    schur : tuple of ndarray, optional
+        ``(T, Z)``, the real Schur form of ``F`` (``F = Z T Zᵀ``) where the caller has it.
 
     Returns
     -------
@@ -42,7 +45,7 @@ def lyap(F: ArrayLike, M: ArrayLike) -> tuple[FloatArray, FloatArray]:
     T : ndarray, shape (n, n)
         The real Schur form of ``F`` (reused by callers that solve again with it).
     """
-    T, Z = sla.schur(F, output="real", check_finite=False)
+    T, Z = sla.schur(F, output="real", check_finite=False) if schur is None else schur
     Mt = Z.T @ M
     R = -(Mt @ Mt.T)
     Y, scale, info = lapack.dtrsyl(T, T, R, trana="N", tranb="T", isgn=1)

@@ -49,7 +49,7 @@ from scipy.optimize import minimize_scalar
 from ._exceptions import DimensionError, NumericalWarning
 from ._lyapunov import lyap
 from ._threads import one_blas_thread
-from ._stability import is_hurwitz
+from ._stability import is_hurwitz, schur_lyapunov_certificate
 from ._statespace import as_abcd, balance_states, scale_states
 from ._validate import check_choice, check_float
 
@@ -851,9 +851,16 @@ def h2_gramians(sys, gramians="Q", known_stable=False):
         return H2Info(np.inf if np.any(D) else 0.0, np.zeros((0, 0)), np.zeros((0, 0)), True)
     d = balance_states(A, B, C)
     As, Bs, Cs = scale_states(d, A, B, C)
-    if not known_stable and not is_hurwitz(As, balanced=True):
+    # the real Schur form of Aᵀ: the stability certificate (a Lyapunov function, one more
+    # triangular solve) and the observability Gramian both solve on it; where the
+    # certificate decides nothing, the library's eigenvalue test decides
+    if not np.all(np.isfinite(As)):
+        return H2Info(np.inf, None, None, False)     # (is_hurwitz's verdict on it)
+    TZ = sla.schur(As.T, output="real", check_finite=False)
+    if not known_stable and not schur_lyapunov_certificate(As, TZ) and \
+            not is_hurwitz(As, balanced=True):
         return H2Info(np.inf, None, None, False)
-    Qs, T = lyap(As.T, Cs.T)                 # A^T Q + Q A + C^T C = 0
+    Qs, T = lyap(As.T, Cs.T, schur=TZ)       # A^T Q + Q A + C^T C = 0
     val2 = float(np.sum((Qs @ Bs) * Bs))
     Ps = None
     if not _gramian_consistent(Qs, val2, scale=float(np.sum(np.abs(Qs) @ np.abs(Bs) * np.abs(Bs)))):

@@ -30,7 +30,7 @@ from ._exceptions import DimensionError, NonFiniteError, NumericalWarning, Unsup
 from ._lyapunov import lyap
 from ._statespace import balance_states, scale_states
 
-__all__ = ["is_hurwitz", "stable_eigs"]
+__all__ = ["is_hurwitz", "stable_eigs", "schur_lyapunov_certificate"]
 
 #: safety factor on the first-order eigenvalue error bound
 _C = 10.0
@@ -90,6 +90,34 @@ def _lyapunov_certificate(A):
     if not np.linalg.norm(R, 2) + rounding < 0.5:
         return False
     return bool(np.linalg.eigvalsh(P)[0] > 4 * n * eps * nP)
+
+
+def schur_lyapunov_certificate(A, schur):
+    """:func:`_lyapunov_certificate` on the real Schur form ``(T, Z)`` of ``Aᵀ`` that the
+    caller has (the H2 norm's observability Gramian solves on it): one triangular Sylvester
+    solve, no eigendecomposition.  The 2-norms of ``A`` and of the residual are bounded by
+    their Frobenius norms (conservative), ``‖P‖₂`` is ``P``'s largest eigenvalue.  True is
+    certain (``A`` Hurwitz); False decides nothing (unstable, marginal, or ill-conditioned:
+    then :func:`is_hurwitz`)."""
+    from scipy.linalg import lapack
+    T, Z = schur
+    n = A.shape[0]
+    with np.errstate(all="ignore"):
+        Y, scale, info = lapack.dtrsyl(T, T, -np.eye(n), trana="N", tranb="T", isgn=1)
+        if info != 0 or not scale > 0:
+            return False              # (info 1: LAPACK perturbed a near-singular λ_i + λ_j)
+        P = Z @ (Y / scale) @ Z.T
+        P = (P + P.T) / 2
+        if not np.all(np.isfinite(P)):
+            return False
+        ev = np.linalg.eigvalsh(P)
+        eps = np.finfo(float).eps
+        nP = max(abs(ev[0]), abs(ev[-1]))
+        rounding = 4 * n * eps * (2 * np.linalg.norm(A) * nP + 1)
+        R = A.T @ P + P @ A + np.eye(n)
+        if not np.linalg.norm(R) + rounding < 0.5:
+            return False
+    return bool(ev[0] > 4 * n * eps * nP)
 
 
 #: Relative margin under which a pole counts as on the imaginary axis.

@@ -100,6 +100,26 @@ def test_random_matrices_agree_with_exact_routh_hurwitz(seed):
         _routh_hurwitz_exact(_charpoly_exact(A))
 
 
+@pytest.mark.parametrize("seed", range(12))
+def test_the_h2_norms_schur_certificate_against_exact_routh_hurwitz(seed):
+    """Issue 36: h2norm decides stability by a Lyapunov certificate on the Schur form its
+    Gramian solves on (h2hinf._stability.schur_lyapunov_certificate), before any
+    eigendecomposition: True only where the exact test says stable, and the norm finite
+    exactly where it is (poles 1e-6 and 1e-9 of the axis, scales 1e-3 to 1e3)."""
+    import scipy.linalg as sla
+    from h2hinf._stability import schur_lyapunov_certificate
+    rng = np.random.default_rng([36, seed])
+    n = int(rng.integers(2, 7))
+    A = rng.standard_normal((n, n)) * 10.0 ** rng.uniform(-3, 3, (n, 1))
+    shift = rng.choice([-1e-6, 1e-6, -1e-9, 1e-9, -1.0])
+    A -= (np.max(np.linalg.eigvals(A).real) + shift) * np.eye(n)
+    exact = _routh_hurwitz_exact(_charpoly_exact(A))
+    cert = schur_lyapunov_certificate(A, sla.schur(A.T, output="real"))
+    assert exact or not cert
+    B, C = rng.standard_normal((n, 2)), rng.standard_normal((2, n))
+    assert np.isfinite(h2norm((A, B, C, np.zeros((2, 2))))) == exact
+
+
 @pytest.mark.parametrize("seed", range(10))
 def test_balred_keeps_stable_systems_stable_at_every_order(seed):
     """Orders above the minimal one kept rounding-level Hankel singular values and returned
