@@ -65,7 +65,7 @@ def _hurwitz_mp(A):
     return all(float(e.real) < -1e-30 * scale for e in ev)
 
 
-def _lyapunov_certificate(A):
+def _lyapunov_certificate(A, schur=None, frobenius=False):
     """True when a Lyapunov function proves ``A`` Hurwitz despite rounding.
 
     ``P`` solves ``AᵀP + PA = -I``; if ``P ≻ 0`` and the residual
@@ -73,51 +73,38 @@ def _lyapunov_certificate(A):
     rounding of their own evaluation), then ``AᵀP + PA ≺ 0`` and every
     eigenvalue of ``A`` has negative real part (Lyapunov).  Cheap (one
     Bartels–Stewart solve) and certain when it says True; False decides nothing.
+
+    ``schur``: the real Schur form ``(T, Z)`` of ``Aᵀ`` where the caller has it (the H2
+    norm's observability Gramian solves on it); ``frobenius``: bound the 2-norms of ``A``
+    and ``R`` by their Frobenius norms (conservative, no SVD: the H2 norm's first test,
+    before any eigendecomposition of ``A``).
     """
     n = A.shape[0]
     try:
         with np.errstate(all="ignore"):
-            P, _ = lyap(A.T, np.eye(n))
+            P, _ = lyap(A.T, np.eye(n), schur=schur)
     except (np.linalg.LinAlgError, ValueError, RuntimeError):
         return False
     if not np.all(np.isfinite(P)):
         return False
     P = (P + P.T) / 2
+    ev = np.linalg.eigvalsh(P)
+    nP = max(-ev[0], ev[-1])                   # ‖P‖₂ of the symmetric P
+    norm = np.linalg.norm if frobenius else (lambda M: np.linalg.norm(M, 2))
     eps = np.finfo(float).eps
-    nP = np.linalg.norm(P, 2)
-    rounding = 4 * n * eps * (2 * np.linalg.norm(A, 2) * nP + 1)
+    rounding = 4 * n * eps * (2 * norm(A) * nP + 1)
     R = A.T @ P + P @ A + np.eye(n)
-    if not np.linalg.norm(R, 2) + rounding < 0.5:
+    if not norm(R) + rounding < 0.5:
         return False
-    return bool(np.linalg.eigvalsh(P)[0] > 4 * n * eps * nP)
+    return bool(ev[0] > 4 * n * eps * nP)
 
 
 def schur_lyapunov_certificate(A, schur):
     """:func:`_lyapunov_certificate` on the real Schur form ``(T, Z)`` of ``Aᵀ`` that the
-    caller has (the H2 norm's observability Gramian solves on it): one triangular Sylvester
-    solve, no eigendecomposition.  The 2-norms of ``A`` and of the residual are bounded by
-    their Frobenius norms (conservative), ``‖P‖₂`` is ``P``'s largest eigenvalue.  True is
-    certain (``A`` Hurwitz); False decides nothing (unstable, marginal, or ill-conditioned:
-    then :func:`is_hurwitz`)."""
-    from scipy.linalg import lapack
-    T, Z = schur
-    n = A.shape[0]
-    with np.errstate(all="ignore"):
-        Y, scale, info = lapack.dtrsyl(T, T, -np.eye(n), trana="N", tranb="T", isgn=1)
-        if info != 0 or not scale > 0:
-            return False              # (info 1: LAPACK perturbed a near-singular λ_i + λ_j)
-        P = Z @ (Y / scale) @ Z.T
-        P = (P + P.T) / 2
-        if not np.all(np.isfinite(P)):
-            return False
-        ev = np.linalg.eigvalsh(P)
-        eps = np.finfo(float).eps
-        nP = max(abs(ev[0]), abs(ev[-1]))
-        rounding = 4 * n * eps * (2 * np.linalg.norm(A) * nP + 1)
-        R = A.T @ P + P @ A + np.eye(n)
-        if not np.linalg.norm(R) + rounding < 0.5:
-            return False
-    return bool(ev[0] > 4 * n * eps * nP)
+    caller has, with Frobenius bounds (one triangular Sylvester solve, no eigendecomposition
+    or SVD).  True is certain (``A`` Hurwitz); False decides nothing (unstable, marginal,
+    or ill-conditioned: then :func:`is_hurwitz`)."""
+    return _lyapunov_certificate(A, schur=schur, frobenius=True)
 
 
 #: Relative margin under which a pole counts as on the imaginary axis.

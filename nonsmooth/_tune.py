@@ -1016,11 +1016,11 @@ def _run_starts(jobs, n_jobs, agree):
     terminated (the starts running past it are discarded).  ``n_jobs=None``:
     :func:`auto_jobs` forked processes.  Either way the runs are the sequential ones.
     """
-    runs, rest = [], list(jobs)
+    runs = []
     procs = auto_jobs() if n_jobs is None else n_jobs
     if multiprocessing.current_process().daemon:
         procs = 1                            # a daemonic worker may not start processes
-    procs = min(procs, len(rest))
+    procs = min(procs, len(jobs))
     if procs > 1:
         ctx = multiprocessing.get_context("fork" if n_jobs is None else None)
         with warnings.catch_warnings():
@@ -1029,7 +1029,7 @@ def _run_starts(jobs, n_jobs, agree):
             warnings.simplefilter("ignore", DeprecationWarning)
             pool = ctx.Pool(procs)
         try:
-            pending = [pool.apply_async(_run_start_packed, (j,)) for j in rest]
+            pending = [pool.apply_async(_run_start_packed, (j,)) for j in jobs]
             for a in pending:
                 runs.append(a.get())
                 if _agreed(runs, agree):
@@ -1038,7 +1038,7 @@ def _run_starts(jobs, n_jobs, agree):
             pool.terminate()                 # the starts past the agreeing prefix, if any
             pool.join()
         return runs
-    for j in rest:
+    for j in jobs:
         runs.append(_run_start(*j))
         if _agreed(runs, agree):
             break
