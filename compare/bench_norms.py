@@ -75,6 +75,41 @@ def busy_process(threads=1):
         proc.wait()
 
 
+def _floor_times(A, B, C, D, gamma, repeats):
+    r"""The LAPACK kernels that a certified norm built on SciPy's LAPACK cannot do without,
+    timed alone (no Python around them): for H∞, the poles (dgeev of ``A``, eigenvalues only)
+    and one eigenproblem of the 2n × 2n Hamiltonian at the level
+    :math:`(1 + 2\cdot 10^{-10})\|G\|_\infty` (dgeev, eigenvalues only: the certificate
+    that ends the level-set iteration); for H2, the real Schur form of ``A`` (dgees) and one
+    triangular Lyapunov solve on it (dtrsyl).  SLICOT's AB13DD has a structure-preserving
+    Hamiltonian eigensolver of its own, which SciPy's LAPACK does not: a floor above 1× AB13DD
+    is a time that no arrangement of SciPy calls around dgeev reaches."""
+    from scipy.linalg import lapack
+    n, m = A.shape[0], B.shape[1]
+    g = gamma * (1 + 2e-10)
+    R = np.eye(m) - D.T @ D / g ** 2
+    Ri = np.linalg.inv(R)
+    Ah = A + B @ Ri @ D.T @ C / g ** 2
+    H = np.block([[Ah, B @ Ri @ B.T / g],
+                  [-C.T @ (np.eye(C.shape[0]) + D @ Ri @ D.T / g ** 2) @ C / g, -Ah.T]])
+
+    def hinf_kernels():
+        lapack.dgeev(A, compute_vl=0, compute_vr=0)
+        lapack.dgeev(H, compute_vl=0, compute_vr=0)
+
+    def h2_kernels():
+        T, Z = _dgees(A)
+        lapack.dtrsyl(T, T, -(Z.T @ C.T @ C @ Z), trana="N", tranb="T")
+
+    return _median_time(hinf_kernels, repeats)[0], _median_time(h2_kernels, repeats)[0]
+
+
+def _dgees(A):
+    """The real Schur form of ``Aᵀ`` (scipy.linalg.schur: dgees)."""
+    import scipy.linalg as sla
+    return sla.schur(A.T, output="real", check_finite=False)
+
+
 def _one_config(slycot, orders, repeats, seed, tol, threads, busy, with_ctrl, progress):
     """One configuration's rows: each code timed over every order in a block of its own, ours
     first (a peer's BLAS threads spin on after its calls and would slow whatever runs next
@@ -101,6 +136,8 @@ def _one_config(slycot, orders, repeats, seed, tol, threads, busy, with_ctrl, pr
             hinf.append(t)
         row["t_reference"], row["t_hinf_ours"] = float(np.median(ref)), float(np.median(hinf))
         row["t_h2_ours"], row["h2_ours"] = _median_time(lambda: h2norm((A, B, C, 0 * D)), repeats)
+        row["t_hinf_floor"], row["t_h2_floor"] = _floor_times(A, B, C, D, row["hinf_ours"],
+                                                             repeats)
 
     def ctrl(n, row, A, B, C, D):
         sys_, sys0 = ct.ss(A, B, C, D), ct.ss(A, B, C, 0 * D)
@@ -132,6 +169,8 @@ def _one_config(slycot, orders, repeats, seed, tol, threads, busy, with_ctrl, pr
             row["h2_rel_diff"] = abs(row["h2_ours"] - row["h2_ab13bd"]) / row["h2_ab13bd"]
             row["hinf_speedup_vs_ab13dd"] = row["t_hinf_ab13dd"] / row["t_hinf_ours"]
             row["h2_time_ratio_vs_ab13bd"] = row["t_h2_ours"] / row["t_h2_ab13bd"]
+            row["hinf_floor_ratio_vs_ab13dd"] = row["t_hinf_floor"] / row["t_hinf_ab13dd"]
+            row["h2_floor_ratio_vs_ab13bd"] = row["t_h2_floor"] / row["t_h2_ab13bd"]
         progress(_fmt_row(row))
     return [rows[n] for n in orders]
 

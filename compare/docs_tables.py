@@ -77,13 +77,13 @@ def render_bench_norms(rows):
         table.append([str(r["n"]), str(r.get("threads", "—")), "busy" if r.get("busy") else "quiet",
                       _ms(r["t_hinf_ours"]), _ms(r.get("t_hinf_ab13dd")),
                       _s(r["t_hinf_ours"] / r["t_hinf_ab13dd"]) if "t_hinf_ab13dd" in r else "—",
-                      vs_quiet, ref, f"{r.get('hinf_rel_diff', float('nan')):.1e}",
+                      _s(r.get("hinf_floor_ratio_vs_ab13dd")), vs_quiet, ref, f"{r.get('hinf_rel_diff', float('nan')):.1e}",
                       _ms(r["t_h2_ours"]), _ms(r.get("t_h2_ab13bd")),
-                      _s(r.get("h2_time_ratio_vs_ab13bd")),
+                      _s(r.get("h2_time_ratio_vs_ab13bd")), _s(r.get("h2_floor_ratio_vs_ab13bd")),
                       f"{r.get('h2_rel_diff', float('nan')):.1e}"])
     return _table(["n", "BLAS threads", "beside", "hinfnorm [ms]", "AB13DD [ms]", "ratio",
-                   "busy / quiet", "Python work, busy / quiet", "rel. diff", "h2norm [ms]",
-                   "AB13BD [ms]", "ratio",
+                   "LAPACK floor / AB13DD", "busy / quiet", "Python work, busy / quiet",
+                   "rel. diff", "h2norm [ms]", "AB13BD [ms]", "ratio", "LAPACK floor / AB13BD",
                    "rel. diff"], table)
 
 

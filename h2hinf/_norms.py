@@ -230,15 +230,19 @@ class PreparedSystem:
             cv = np.linalg.norm(V, 1) * np.linalg.norm(W, 1)   # ≥ cond₁(V)
         self._kappa[~np.isfinite(self._kappa)] = np.inf
         if np.isfinite(cv) and cv < 1e8:
-            self._modal = (self.C @ V, W @ self._Bc)
+            Cv, Bv = self.C @ V, W @ self._Bc
+            # the residues R_i = (C v_i)(w_iᵀ B) as the rows of an (n, p·m) matrix: the
+            # responses at K frequencies are one (K, n) × (n, p·m) product (screen)
+            res = (Cv.T[:, :, None] * Bv[:, None, :]).reshape(self.n, self.p * self.m)
+            self._modal = (Cv, Bv, res)
 
     def screen(self, omegas):
         """Approximate σ_max(G(jω)) at many frequencies from the modal form (or None)."""
         if self._modal is None:
             return None
-        Cv, Bv = self._modal
+        res = self._modal[2]
         W = 1.0 / (1j * np.asarray(omegas)[:, None] - self.poles[None, :])      # (K, n)
-        G = np.einsum("pi,ki,im->kpm", Cv, W, Bv) + self.D[None]
+        G = (W @ res).reshape(-1, self.p, self.m) + self.D[None]
         return np.linalg.svd(G, compute_uv=False)[:, 0]
 
     def stable(self):
@@ -253,7 +257,7 @@ class PreparedSystem:
         """σ_max(G(jω)) from the modal form (to locate a peak), else exact."""
         if self._modal is None or not np.isfinite(w):
             return self.smax(w)
-        Cv, Bv = self._modal
+        Cv, Bv, _ = self._modal
         G = (Cv * (1.0 / (1j * w - self.poles))) @ Bv + self.D
         if 1 in G.shape:
             return float(np.sqrt(np.sum(G.real ** 2 + G.imag ** 2)))
@@ -897,6 +901,14 @@ def _gramian_consistent(X, val2, rtol=1e-8, scale=0.0):
     dg = np.diag(X)
     if dg.min() < -rtol * max(dg.max(), 0.0) or (dg.max() <= 0 and np.any(X)):
         return False
+    # a Cholesky factorisation of X + rtol·max(diag X)·I proves λ_min(X) > -rtol·max(diag X)
+    # ≥ -rtol·λ_max(X) (the common case, ~5× cheaper than the eigenvalues); where it fails,
+    # the eigenvalues decide
+    try:
+        np.linalg.cholesky(X + (rtol * dg.max()) * np.eye(X.shape[0]))
+        return True
+    except np.linalg.LinAlgError:
+        pass
     ev = np.linalg.eigvalsh(X)
     return bool(ev[0] >= -rtol * max(ev[-1], 0.0))
 

@@ -88,14 +88,27 @@ def _lyapunov_certificate(A, schur=None, frobenius=False):
     if not np.all(np.isfinite(P)):
         return False
     P = (P + P.T) / 2
-    ev = np.linalg.eigvalsh(P)
-    nP = max(-ev[0], ev[-1])                   # ‖P‖₂ of the symmetric P
-    norm = np.linalg.norm if frobenius else (lambda M: np.linalg.norm(M, 2))
     eps = np.finfo(float).eps
+    if frobenius:
+        # ‖P‖_F ≥ ‖P‖₂, and P ≻ 4nε‖P‖_F·I by a Cholesky factorisation (no eigenvalues)
+        nP = float(np.linalg.norm(P))
+        norm = np.linalg.norm
+    else:
+        ev = np.linalg.eigvalsh(P)
+        nP = max(-ev[0], ev[-1])                   # ‖P‖₂ of the symmetric P
+        norm = (lambda M: np.linalg.norm(M, 2))
     rounding = 4 * n * eps * (2 * norm(A) * nP + 1)
     R = A.T @ P + P @ A + np.eye(n)
     if not norm(R) + rounding < 0.5:
         return False
+    if frobenius:
+        # (the factorisation's own rounding is a backward error of (n+1)ε‖P‖ at most, inside
+        # the margin 4nε‖P‖_F that it tests against)
+        try:
+            np.linalg.cholesky(P - 8 * n * eps * nP * np.eye(n))
+        except np.linalg.LinAlgError:
+            return False
+        return True
     return bool(ev[0] > 4 * n * eps * nP)
 
 
