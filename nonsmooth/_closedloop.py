@@ -58,7 +58,7 @@ from h2hinf import ArgumentError, DimensionError
 from h2hinf.kernels import PreparedSystem, augment, channel_matrices, static_lft
 from h2hinf import Problem
 
-from ._goals import goal_pieces, goal_value
+from ._goals import HINF_TOL, goal_pieces, goal_value
 from ._pieces import Piece
 
 __all__ = ["Structure", "ClosedLoopMap", "Piece"]
@@ -264,13 +264,13 @@ class ClosedLoopMap:
         return FB, FC, FD
 
     # -- goals ------------------------------------------------------------------------
-    def goal_value(self, j, cl, tol=1e-8, level=None):
+    def goal_value(self, j, cl, tol=HINF_TOL, level=None):
         """Value of goal j; for an H∞ goal, ``level`` (a dict) receives the level-set result
         that :meth:`goal_pieces` can reuse on the same closed loop (per goal type:
         :func:`nonsmooth._goals.goal_value`)."""
         return goal_value(self.prob.goals[j], self, j, cl, tol, level)
 
-    def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
+    def goal_pieces(self, j, cl, aux, active_rtol=1e-3, tol=HINF_TOL, known=None):
         """Value and the pieces (value, x-gradient) of goal j (per goal type:
         :func:`nonsmooth._goals.goal_pieces`).
 

@@ -28,20 +28,24 @@ def _no_method(goal, what):
                      f"@nonsmooth._goals.{what}.register")
 
 
+#: the relative tolerance of the tuner's H∞ values (the level set's: γ ≤ ‖G‖∞ ≤ (1 + 2 tol)γ)
+HINF_TOL = 1e-8
+
+
 @singledispatch
-def goal_value(goal, m, j, cl, tol=1e-8, level=None):
+def goal_value(goal, m, j, cl, tol=HINF_TOL, level=None):
     """Value of goal ``j`` of the closed-loop map ``m`` on the closed loop ``cl``; an H∞ goal
     leaves its level-set result in ``level[j]`` (a dict) for :func:`goal_pieces`."""
     raise _no_method(goal, "goal_value")
 
 
 @goal_value.register
-def _(goal: H2, m, j, cl, tol=1e-8, level=None):
+def _(goal: H2, m, j, cl, tol=HINF_TOL, level=None):
     return h2_gramians(m.channel(j, cl), gramians="", known_stable=True).value
 
 
 @goal_value.register
-def _(goal: Hinf, m, j, cl, tol=1e-8, level=None):
+def _(goal: Hinf, m, j, cl, tol=HINF_TOL, level=None):
     info, known = hinf_peaks_reusing(m.prepared(j, cl), tol, 0.0, value_only=True,
                                      known_stable=True)
     if level is not None:
@@ -50,13 +54,13 @@ def _(goal: Hinf, m, j, cl, tol=1e-8, level=None):
 
 
 @singledispatch
-def goal_pieces(goal, m, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
+def goal_pieces(goal, m, j, cl, aux, active_rtol=1e-3, tol=HINF_TOL, known=None):
     """``(value, [Piece, …])`` of goal ``j``: the norm and its active smooth pieces."""
     raise _no_method(goal, "goal_pieces")
 
 
 @goal_pieces.register
-def _(goal: H2, m, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
+def _(goal: H2, m, j, cl, aux, active_rtol=1e-3, tol=HINF_TOL, known=None):
     # ν = sqrt(tr(C P Cᵀ)): dν = tr(Q dA P + Q dB Bᵀ + dC P Cᵀ)/ν with P, Q the Gramians
     A, B, C, D = m.channel(j, cl)
     if np.any(D):
@@ -71,7 +75,7 @@ def _(goal: H2, m, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
 
 
 @goal_pieces.register
-def _(goal: Hinf, m, j, cl, aux, active_rtol=1e-3, tol=1e-8, known=None):
+def _(goal: Hinf, m, j, cl, aux, active_rtol=1e-3, tol=HINF_TOL, known=None):
     # at each active peak ω and singular direction y: dσ = Re(u* dG(jω) v) with
     # dG = C R dA R B + dC R B + C R dB + dD, R = (jωI - A)⁻¹
     A, B, C, D = m.channel(j, cl)

@@ -289,7 +289,7 @@ def _armijo_search(evaluate, x, d, E, theta, f_ref, mu, lower, upper, max_backtr
 
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
                      f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10,
-                     target=None, callback=None):
+                     target=None, callback=None, vtol=0.0):
     r"""Run the progress-function descent from an admissible ``x0``.
 
     Parameters
@@ -313,6 +313,12 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         ``f`` decreased by at most ``ftol·|f|`` over the last ``window``
         accepted steps.  ``ftol = 0`` (default) disables it: only the
         stationarity test ``θ > -tol`` ends the run.
+    vtol : float
+        The relative accuracy of the values of ``f`` (an H∞ objective's level set is
+        certain to :math:`\gamma \le \|G\|_\infty \le (1 + 2\,tol)\gamma`: ``vtol = 2 tol``).
+        At a feasible iterate, a decrease of at most ``vtol·|f|`` over the last ``window``
+        accepted steps is below what the values can tell from no decrease: the run stops
+        ("converged", convergence ``"accuracy"``).  ``0`` (default): off.
     target : float, optional
         Stop ("converged", convergence ``"target"``) at the first feasible iterate (the
         start included) with ``f ≤ target``: the objective is a goal to reach, not to drive
@@ -329,8 +335,8 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         an admissible start —, ``status``, ``message``, ``nit``, ``nfev``, ``history``
         (list of ``(f, cmax)`` of the accepted iterates), ``stationarity`` (the last
         predicted decrease :math:`-\theta` of the tangent program, ``nan`` before the
-        first), ``convergence`` (``"stationary"``, ``"relative_progress"``, ``"target"``,
-        ``"stop"`` or ``None``) and ``best_iteration`` (the index of the returned point in ``history``).
+        first), ``convergence`` (``"stationary"``, ``"relative_progress"``, ``"accuracy"``,
+        ``"target"``, ``"stop"`` or ``None``) and ``best_iteration`` (the index of the returned point in ``history``).
 
     Notes
     -----
@@ -439,6 +445,14 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             status, convergence = "converged", "relative_progress"
             message = (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} "
                        f"≤ ftol {ftol:.0e} over the last {window} steps")
+            break
+        if (vtol > 0 and len(history) > window and E.cmax <= 0 and history[-1 - window][1] <= 0
+                and history[-1 - window][0] - E.f <= vtol * abs(E.f)):
+            # (a nonsmooth descent that creeps along a kink: on COMPleib AC6, the last 275
+            # of a start's 500 iterations and 85 % of its evaluations moved f by 4.5e-8)
+            status, convergence = "converged", "accuracy"
+            message = (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} over "
+                       f"the last {window} steps, within the accuracy of its values ({vtol:.0e})")
             break
     if status == "maxiter" and reached(E):       # (reached by the budget's last step)
         status, convergence = "converged", "target"

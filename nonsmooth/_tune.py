@@ -18,14 +18,14 @@ import numpy as np
 import scipy.linalg as sla
 
 from h2hinf import (CONSTRAINTS_VIOLATED, CONVERGED, MAXITER, STALLED, UNSTABLE, ArgumentError,
-                    DimensionError, GoalError, H2HinfError, IllPosedError, NotStabilizableError,
-                    Problem, SynthesisResult, UnsupportedSystemError, balred,
+                    DimensionError, GoalError, H2HinfError, Hinf, IllPosedError,
+                    NotStabilizableError, Problem, SynthesisResult, UnsupportedSystemError, balred,
                     controller_matrices, freqresp, one_blas_thread)
 
 from h2hinf.kernels import check_float, check_int, stable_eigs
 
 from ._closedloop import ClosedLoopMap, Structure
-from ._goals import level_decision, proved_above
+from ._goals import HINF_TOL, level_decision, proved_above
 from ._optimizer import Evaluation, progress_descent
 from ._pid import PIDF
 
@@ -646,7 +646,7 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
         maxiter = max(maxiter - n1, 0)
     out = progress_descent(obj, x, cmap.lower, cmap.upper, maxiter=maxiter,
                            tol=opts["tol"], eps=opts["eps"], ftol=opts.get("ftol", 0.0),
-                           target=opts.get("target"),
+                           target=opts.get("target"), vtol=_value_accuracy(problems),
                            callback=say.iteration(every, n1) if say else None)
     E = out["E"]
     message = out["message"]
@@ -662,6 +662,13 @@ def _run_start_threads(problems, structure, K0, blocks0, label, opts):
             "stabilised": stab_info is not None, "stationarity": out["stationarity"],
             "convergence": out["convergence"], "best_iteration": out["best_iteration"],
             "feasibility_phase": phase1}
+
+
+def _value_accuracy(problems):
+    """The relative accuracy of the objective's values (``progress_descent``'s ``vtol``): an
+    H∞ objective's level set is certain to ``2·HINF_TOL`` (γ ≤ ‖G‖∞ ≤ (1 + 2 tol)γ); other
+    objectives' values (Gramians, to rounding) get no such test."""
+    return 2 * HINF_TOL if all(isinstance(p.goals[0], Hinf) for p in problems) else 0.0
 
 
 def _run_margin(obj, x, cmap, label, opts, say, stab_info, t0):
@@ -865,7 +872,10 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
         fell by at most ``ftol`` (relative) over its last 10 feasible steps
         (``convergence="relative_progress"``; systune's ``SoftTol`` in spirit, whose
         default is 1e-3).  ``0``, the default: off — a slow stretch of a descent is not
-        its end (on COMPleib AC12 even 1e-6 stops starts far above their minimum).
+        its end (on COMPleib AC12 even 1e-6 stops starts far above their minimum).  An H∞
+        objective's start also ends where it fell by less than the accuracy of its values
+        (the level set's, 2e-8 relative) over 10 feasible steps: no step there can be told
+        from standing still (``convergence="accuracy"``).
     target : float, optional
         A start ends at its first point that meets every constraint with an objective
         ``≤ target`` (systune's ``SoftTarget``; ``convergence = "target"``): the objective's
