@@ -698,3 +698,42 @@ def test_h2norm_of_an_exactly_cancelled_channel_is_zero_without_a_warning():
         with warnings.catch_warnings():
             warnings.simplefilter("error", NumericalWarning)
             assert h2norm(sys) <= 1e-6 * scale
+
+
+@pytest.mark.parametrize("n", [65, 97, 160])
+def test_recursive_triangular_lyapunov_solves_the_equation(n):
+    """Above 64 states the triangular Lyapunov equation is split recursively
+    (h2hinf._lyapunov._triangular_lyap): the cut must step over 2 × 2 blocks, and the result
+    must satisfy T Y + Y Tᵀ = R to backward-error level and agree with SciPy's solver on
+    the original matrix (its own Schur form and a single dtrsyl: another route)."""
+    from h2hinf._lyapunov import _RECURSIVE_N, _triangular_lyap, lyap
+    assert n > _RECURSIVE_N
+    rng = np.random.default_rng(n)
+    # complex pairs everywhere: every cut n//2, n//4, ... would fall inside a 2 × 2 block
+    A, B, C, _ = random_stable(rng, n, 3, 2, 1e-3, 1.0, False)
+    T, Z = sla.schur(A.T, output="real")
+    assert np.count_nonzero(np.diag(T, -1)) >= n // 2 - 1
+    M = Z.T @ C.T
+    R = -(M @ M.T)
+    Y, scale, info = _triangular_lyap(T, R)
+    assert info == 0 and scale == 1.0
+    res = np.abs(T @ Y + Y @ T.T - R).max()
+    assert res <= 64 * n * np.finfo(float).eps * np.abs(T).max() * np.abs(Y).max()
+    Q, _ = lyap(A.T, C.T)
+    Qref = sla.solve_continuous_lyapunov(A.T, -C.T @ C)
+    np.testing.assert_allclose(Q, Qref, rtol=1e-9, atol=1e-12 * np.abs(Qref).max())
+
+
+def test_recursive_triangular_lyapunov_falls_back_where_a_block_is_perturbed():
+    """A stable pole at -1e-10 beside poles up to -1e6: dtrsyl perturbs λ_i + λ_j there
+    (info = 1) and lyap solves without perturbation; on 70 states the recursive split meets
+    that block and hands the whole equation back.  Oracle: the diagonal case's exact
+    solution X_ij = -(M Mᵀ)_ij / (λ_i + λ_j)."""
+    from h2hinf._lyapunov import lyap
+    n = 70
+    lam = -np.geomspace(1.0, 1e6, n)
+    lam[40] = -1e-10
+    M = np.random.default_rng(3).standard_normal((n, 2))
+    X, _ = lyap(np.diag(lam), M)
+    exact = -(M @ M.T) / (lam[:, None] + lam[None, :])
+    np.testing.assert_allclose(X, exact, rtol=1e-9, atol=1e-14 * np.abs(exact).max())
