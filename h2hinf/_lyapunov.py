@@ -48,7 +48,7 @@ def lyap(F: ArrayLike, M: ArrayLike, schur: tuple[FloatArray, FloatArray] | None
     T, Z = sla.schur(F, output="real", check_finite=False) if schur is None else schur
     Mt = Z.T @ M
     R = -(Mt @ Mt.T)
-    Y, scale, info = _triangular_lyap(T, R)
+    Y, scale, info = lapack.dtrsyl(T, T, R, trana="N", tranb="T", isgn=1)
     if info < 0:
         raise RuntimeError(f"LAPACK dtrsyl failed (info={info})")
     if info == 1:
@@ -76,95 +76,12 @@ def lyap(F: ArrayLike, M: ArrayLike, schur: tuple[FloatArray, FloatArray] | None
         Res = np.asarray(FX + FX.T + MMl, float)
         if not (np.all(np.isfinite(Res)) and np.any(Res)):
             break
-        dY, scale2, info2 = _triangular_lyap(T, -(Z.T @ Res @ Z))
+        dY, scale2, info2 = lapack.dtrsyl(T, T, -(Z.T @ Res @ Z), trana="N", tranb="T", isgn=1)
         if info2 != 0:
             break
         dX = Z @ (dY / scale2) @ Z.T
         X = X + (dX + dX.T) / 2
     return X, T
-
-
-#: order above which the triangular Lyapunov equation is solved by recursive splitting
-#: (:func:`_triangular_lyap`), and the largest blocks it leaves to LAPACK dtrsyl
-_RECURSIVE_N = 64
-_LEAF_N = 48
-
-
-def _triangular_lyap(T, R):
-    r"""``T Y + Y Tᵀ = R`` for quasi-upper-triangular ``T``: ``(Y, scale, info)`` as dtrsyl's.
-
-    LAPACK's dtrsyl works by scalar recurrences (level-2 BLAS at best): 1.7 ms at n = 100 and
-    10 ms at n = 200 on one thread, against 0.07 ms and 0.5 ms for a matrix product of that
-    size.  Above ``_RECURSIVE_N`` states the equation is split in the recursive blocked way
-    (Jonsson and Kågström, *Recursive blocked algorithms for solving triangular systems*,
-    ACM TOMS 28, 2002): with :math:`T = [T_{11}, T_{12}; 0, T_{22}]` (the cut never inside a
-    2 × 2 block),
-
-    .. math:: T_{22} Y_{22} + Y_{22} T_{22}^T = R_{22},\quad
-              T_{11} Y_{12} + Y_{12} T_{22}^T = R_{12} - T_{12} Y_{22},\quad
-              T_{11} Y_{11} + Y_{11} T_{11}^T = R_{11} - T_{12} Y_{12}^T - Y_{12} T_{12}^T,
-
-    the Sylvester equations split alike, the blocks of at most ``_LEAF_N`` solved by dtrsyl:
-    the same substitutions in another order, most of the work in matrix products (4.5 ms at
-    n = 200).  Where a block's dtrsyl scales (``scale < 1``, overflow guard) or perturbs
-    (``info = 1``, nearly singular :math:`\lambda_i + \lambda_j`), the whole equation is
-    solved by dtrsyl, whose ``info`` the caller handles.
-    """
-    n = T.shape[0]
-    if n > _RECURSIVE_N:
-        try:
-            return _rec_lyap(T, R), 1.0, 0
-        except _LeafNotClean:
-            pass
-    return lapack.dtrsyl(T, T, R, trana="N", tranb="T", isgn=1)
-
-
-class _LeafNotClean(Exception):
-    """A block's dtrsyl returned ``scale < 1`` or ``info ≠ 0``."""
-
-
-def _cut(T, k):
-    """The split index nearest ``k`` that does not cut a 2 × 2 diagonal block of ``T``."""
-    return k + 1 if 0 < k < T.shape[0] and T[k, k - 1] != 0.0 else k
-
-
-def _leaf(A, B, C):
-    X, scale, info = lapack.dtrsyl(A, B, C, trana="N", tranb="T", isgn=1)
-    if info != 0 or scale != 1.0:
-        raise _LeafNotClean
-    return X
-
-
-def _rec_sylv(A, B, C):
-    """``A X + X Bᵀ = C``, ``A`` and ``B`` quasi-upper-triangular (recursive, see above)."""
-    m, n = A.shape[0], B.shape[0]
-    if m <= _LEAF_N and n <= _LEAF_N:
-        return _leaf(A, B, C)
-    if m >= n:
-        k = _cut(A, m // 2)
-        X2 = _rec_sylv(A[k:, k:], B, C[k:])
-        X1 = _rec_sylv(A[:k, :k], B, C[:k] - A[:k, k:] @ X2)
-        return np.vstack([X1, X2])
-    k = _cut(B, n // 2)
-    X2 = _rec_sylv(A, B[k:, k:], C[:, k:])
-    X1 = _rec_sylv(A, B[:k, :k], C[:, :k] - X2 @ B[:k, k:].T)
-    return np.hstack([X1, X2])
-
-
-def _rec_lyap(T, R):
-    """``T Y + Y Tᵀ = R`` (``R`` symmetric), recursive (see :func:`_triangular_lyap`)."""
-    n = T.shape[0]
-    if n <= _LEAF_N:
-        return _leaf(T, T, R)
-    k = _cut(T, n // 2)
-    T11, T12, T22 = T[:k, :k], T[:k, k:], T[k:, k:]
-    Y22 = _rec_lyap(T22, R[k:, k:])
-    Y12 = _rec_sylv(T11, T22, R[:k, k:] - T12 @ Y22)
-    M = T12 @ Y12.T
-    Y11 = _rec_lyap(T11, R[:k, :k] - M - M.T)
-    Y = np.empty((n, n))
-    Y[:k, :k], Y[:k, k:], Y[k:, :k], Y[k:, k:] = Y11, Y12, Y12.T, Y22
-    return Y
 
 
 def _quasi_triangular_lyap(T, R):
