@@ -158,6 +158,8 @@ def build_parser():
     pf.add_argument("--out", default="results/profiles", help="folder for profiles.json")
     pf.add_argument("--calls", type=int, default=50, help="hinfnorm calls profiled")
     pf.add_argument("--iterations", type=int, default=5, help="tune iterations profiled")
+    pf.add_argument("--rounds", type=int, default=5,
+                    help="profiles of each tree, alternating (the fastest round is kept)")
     dt = sub.add_parser("docs-tables", help="the measurement tables of docs/studies.rst from the "
                         "studies' JSON in docs/measurements (--run: run the studies first)")
     dt.add_argument("--run", action="store_true", help="run each study with its recorded command")

@@ -13,7 +13,8 @@ against an earlier commit.
   :func:`h2hinf.reduce_controller`, tuned for ``--iterations`` iterations
   (``nonsmooth.tune(maxiter=...)``); the time per iteration is the total over ``nit``.
 
-Each profile is summarised as the cumulative time of a few disjoint stages (named in
+The two trees alternate, ``--rounds`` profiles of each (the fastest round is kept).  Each
+profile is summarised as the cumulative time of a few disjoint stages (named in
 :data:`STAGES`) per call or per iteration, the rest being everything else.  Writes
 ``profiles.json``.
 """
@@ -108,24 +109,43 @@ def _profile_in(tree, which, calls, iterations):
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
-def run(baseline=None, calls=50, iterations=5, progress=print):
-    """``{"baseline": rev, "hinfnorm": {"baseline": ..., "current": ...}, "tune": {...}}``."""
-    res = {"baseline": None, "calls": calls, "iterations": iterations}
+def run(baseline=None, calls=50, iterations=5, rounds=5, progress=print):
+    """``{"baseline": rev, "hinfnorm": {"baseline": ..., "current": ...}, "tune": {...}}``.
+
+    The trees' profiles alternate, ``rounds`` of each (this 2-core machine's speed drifts by
+    up to 2× over a minute: one profile of each tree after the other compared the drift, and
+    three rounds of one tree spread over 278–368 ms an iteration); each tree keeps its
+    fastest round (the drift only ever adds time: ``timeit``'s advice), with every round's
+    time in ``seconds_per_unit_rounds``."""
+    res = {"baseline": None, "calls": calls, "iterations": iterations, "rounds": rounds}
     with contextlib.ExitStack() as stack:
         trees = {"current": ROOT}
         if baseline is not None:
             base, res["baseline"] = stack.enter_context(git_worktree(baseline))
             trees = {"baseline": base, "current": ROOT}
         for which in ("hinfnorm", "tune"):
-            res[which] = {}
-            for label, tree in trees.items():
-                progress(f"[profiles] {which}, {label} tree")
-                res[which][label] = _profile_in(tree, which, calls, iterations)
+            runs = {label: [] for label in trees}
+            for k in range(rounds):
+                for label, tree in trees.items():
+                    progress(f"[profiles] {which}, {label} tree, round {k + 1} of {rounds}")
+                    runs[label].append(_profile_in(tree, which, calls, iterations))
+            res[which] = {label: _fastest_round(rs) for label, rs in runs.items()}
     return res
 
 
+def _fastest_round(rs):
+    """The profile of the fastest round (an error if any round failed)."""
+    bad = [r for r in rs if "error" in r]
+    if bad:
+        return bad[0]
+    rs = sorted(rs, key=lambda r: r["seconds_per_unit"])
+    out = dict(rs[0])
+    out["seconds_per_unit_rounds"] = [r["seconds_per_unit"] for r in rs]
+    return out
+
+
 def main(args):
-    res = run(args.baseline, calls=args.calls, iterations=args.iterations)
+    res = run(args.baseline, calls=args.calls, iterations=args.iterations, rounds=args.rounds)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / "profiles.json").write_text(json.dumps(res, indent=2))

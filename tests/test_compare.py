@@ -457,10 +457,14 @@ def test_profiles_give_per_call_stages_below_the_total():
     """``compare profiles`` (this tree): each stage's time per call or iteration is at most
     the total, and the tune profile ran its iterations."""
     from compare import profiles
-    res = profiles.run(None, calls=3, iterations=2, progress=lambda s: None)
+    res = profiles.run(None, calls=3, iterations=2, rounds=2, progress=lambda s: None)
     for which in ("hinfnorm", "tune"):
         r = res[which]["current"]
         assert "error" not in r, r
         assert set(r["stages"]) == set(profiles.STAGES[which])
         assert all(0 <= v <= r["seconds_per_unit"] * 1.01 for v in r["stages"].values())
+        # the kept round is the fastest of the rounds, which are all recorded
+        rounds = r["seconds_per_unit_rounds"]
+        assert len(rounds) == 2 and rounds == sorted(rounds)
+        assert r["seconds_per_unit"] == rounds[0]
     assert res["tune"]["current"]["units"] >= 1
