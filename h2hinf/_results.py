@@ -92,7 +92,7 @@ class SynthesisResult(OptimizeResult):
         :func:`nonsmooth.tune` and :func:`nonsmooth.design_search`: which test stopped the returned start: ``"stationary"`` (the tangent program's
         predicted decrease below ``tol``), ``"relative_progress"`` (the objective fell by at
         most ``ftol`` over 10 feasible steps), ``"accuracy"`` (an H∞ objective fell by less
-        than its values' accuracy, 2e-8 relative, over 10 feasible steps), ``"target"`` (every constraint met with the
+        than its values' accuracy, 2e-8 relative, over 30 feasible steps), ``"target"`` (every constraint met with the
         objective at or below ``target``), ``"stop"``; ``None``: the budget or a stall.
     stationarity : float
         The last predicted decrease of the tangent program (0 at a stationary point).

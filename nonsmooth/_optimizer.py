@@ -289,7 +289,7 @@ def _armijo_search(evaluate, x, d, E, theta, f_ref, mu, lower, upper, max_backtr
 
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
                      f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10,
-                     target=None, callback=None, vtol=0.0):
+                     target=None, callback=None, vtol=0.0, vwindow=30):
     r"""Run the progress-function descent from an admissible ``x0``.
 
     Parameters
@@ -313,12 +313,14 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
         ``f`` decreased by at most ``ftol·|f|`` over the last ``window``
         accepted steps.  ``ftol = 0`` (default) disables it: only the
         stationarity test ``θ > -tol`` ends the run.
-    vtol : float
+    vtol, vwindow : float, int
         The relative accuracy of the values of ``f`` (an H∞ objective's level set is
         certain to :math:`\gamma \le \|G\|_\infty \le (1 + 2\,tol)\gamma`: ``vtol = 2 tol``).
-        At a feasible iterate, a decrease of at most ``vtol·|f|`` over the last ``window``
+        At a feasible iterate, a decrease of at most ``vtol·|f|`` over the last ``vwindow``
         accepted steps is below what the values can tell from no decrease: the run stops
-        ("converged", convergence ``"accuracy"``).  ``0`` (default): off.
+        ("converged", convergence ``"accuracy"``).  ``vtol = 0`` (default): off.  The window
+        is longer than ``ftol``'s: over 10 steps, COMPleib AC11 and HF2D18 have plateaus
+        of less than 2e-8 after which the descent resumes (AC11: 2.88456 → 2.87882).
     target : float, optional
         Stop ("converged", convergence ``"target"``) at the first feasible iterate (the
         start included) with ``f ≤ target``: the objective is a goal to reach, not to drive
@@ -446,13 +448,13 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             message = (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} "
                        f"≤ ftol {ftol:.0e} over the last {window} steps")
             break
-        if (vtol > 0 and len(history) > window and E.cmax <= 0 and history[-1 - window][1] <= 0
-                and history[-1 - window][0] - E.f <= vtol * abs(E.f)):
-            # (a nonsmooth descent that creeps along a kink: on COMPleib AC6, the last 275
-            # of a start's 500 iterations and 85 % of its evaluations moved f by 4.5e-8)
+        if (vtol > 0 and len(history) > vwindow and E.cmax <= 0 and history[-1 - vwindow][1] <= 0
+                and history[-1 - vwindow][0] - E.f <= vtol * abs(E.f)):
+            # (a nonsmooth descent that creeps along a kink: on COMPleib AC6, the last 232
+            # of a start's 500 iterations and 72 % of its evaluations moved f by 3.7e-8)
             status, convergence = "converged", "accuracy"
-            message = (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} over "
-                       f"the last {window} steps, within the accuracy of its values ({vtol:.0e})")
+            message = (f"relative decrease of f {1 - E.f / history[-1 - vwindow][0]:.1e} over "
+                       f"the last {vwindow} steps, within the accuracy of its values ({vtol:.0e})")
             break
     if status == "maxiter" and reached(E):       # (reached by the budget's last step)
         status, convergence = "converged", "target"

@@ -874,7 +874,7 @@ def tune(problem: Problem | Sequence[Problem], order: int | None = None,
         default is 1e-3).  ``0``, the default: off — a slow stretch of a descent is not
         its end (on COMPleib AC12 even 1e-6 stops starts far above their minimum).  An H∞
         objective's start also ends where it fell by less than the accuracy of its values
-        (the level set's, 2e-8 relative) over 10 feasible steps: no step there can be told
+        (the level set's, 2e-8 relative) over 30 feasible steps: no step there can be told
         from standing still (``convergence="accuracy"``).
     target : float, optional
         A start ends at its first point that meets every constraint with an objective

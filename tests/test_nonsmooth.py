@@ -142,25 +142,25 @@ def test_relative_progress_stop_truncates_the_same_run():
 
 def test_accuracy_stop_truncates_the_same_run(monkeypatch):
     """An H∞ objective's values are certain to 2·HINF_TOL (the level set's γ ≤ ‖G‖∞ ≤
-    (1 + 2 tol)γ): a start whose objective fell by less than that over 10 steps stops
-    ("accuracy").  The run without the test (the oracle) has the same iterates up to there,
-    and its 300 iterations improve on the cut one by less than 1e-6 (COMPleib AC6, whose
-    first start creeps along a kink: a step in four shorter than 2⁻²⁰)."""
+    (1 + 2 tol)γ): a start whose objective fell by less than that
+    over 30 steps stops ("accuracy").  The run without the test (the oracle) has the same
+    iterates up to there, and its 350 iterations improve on the cut one by less than 1e-6
+    (COMPleib AC6, whose first start creeps along a kink: a step in four shorter than 2⁻²⁰)."""
     P, info = load_compleib("AC6", path=data_file("compleib.json"))
     prob = Problem(P, info["nmeas"], info["ncon"], objective=Hinf())
-    cut = nonsmooth.tune(prob, order=0, starts=1, seed=0, maxiter=300)
+    cut = nonsmooth.tune(prob, order=0, starts=1, seed=0, maxiter=350)
     monkeypatch.setattr(nonsmooth._tune, "_value_accuracy", lambda problems: 0.0)
-    full = nonsmooth.tune(prob, order=0, starts=1, seed=0, maxiter=300)
+    full = nonsmooth.tune(prob, order=0, starts=1, seed=0, maxiter=350)
     a, b = full.starts[0], cut.starts[0]
     assert b["convergence"] == "accuracy" and "accuracy of its values" in b["message"]
     assert b["nit"] < a["nit"] and a["convergence"] != "accuracy"
     h = b["history"]
     assert h == a["history"][:len(h)]                          # a prefix of the same run
-    vtol = 2 * nonsmooth._goals.HINF_TOL
-    assert h[-11][0] - h[-1][0] <= vtol * h[-1][0]
+    vtol, w = 2 * nonsmooth._goals.HINF_TOL, 30
+    assert h[-1 - w][0] - h[-1][0] <= vtol * h[-1][0]
     # no earlier window met the test (it stopped at the first)
-    assert all(h[k - 10][0] - h[k][0] > vtol * h[k][0]
-               for k in range(10, len(h) - 1) if h[k][1] <= 0 and h[k - 10][1] <= 0)
+    assert all(h[k - w][0] - h[k][0] > vtol * h[k][0]
+               for k in range(w, len(h) - 1) if h[k][1] <= 0 and h[k - w][1] <= 0)
     assert cut.values[0] >= full.values[0] * (1 - 1e-12)     # truncation cannot do better
     assert cut.values[0] <= full.values[0] * (1 + 1e-6)
 
