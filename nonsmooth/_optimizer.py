@@ -287,6 +287,17 @@ def _armijo_search(evaluate, x, d, E, theta, f_ref, mu, lower, upper, max_backtr
 
 
 
+def _feasible_decrease(history, window, rtol):
+    """The relative decrease of ``f`` over the last ``window`` accepted steps where it is at
+    most ``rtol`` and both ends are feasible (``history`` of ``(f, cmax)``), else None."""
+    if not (rtol > 0 and len(history) > window):
+        return None
+    (f0, c0), (f1, c1) = history[-1 - window], history[-1]
+    if c1 <= 0 and c0 <= 0 and f0 - f1 <= rtol * abs(f1):
+        return (f0 - f1) / abs(f0) if f0 else 0.0
+    return None
+
+
 def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.0, eps=0.1,
                      f_ref=None, stop=None, max_backtracks=30, ftol=0.0, window=10,
                      target=None, callback=None, vtol=0.0, vwindow=30):
@@ -442,19 +453,18 @@ def progress_descent(evaluate, x0, lower, upper, *, maxiter=300, tol=1e-7, mu=1.
             callback(it, E, t, stationarity)
         if _better(E, best_E):
             best_x, best_E, best_i = x, E, len(history) - 1
-        if (ftol > 0 and len(history) > window and E.cmax <= 0 and history[-1 - window][1] <= 0
-                and history[-1 - window][0] - E.f <= ftol * abs(E.f)):
+        fell = _feasible_decrease(history, window, ftol)
+        if fell is not None:
             status, convergence = "converged", "relative_progress"
-            message = (f"relative decrease of f {1 - E.f / history[-1 - window][0]:.1e} "
-                       f"≤ ftol {ftol:.0e} over the last {window} steps")
+            message = f"relative decrease of f {fell:.1e} ≤ ftol {ftol:.0e} over the last {window} steps"
             break
-        if (vtol > 0 and len(history) > vwindow and E.cmax <= 0 and history[-1 - vwindow][1] <= 0
-                and history[-1 - vwindow][0] - E.f <= vtol * abs(E.f)):
-            # (a nonsmooth descent that creeps along a kink: on COMPleib AC6, the last 232
-            # of a start's 500 iterations and 72 % of its evaluations moved f by 3.7e-8)
+        # (a nonsmooth descent that creeps along a kink: on COMPleib AC6, the last 232 of a
+        # start's 500 iterations and 72 % of its evaluations moved f by 3.7e-8)
+        fell = _feasible_decrease(history, vwindow, vtol)
+        if fell is not None:
             status, convergence = "converged", "accuracy"
-            message = (f"relative decrease of f {1 - E.f / history[-1 - vwindow][0]:.1e} over "
-                       f"the last {vwindow} steps, within the accuracy of its values ({vtol:.0e})")
+            message = (f"relative decrease of f {fell:.1e} over the last {vwindow} steps, "
+                       f"within the accuracy of its values ({vtol:.0e})")
             break
     if status == "maxiter" and reached(E):       # (reached by the budget's last step)
         status, convergence = "converged", "target"
