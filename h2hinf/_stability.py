@@ -90,7 +90,7 @@ def _lyapunov_certificate(A, schur=None, frobenius=False):
     P = (P + P.T) / 2
     eps = np.finfo(float).eps
     if frobenius:
-        # ‖P‖_F ≥ ‖P‖₂, and P ≻ 4nε‖P‖_F·I by a Cholesky factorisation (no eigenvalues)
+        # ‖P‖_F ≥ ‖P‖₂, and P ≻ 0 by a Cholesky factorisation with a margin (no eigenvalues)
         nP = float(np.linalg.norm(P))
         norm = np.linalg.norm
     else:
@@ -102,10 +102,11 @@ def _lyapunov_certificate(A, schur=None, frobenius=False):
     if not norm(R) + rounding < 0.5:
         return False
     if frobenius:
-        # (the factorisation's own rounding is a backward error of (n+1)ε‖P‖ at most, inside
-        # the margin 4nε‖P‖_F that it tests against)
+        # a factorisation that succeeds is exact for M + ΔM, |ΔM| ≤ γ_{n+1}|Rᵀ||R| (Higham,
+        # Accuracy and Stability, Thm 10.3), and ‖|Rᵀ||R|‖₂ ≤ ‖R‖_F² = tr(M + ΔM) ≤ n‖P‖₂:
+        # M = P - 2n(n+1)ε‖P‖_F·I factorised means λ_min(P) > 0
         try:
-            np.linalg.cholesky(P - 8 * n * eps * nP * np.eye(n))
+            np.linalg.cholesky(P - 2 * n * (n + 1) * eps * nP * np.eye(n))
         except np.linalg.LinAlgError:
             return False
         return True
