@@ -84,8 +84,8 @@ def _floor_times(A, B, C, D, gamma, repeats):
     triangular Lyapunov solve on it (dtrsyl).  SLICOT's AB13DD has a structure-preserving
     Hamiltonian eigensolver of its own, which SciPy's LAPACK does not: a floor above 1× AB13DD
     is a time that no arrangement of SciPy calls around dgeev reaches."""
-    from scipy.linalg import lapack
-    n, m = A.shape[0], B.shape[1]
+    from scipy.linalg import lapack, schur
+    m = B.shape[1]
     g = gamma * (1 + 2e-10)
     R = np.eye(m) - D.T @ D / g ** 2
     Ri = np.linalg.inv(R)
@@ -98,16 +98,10 @@ def _floor_times(A, B, C, D, gamma, repeats):
         lapack.dgeev(H, compute_vl=0, compute_vr=0)
 
     def h2_kernels():
-        T, Z = _dgees(A)
+        T, Z = schur(A.T, output="real", check_finite=False)          # dgees
         lapack.dtrsyl(T, T, -(Z.T @ C.T @ C @ Z), trana="N", tranb="T")
 
     return _median_time(hinf_kernels, repeats)[0], _median_time(h2_kernels, repeats)[0]
-
-
-def _dgees(A):
-    """The real Schur form of ``Aᵀ`` (scipy.linalg.schur: dgees)."""
-    import scipy.linalg as sla
-    return sla.schur(A.T, output="real", check_finite=False)
 
 
 def _one_config(slycot, orders, repeats, seed, tol, threads, busy, with_ctrl, progress):
